@@ -158,6 +158,19 @@ impl Clip {
         self.frame_count
     }
 
+    /// The frame rate the file means: the exact rate rounded to a whole number
+    /// when it is within 0.01% of one (`Frame Time: 0.0333333` is 30 fps,
+    /// not 30.0000300), else the exact rate. Resampling uses it.
+    pub fn nominal_fps(&self) -> f64 {
+        let fps = self.fps();
+        let round = fps.round();
+        if round >= 1.0 && ((fps - round) / round).abs() < 1e-4 {
+            round
+        } else {
+            fps
+        }
+    }
+
     /// Time from the first to the last frame, in seconds.
     pub fn duration(&self) -> f64 {
         self.frame_count.saturating_sub(1) as f64 * self.frame_time
@@ -270,24 +283,31 @@ impl Clip {
     }
 
     /// Resamples the clip to `fps` frames per second: linear interpolation
-    /// for translations, slerp (shortest path) for rotations. The duration is
-    /// kept up to one target frame; the result has no source channel values.
+    /// for translations, slerp (shortest path) for rotations. Source time is
+    /// measured at [`Clip::nominal_fps`], so 30 → 60 fps puts every source
+    /// frame on an output frame. The duration is kept up to one target frame;
+    /// the result has no source channel values.
     pub fn resample(&self, fps: f64) -> Result<Clip, ClipError> {
         if !(fps.is_finite() && fps > 0.0) {
             return Err(ClipError::BadFrameRate(fps));
         }
         let frame_time = 1.0 / fps;
         let n = self.skeleton.joint_count();
+        // Source frames per target frame, from the nominal rate.
+        let ratio = self.nominal_fps() / fps;
         let frames = if self.frame_count == 0 {
             0
         } else {
             // Small epsilon so that 3.0 s at 60 fps gives 181 frames, not 180.
-            (self.duration() * fps + 1e-9).floor() as usize + 1
+            ((self.frame_count - 1) as f64 / ratio + 1e-9).floor() as usize + 1
         };
         let mut translations = Vec::with_capacity(frames * n);
         let mut rotations = Vec::with_capacity(frames * n);
         for f in 0..frames {
-            let src = (f as f64 * frame_time / self.frame_time).min((self.frame_count - 1) as f64);
+            let mut src = (f as f64 * ratio).min((self.frame_count - 1) as f64);
+            if (src - src.round()).abs() < 1e-9 {
+                src = src.round();
+            }
             let a = src.floor() as usize;
             let b = (a + 1).min(self.frame_count - 1);
             let s = src - a as f64;

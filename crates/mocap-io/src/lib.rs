@@ -21,6 +21,8 @@
 //!   detection.
 //! - [`summary`]: the clip report behind `stepwise inspect`.
 //! - [`atomic`]: write-to-temporary-then-rename, used by every output.
+//! - [`data`]: where the capture data is found (`--mocap`, `$STEPWISE_MOCAP`,
+//!   `../shared/mocap`).
 //!
 //! Conventions: all math is `f64` glam (`DVec3`, `DQuat`). A clip is in its
 //! file's units and axes; [`Clip::scale_lengths`] with
@@ -30,6 +32,7 @@
 pub mod atomic;
 pub mod bvh;
 pub mod clip;
+pub mod data;
 pub mod error;
 pub mod euler;
 pub mod feet;

@@ -77,8 +77,14 @@ pub struct ClipSummary {
     pub feet_error: Option<String>,
     pub ground_height: Option<f64>,
     pub ground_height_m: Option<f64>,
-    /// Median height of the hips above the ground, metres.
+    /// Median height of the hips above the ground over the clip, metres
+    /// (lower than standing in runs and crouches).
     pub hips_height_m: Option<f64>,
+    /// Hip height of the character standing straight, metres: leg length
+    /// (thigh + shank) plus the height of a planted ankle above the ground
+    /// (10th percentile of the lower ankle's height, minus the ground height).
+    /// Independent of the gait, so it checks the unit: an adult's is 0.8–1.05 m.
+    pub standing_hips_height_m: Option<f64>,
     pub root_speed_m_s: Option<SpeedSummary>,
     pub joints: Vec<JointInfo>,
 }
@@ -154,6 +160,7 @@ pub fn summarize(clip: &Clip, options: &SummaryOptions) -> ClipSummary {
         ground_height: None,
         ground_height_m: None,
         hips_height_m: None,
+        standing_hips_height_m: None,
         root_speed_m_s: None,
         joints,
     };
@@ -212,6 +219,13 @@ pub fn summarize(clip: &Clip, options: &SummaryOptions) -> ClipSummary {
         .map(|f| (height(positions.joint(f, hips)) - ground) * mpu)
         .collect();
     summary.hips_height_m = Some(percentile(&sorted(hips_heights), 0.5));
+    let lower_ankle = |f: usize| {
+        height(positions.joint(f, feet.left.ankle))
+            .min(height(positions.joint(f, feet.right.ankle)))
+    };
+    let ankle_heights: Vec<f64> = (0..frames).map(lower_ankle).collect();
+    let planted_ankle = percentile(&sorted(ankle_heights), 0.10) - ground;
+    summary.standing_hips_height_m = leg.map(|l| (l + planted_ankle) * mpu);
     if frames >= 2 {
         let k = ((0.05 / clip.frame_time()).round() as usize).max(1);
         let horizontal = |v: glam::DVec3| {

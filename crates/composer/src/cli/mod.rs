@@ -1,0 +1,84 @@
+//! Subcommands of `stepwise`.
+
+mod convert;
+mod inspect;
+
+use clap::{Parser, Subcommand};
+use mocap_io::LengthUnit;
+use mocap_io::feet::FootMapping;
+use std::path::PathBuf;
+
+/// Footprint-driven locomotion composition.
+#[derive(Debug, Parser)]
+#[command(name = "stepwise", version, about)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Describe a BVH clip: skeleton, frames, units, up axis, feet, ground, root speed.
+    Inspect(inspect::Args),
+    /// Rewrite a BVH clip, optionally resampled and/or scaled to metres.
+    Convert(convert::Args),
+}
+
+/// Options that say how to read a clip's skeleton when detection is not enough.
+#[derive(Debug, Clone, clap::Args)]
+pub struct SkeletonArgs {
+    /// Length unit of the file (m, cm, mm, in, cmu, or metres per unit)
+    /// instead of detecting it from the leg length.
+    #[arg(long, value_name = "UNIT")]
+    unit: Option<LengthUnit>,
+    /// Explicit feet: LEFT_ANKLE,LEFT_TOE,RIGHT_ANKLE,RIGHT_TOE (a toe may be
+    /// left empty to use the ankle's End Site).
+    #[arg(long, value_name = "JOINTS", value_parser = parse_feet)]
+    feet: Option<FootMapping>,
+}
+
+fn parse_feet(s: &str) -> Result<FootMapping, String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    let [la, lt, ra, rt] = parts.as_slice() else {
+        return Err("expected LEFT_ANKLE,LEFT_TOE,RIGHT_ANKLE,RIGHT_TOE".into());
+    };
+    let opt = |t: &str| (!t.is_empty()).then(|| t.to_owned());
+    if la.is_empty() || ra.is_empty() {
+        return Err("the ankle names may not be empty".into());
+    }
+    Ok(FootMapping {
+        left_ankle: la.to_string(),
+        left_toe: opt(lt),
+        right_ankle: ra.to_string(),
+        right_toe: opt(rt),
+    })
+}
+
+impl SkeletonArgs {
+    fn summary_options(&self) -> mocap_io::summary::SummaryOptions {
+        mocap_io::summary::SummaryOptions {
+            unit: self.unit,
+            feet: self.feet.clone(),
+        }
+    }
+}
+
+/// A user-facing error: one message.
+pub type CliResult = Result<(), String>;
+
+/// Runs one command.
+pub fn run(cli: Cli) -> CliResult {
+    match cli.command {
+        Command::Inspect(a) => inspect::run(a),
+        Command::Convert(a) => convert::run(a),
+    }
+}
+
+/// Reads a BVH file, printing its warnings to stderr.
+fn load(path: &PathBuf) -> Result<mocap_io::Clip, String> {
+    let loaded = mocap_io::bvh::read_file(path).map_err(|e| e.to_string())?;
+    for w in &loaded.warnings {
+        eprintln!("warning: {}: {w}", path.display());
+    }
+    Ok(loaded.clip)
+}
