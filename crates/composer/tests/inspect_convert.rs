@@ -1,5 +1,7 @@
 //! `stepwise inspect` and `stepwise convert` on every shared clip.
 
+#![allow(clippy::unwrap_used, clippy::expect_used)] // test code: a failed unwrap is a failed test
+
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;

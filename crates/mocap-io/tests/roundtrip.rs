@@ -1,5 +1,7 @@
 //! Property tests: random skeletons and motions survive write → read exactly.
 
+#![allow(clippy::unwrap_used, clippy::expect_used)] // test code: a failed unwrap is a failed test
+
 use glam::{DQuat, DVec3};
 use mocap_io::bvh::{read_str, to_string};
 use mocap_io::{Channel, Clip, EndSite, Joint, Skeleton};
