@@ -3,6 +3,10 @@
 //! - `cargo xtask data-report [--mocap DIR]`: load every BVH in the capture
 //!   folder and print one line per clip (joints, frames, fps, unit, standing
 //!   hips height, warnings), or the error that stops a clip from loading.
+//! - `cargo xtask contacts-report [--mocap DIR]`: detected touch-downs and
+//!   airborne phases per clip beside the verified counts of labels.csv.
+
+mod contacts;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -11,7 +15,11 @@ fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let result = match args.first().map(String::as_str) {
         Some("data-report") => data_report(&args[1..]),
-        _ => Err("usage: cargo xtask data-report [--mocap DIR]".to_owned()),
+        Some("contacts-report") => mocap_arg(&args[1..]).and_then(|d| {
+            let dir = mocap_io::data::mocap_dir(d.as_deref()).map_err(|e| e.to_string())?;
+            contacts::report(&dir)
+        }),
+        _ => Err("usage: cargo xtask data-report|contacts-report [--mocap DIR]".to_owned()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

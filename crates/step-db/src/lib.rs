@@ -1,0 +1,2 @@
+//! # step-db
+pub mod contact;
