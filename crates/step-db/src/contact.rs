@@ -99,7 +99,11 @@ impl SoleTracks {
         let frames = clip.frame_count();
         let track = |side: Side| {
             let foot = feet.side(side);
-            let joint = |j: usize| (0..frames).map(|f| positions.joint(f, j)).collect::<Vec<_>>();
+            let joint = |j: usize| {
+                (0..frames)
+                    .map(|f| positions.joint(f, j))
+                    .collect::<Vec<_>>()
+            };
             let mut points = vec![(SolePoint::Ankle, joint(foot.ankle))];
             if let ToePoint::Joint(t) = foot.toe {
                 points.push((SolePoint::Toe, joint(t)));
@@ -179,7 +183,10 @@ impl FootContacts {
                 (true, None) => start = Some(f),
                 (false, Some(s)) => {
                     if s > 0 {
-                        out.push(Interval { start: s, end: f - 1 });
+                        out.push(Interval {
+                            start: s,
+                            end: f - 1,
+                        });
                     }
                     start = None;
                 }
@@ -326,15 +333,21 @@ impl VelocityHeightDetector {
                     };
                     let h = heights[f] - ground[f];
                     let own = heights[f] - own_min[f];
-                    let test = |speed: f64, vspeed: f64, height: f64, own_margin: f64, slide: f64| {
-                        let planted = vh < speed
-                            && vv < vspeed
-                            && h < height + extra
-                            && own < own_margin;
-                        let sliding = h < slide && vh < s.max_slide_speed * (speed / s.max_speed);
-                        planted || sliding
-                    };
-                    if test(s.max_speed, s.max_vertical_speed, s.max_height, s.own_min_margin, s.slide_height) {
+                    let test =
+                        |speed: f64, vspeed: f64, height: f64, own_margin: f64, slide: f64| {
+                            let planted =
+                                vh < speed && vv < vspeed && h < height + extra && own < own_margin;
+                            let sliding =
+                                h < slide && vh < s.max_slide_speed * (speed / s.max_speed);
+                            planted || sliding
+                        };
+                    if test(
+                        s.max_speed,
+                        s.max_vertical_speed,
+                        s.max_height,
+                        s.own_min_margin,
+                        s.slide_height,
+                    ) {
                         strict[f] = true;
                     }
                     let r = s.release_factor;
@@ -395,7 +408,10 @@ fn to_intervals(on: &[bool]) -> Vec<Interval> {
         match (v, start) {
             (true, None) => start = Some(f),
             (false, Some(s)) => {
-                out.push(Interval { start: s, end: f - 1 });
+                out.push(Interval {
+                    start: s,
+                    end: f - 1,
+                });
                 start = None;
             }
             _ => {}
@@ -483,12 +499,18 @@ mod tests {
     fn flights_and_onsets() {
         let c = FootContacts {
             frames: 20,
-            left: vec![Interval { start: 0, end: 4 }, Interval { start: 12, end: 19 }],
+            left: vec![
+                Interval { start: 0, end: 4 },
+                Interval { start: 12, end: 19 },
+            ],
             right: vec![Interval { start: 7, end: 9 }],
         };
         assert_eq!(
             c.flights(),
-            vec![Interval { start: 5, end: 6 }, Interval { start: 10, end: 11 }]
+            vec![
+                Interval { start: 5, end: 6 },
+                Interval { start: 10, end: 11 }
+            ]
         );
         assert_eq!(c.onsets(), vec![(7, Side::Right), (12, Side::Left)]);
     }

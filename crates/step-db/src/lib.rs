@@ -1,2 +1,3 @@
 //! # step-db
 pub mod contact;
+pub mod mirror;
