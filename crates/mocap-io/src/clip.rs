@@ -1,8 +1,9 @@
 //! Clip: a skeleton plus per-frame local joint transforms.
 
 use crate::euler;
-use crate::skeleton::{Channel, Skeleton};
+use crate::skeleton::{Axis, Channel, Skeleton};
 use glam::{DQuat, DVec3};
+use std::sync::OnceLock;
 
 /// Why a clip could not be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -38,14 +39,34 @@ pub enum ClipError {
 /// their values) and the local rotation as a unit quaternion. The clip also
 /// keeps the channel values it was read from until it is edited, so that
 /// read → write → read reproduces every value bit for bit.
-#[derive(Debug, Clone, PartialEq)]
+///
+/// A clip built from channel values computes its poses on first use (raw
+/// data → runtime data): reading a file costs only tokenising and number
+/// parsing, and a clip that is only rewritten never builds quaternions.
+#[derive(Debug, Clone)]
 pub struct Clip {
     skeleton: Skeleton,
     frame_time: f64,
     frame_count: usize,
+    poses: OnceLock<Poses>,
+    source: Option<Vec<f64>>,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+struct Poses {
     translations: Vec<DVec3>,
     rotations: Vec<DQuat>,
-    source: Option<Vec<f64>>,
+}
+
+impl PartialEq for Clip {
+    /// Same skeleton, timing, poses and source values.
+    fn eq(&self, other: &Clip) -> bool {
+        self.skeleton == other.skeleton
+            && self.frame_time == other.frame_time
+            && self.frame_count == other.frame_count
+            && self.source == other.source
+            && self.poses() == other.poses()
+    }
 }
 
 impl Clip {
@@ -68,33 +89,59 @@ impl Clip {
                 found: values.len(),
             });
         }
-        let joints = skeleton.joint_count();
-        let mut translations = Vec::with_capacity(frame_count * joints);
-        let mut rotations = Vec::with_capacity(frame_count * joints);
-        for frame in 0..frame_count {
-            let row = &values[frame * per_frame..(frame + 1) * per_frame];
-            for (j, joint) in skeleton.joints().iter().enumerate() {
-                let start = skeleton.channel_start(j);
-                let vals = &row[start..start + joint.channels.len()];
-                if vals.iter().any(|v| !v.is_finite()) {
-                    return Err(ClipError::NonFinite {
-                        frame,
-                        joint: joint.name.clone(),
-                    });
-                }
-                let (t, r) = local_from_channels(joint.offset, &joint.channels, vals);
-                translations.push(t);
-                rotations.push(r);
-            }
+        if let Some(i) = values.iter().position(|v| !v.is_finite()) {
+            let frame = i / per_frame.max(1);
+            let offset = i % per_frame.max(1);
+            let joint = (0..skeleton.joint_count())
+                .rev()
+                .find(|&j| skeleton.channel_start(j) <= offset)
+                .and_then(|j| skeleton.joint(j))
+                .map(|j| j.name.clone())
+                .unwrap_or_default();
+            return Err(ClipError::NonFinite { frame, joint });
         }
         Ok(Clip {
             skeleton,
             frame_time,
             frame_count,
-            translations,
-            rotations,
+            poses: OnceLock::new(),
             source: Some(values),
         })
+    }
+
+    fn compute_poses(&self) -> Poses {
+        let skeleton = &self.skeleton;
+        let joints = skeleton.joint_count();
+        let per_frame = skeleton.channel_count();
+        let values = self.source.as_deref().unwrap_or(&[]);
+        let mut translations = Vec::with_capacity(self.frame_count * joints);
+        let mut rotations = Vec::with_capacity(self.frame_count * joints);
+        for frame in 0..self.frame_count {
+            let row = &values[frame * per_frame..(frame + 1) * per_frame];
+            for (j, joint) in skeleton.joints().iter().enumerate() {
+                let start = skeleton.channel_start(j);
+                let vals = &row[start..start + joint.channels.len()];
+                let (t, r) = local_from_channels(joint.offset, &joint.channels, vals);
+                translations.push(t);
+                rotations.push(r);
+            }
+        }
+        Poses {
+            translations,
+            rotations,
+        }
+    }
+
+    fn poses(&self) -> &Poses {
+        self.poses.get_or_init(|| self.compute_poses())
+    }
+
+    /// The poses for editing; the clip forgets its source values.
+    #[allow(clippy::expect_used)] // initialised on the line before
+    fn poses_mut(&mut self) -> &mut Poses {
+        self.poses();
+        self.source = None;
+        self.poses.get_mut().expect("poses initialised above")
     }
 
     /// Builds a clip from local poses (`frames × joints` translations and
@@ -132,8 +179,10 @@ impl Clip {
             skeleton,
             frame_time,
             frame_count,
-            translations,
-            rotations,
+            poses: OnceLock::from(Poses {
+                translations,
+                rotations,
+            }),
             source: None,
         })
     }
@@ -183,26 +232,26 @@ impl Clip {
 
     /// Local translations of all joints at `frame` (panics if out of range).
     pub fn frame_translations(&self, frame: usize) -> &[DVec3] {
-        &self.translations[self.range(frame)]
+        &self.poses().translations[self.range(frame)]
     }
 
     /// Local rotations of all joints at `frame` (panics if out of range).
     pub fn frame_rotations(&self, frame: usize) -> &[DQuat] {
-        &self.rotations[self.range(frame)]
+        &self.poses().rotations[self.range(frame)]
     }
 
     /// Local translation of the root at `frame`.
     pub fn root_translation(&self, frame: usize) -> DVec3 {
-        self.translations[self.range(frame).start]
+        self.poses().translations[self.range(frame).start]
     }
 
     /// Mutable access to one frame's local translations and rotations. The
     /// clip forgets its source channel values: the writer will derive them
     /// from the poses.
     pub fn frame_mut(&mut self, frame: usize) -> (&mut [DVec3], &mut [DQuat]) {
-        self.source = None;
         let r = self.range(frame);
-        (&mut self.translations[r.clone()], &mut self.rotations[r])
+        let poses = self.poses_mut();
+        (&mut poses.translations[r.clone()], &mut poses.rotations[r])
     }
 
     /// The channel values the clip was read from, if it has not been edited
@@ -260,8 +309,10 @@ impl Clip {
             return Err(ClipError::BadScale(factor));
         }
         self.skeleton.scale_offsets(factor);
-        for t in &mut self.translations {
-            *t *= factor;
+        if let Some(poses) = self.poses.get_mut() {
+            for t in &mut poses.translations {
+                *t *= factor;
+            }
         }
         if let Some(values) = &mut self.source {
             let per_frame = self.skeleton.channel_count();
@@ -340,16 +391,48 @@ fn check_frame_time(frame_time: f64) -> Result<(), ClipError> {
     }
 }
 
+/// `q · R_axis(degrees)`, written out for a single-axis rotation (6
+/// multiplications instead of a general quaternion product).
+#[inline]
+fn mul_axis(q: DQuat, axis: Axis, degrees: f64) -> DQuat {
+    let (s, c) = (degrees.to_radians() * 0.5).sin_cos();
+    let (w, x, y, z) = (q.w, q.x, q.y, q.z);
+    match axis {
+        Axis::X => DQuat::from_xyzw(w * s + c * x, c * y + s * z, c * z - s * y, w * c - x * s),
+        Axis::Y => DQuat::from_xyzw(c * x - s * z, w * s + c * y, c * z + s * x, w * c - y * s),
+        Axis::Z => DQuat::from_xyzw(c * x + s * y, c * y - s * x, w * s + c * z, w * c - z * s),
+    }
+}
+
 /// Local translation and rotation of one joint from its channel values.
 pub fn local_from_channels(offset: DVec3, channels: &[Channel], values: &[f64]) -> (DVec3, DQuat) {
     let mut t = offset;
     let mut q = DQuat::IDENTITY;
     for (c, &v) in channels.iter().zip(values) {
         if c.is_rotation() {
-            q *= euler::axis_rotation(c.axis(), v);
+            q = mul_axis(q, c.axis(), v);
         } else {
             t[c.axis().index()] = v;
         }
     }
     (t, q.normalize())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #[test]
+        fn single_axis_product_equals_the_general_one(
+            axes in proptest::collection::vec(0usize..3, 1..4),
+            angles in proptest::collection::vec(-720.0f64..720.0, 3),
+        ) {
+            let channels: Vec<Channel> = axes.iter().map(|&a| Channel::rotation(Axis::ALL[a])).collect();
+            let (_, fast) = local_from_channels(DVec3::ZERO, &channels, &angles);
+            let general = euler::from_euler(axes.iter().zip(&angles).map(|(&a, &d)| (Axis::ALL[a], d)));
+            prop_assert!(fast.dot(general).abs() > 1.0 - 1e-12);
+        }
+    }
 }

@@ -24,6 +24,10 @@ pub enum SyntaxError {
     UnexpectedEnd { inside: &'static str },
     #[error("a second ROOT `{name}`: a BVH file holds one skeleton")]
     MultipleRoots { name: String },
+    #[error("joint name `{name}` ends in ` {{`, which a BVH reader takes for the opening brace")]
+    BadName { name: String },
+    #[error("invalid skeleton: {message}")]
+    InvalidSkeleton { message: String },
     #[error("{keyword} has no name")]
     MissingName { keyword: &'static str },
     #[error("joint `{joint}` has no OFFSET")]
@@ -89,6 +93,8 @@ impl SyntaxError {
             SyntaxError::UnexpectedEnd { .. } => "UnexpectedEnd",
             SyntaxError::MultipleRoots { .. } => "MultipleRoots",
             SyntaxError::MissingName { .. } => "MissingName",
+            SyntaxError::BadName { .. } => "BadName",
+            SyntaxError::InvalidSkeleton { .. } => "InvalidSkeleton",
             SyntaxError::MissingOffset { .. } => "MissingOffset",
             SyntaxError::OffsetArity { .. } => "OffsetArity",
             SyntaxError::RepeatedChannels { .. } => "RepeatedChannels",

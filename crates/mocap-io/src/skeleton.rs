@@ -162,7 +162,8 @@ pub struct EndSite {
 /// other joint's parent comes before it, so a single forward sweep visits
 /// parents before children; joints are in depth-first pre-order (the order a
 /// BVH file lists them, so index order is file order); end sites name an existing joint; no joint lists a
-/// channel twice.
+/// channel twice; names are writable ([`is_writable_name`]); end sites are
+/// sorted by parent.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Skeleton {
     joints: Vec<Joint>,
@@ -196,9 +197,24 @@ pub enum SkeletonError {
     #[error("joint `{name}` has a non-finite offset")]
     NonFiniteOffset { name: String },
     #[error(
+        "joint name `{0}` cannot be written to a BVH file (empty, a line break, surrounding spaces, or ending in ` {{`)"
+    )]
+    BadName(String),
+    #[error(
         "joint {index} (`{name}`) is out of depth-first order: its parent must be the joint before it or one of that joint's ancestors"
     )]
     NotDepthFirst { index: usize, name: String },
+}
+
+/// True when a BVH reader gives back exactly this name: non-empty, one line,
+/// no surrounding whitespace, and not ending in a `{` that a reader would
+/// take for the block's opening brace.
+pub fn is_writable_name(name: &str) -> bool {
+    let brace_at_end = name == "{"
+        || name
+            .strip_suffix('{')
+            .is_some_and(|rest| rest.ends_with(char::is_whitespace));
+    !name.is_empty() && name.trim() == name && !name.contains(['\n', '\r']) && !brace_at_end
 }
 
 fn is_ancestor_in(joints: &[Joint], ancestor: usize, joint: usize) -> bool {
@@ -220,6 +236,9 @@ impl Skeleton {
             return Err(SkeletonError::RootHasParent(first.name.clone()));
         }
         for (index, joint) in joints.iter().enumerate() {
+            if !is_writable_name(&joint.name) {
+                return Err(SkeletonError::BadName(joint.name.clone()));
+            }
             if !joint.offset.is_finite() {
                 return Err(SkeletonError::NonFiniteOffset {
                     name: joint.name.clone(),
@@ -272,6 +291,10 @@ impl Skeleton {
                 });
             }
         }
+        // Canonical order: by parent joint (stable), which is the order the
+        // writer emits them in (each joint's End Sites right after its CHANNELS).
+        let mut end_sites = end_sites;
+        end_sites.sort_by_key(|s| s.parent);
         let mut skeleton = Skeleton {
             joints,
             end_sites,

@@ -99,6 +99,7 @@ pub fn read_bytes_with(bytes: &[u8], limits: &Limits) -> Result<Loaded, BvhError
             bytes,
             pos: 0,
             line: 1,
+            last_line: 1,
         },
         limits,
         warnings: Vec::new(),
@@ -119,6 +120,9 @@ struct Cursor<'a> {
     bytes: &'a [u8],
     pos: usize,
     line: usize,
+    /// Line of the last word or line content returned (for errors at the end
+    /// of the input, which name the last line that has content).
+    last_line: usize,
 }
 
 #[inline]
@@ -159,6 +163,7 @@ impl<'a> Cursor<'a> {
         if start == self.pos {
             None
         } else {
+            self.last_line = self.line;
             Some((&self.bytes[start..self.pos], self.line))
         }
     }
@@ -172,7 +177,11 @@ impl<'a> Cursor<'a> {
             }
             self.pos += 1;
         }
-        trim(&self.bytes[start..self.pos])
+        let content = trim(&self.bytes[start..self.pos]);
+        if !content.is_empty() {
+            self.last_line = self.line;
+        }
+        content
     }
 
     fn at_end(&mut self) -> bool {
@@ -214,12 +223,59 @@ fn keyword(word: &[u8], kw: &str) -> bool {
     word.eq_ignore_ascii_case(kw.as_bytes())
 }
 
+/// Powers of ten that are exact in f64.
+const POW10: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
+
+/// Fast path for plain decimals (`-12.345`): with a mantissa below 2^53 and
+/// at most 22 decimals, `mantissa / 10^decimals` is one correctly rounded
+/// IEEE division of two exact numbers, so it equals the correctly rounded
+/// value std's parser gives (Clinger's fast path). Anything else: `None`.
+#[inline]
+fn fast_decimal(word: &[u8]) -> Option<f64> {
+    let (negative, digits) = match word.first()? {
+        b'-' => (true, &word[1..]),
+        b'+' => (false, &word[1..]),
+        _ => (false, word),
+    };
+    let mut mantissa: u64 = 0;
+    let mut decimals = 0usize;
+    let mut seen_dot = false;
+    let mut any_digit = false;
+    for &b in digits {
+        match b {
+            b'0'..=b'9' => {
+                if mantissa >= (1 << 53) / 10 {
+                    return None;
+                }
+                mantissa = mantissa * 10 + u64::from(b - b'0');
+                any_digit = true;
+                if seen_dot {
+                    decimals += 1;
+                }
+            }
+            b'.' if !seen_dot => seen_dot = true,
+            _ => return None,
+        }
+    }
+    if !any_digit || decimals >= POW10.len() {
+        return None;
+    }
+    let v = mantissa as f64 / POW10[decimals];
+    Some(if negative { -v } else { v })
+}
+
 /// Parses one number; errors name the offending text.
 #[inline]
 fn number(word: &[u8]) -> Result<f64, SyntaxError> {
+    if let Some(v) = fast_decimal(word) {
+        return Ok(v);
+    }
     let s = std::str::from_utf8(word).map_err(|_| SyntaxError::NotANumber { text: text(word) })?;
-    // Rust accepts "inf", "NaN" and "infinity"; BVH numbers start with a digit,
-    // a sign or a dot, and we report the named non-finite values separately.
+    // Rust accepts "inf", "NaN" and "infinity"; they are reported as
+    // non-finite, like numbers that overflow.
     let v: f64 = s
         .parse()
         .map_err(|_| SyntaxError::NotANumber { text: text(word) })?;
@@ -239,6 +295,7 @@ enum Open {
     },
     EndSite {
         parent: usize,
+        line: usize,
         offset: Option<DVec3>,
     },
 }
@@ -264,7 +321,7 @@ impl Parser<'_, '_> {
         }
         let (root_kw, line) = self.cur.word().ok_or_else(|| {
             err(
-                self.cur.line,
+                self.cur.last_line,
                 SyntaxError::UnexpectedEnd {
                     inside: "the hierarchy (no ROOT)",
                 },
@@ -284,7 +341,7 @@ impl Parser<'_, '_> {
         let (kw, line) = self
             .cur
             .word()
-            .ok_or_else(|| err(self.cur.line, SyntaxError::MissingMotion))?;
+            .ok_or_else(|| err(self.cur.last_line, SyntaxError::MissingMotion))?;
         if keyword(kw, "ROOT") {
             let name = self.cur.rest_of_line();
             return Err(err(line, SyntaxError::MultipleRoots { name: text(name) }));
@@ -299,20 +356,25 @@ impl Parser<'_, '_> {
             ));
         }
         let skeleton = Skeleton::new(joints, end_sites).map_err(|e| {
-            // The parser already guarantees the structural invariants; the
-            // remaining one is a channel listed twice.
-            let line = match &e {
-                SkeletonError::DuplicateChannel { name, .. } => joint_lines
-                    .iter()
-                    .find(|(n, _)| n == name)
-                    .map(|&(_, l)| l)
-                    .unwrap_or(line),
-                _ => line,
+            // The parser checks names, channels and numbers itself; this maps
+            // whatever else the skeleton rejects to the joint's line.
+            let name = match &e {
+                SkeletonError::DuplicateChannel { name, .. }
+                | SkeletonError::NonFiniteOffset { name }
+                | SkeletonError::NotDepthFirst { name, .. }
+                | SkeletonError::SecondRoot { name, .. }
+                | SkeletonError::BadParent { name, .. }
+                | SkeletonError::BadName(name)
+                | SkeletonError::RootHasParent(name) => Some(name.clone()),
+                _ => None,
             };
+            let line = name
+                .and_then(|n| joint_lines.iter().find(|(j, _)| *j == n).map(|&(_, l)| l))
+                .unwrap_or(line);
             err(
                 line,
-                SyntaxError::DuplicateChannel {
-                    channel: e.to_string(),
+                SyntaxError::InvalidSkeleton {
+                    message: e.to_string(),
                 },
             )
         })?;
@@ -330,7 +392,13 @@ impl Parser<'_, '_> {
         if raw.is_empty() {
             return Err(err(line, SyntaxError::MissingName { keyword }));
         }
-        Ok(match std::str::from_utf8(raw) {
+        if raw == b"{"
+            || (raw.ends_with(b"{") && raw[..raw.len() - 1].ends_with(b" "))
+            || raw.ends_with(b"\t{")
+        {
+            return Err(err(line, SyntaxError::BadName { name: text(raw) }));
+        }
+        let name = match std::str::from_utf8(raw) {
             Ok(s) => s.to_owned(),
             Err(_) => {
                 self.warnings.push(Warning {
@@ -339,7 +407,11 @@ impl Parser<'_, '_> {
                 });
                 String::from_utf8_lossy(raw).into_owned()
             }
-        })
+        };
+        if !crate::skeleton::is_writable_name(&name) {
+            return Err(err(line, SyntaxError::BadName { name }));
+        }
+        Ok(name)
     }
 
     fn open_brace(&mut self, inside: &'static str) -> Result<(), BvhError> {
@@ -355,7 +427,10 @@ impl Parser<'_, '_> {
                     found: text(w),
                 },
             )),
-            None => Err(err(self.cur.line, SyntaxError::UnexpectedEnd { inside })),
+            None => Err(err(
+                self.cur.last_line,
+                SyntaxError::UnexpectedEnd { inside },
+            )),
         }
     }
 
@@ -446,7 +521,7 @@ impl Parser<'_, '_> {
         while let Some(top) = stack.last_mut() {
             let (word, line) = self.cur.word().ok_or_else(|| {
                 err(
-                    self.cur.line,
+                    self.cur.last_line,
                     SyntaxError::UnexpectedEnd {
                         inside: "the hierarchy (a block is not closed)",
                     },
@@ -552,6 +627,7 @@ impl Parser<'_, '_> {
                         self.open_brace("an End Site block")?;
                         stack.push(Open::EndSite {
                             parent: index,
+                            line,
                             offset: None,
                         });
                     } else if word == b"}" {
@@ -567,8 +643,9 @@ impl Parser<'_, '_> {
                     } else if keyword(word, "MOTION") {
                         return Err(err(
                             line,
-                            SyntaxError::UnexpectedEnd {
-                                inside: "the hierarchy (MOTION before every `}`)",
+                            SyntaxError::Expected {
+                                expected: "`}` (a block is still open)",
+                                found: text(word),
                             },
                         ));
                     } else {
@@ -581,7 +658,11 @@ impl Parser<'_, '_> {
                         ));
                     }
                 }
-                Open::EndSite { parent, offset } => {
+                Open::EndSite {
+                    parent,
+                    line: site_line,
+                    offset,
+                } => {
                     if keyword(word, "OFFSET") {
                         if offset.is_some() {
                             return Err(err(
@@ -596,7 +677,7 @@ impl Parser<'_, '_> {
                     } else if word == b"}" {
                         let Some(o) = *offset else {
                             return Err(err(
-                                line,
+                                *site_line,
                                 SyntaxError::MissingOffset {
                                     joint: format!("End Site of {}", joints[*parent].name),
                                 },
@@ -629,7 +710,11 @@ impl Parser<'_, '_> {
         display: &'static str,
     ) -> Result<(String, usize), BvhError> {
         let at_end = self.cur.at_end();
-        let line = self.cur.line;
+        let line = if at_end {
+            self.cur.last_line
+        } else {
+            self.cur.line
+        };
         if at_end {
             return Err(err(
                 line,
@@ -662,14 +747,20 @@ impl Parser<'_, '_> {
 
     fn motion(&mut self, skeleton: Skeleton) -> Result<Loaded, BvhError> {
         let (frames_text, frames_line) = self.header("frames", "`Frames: N`")?;
-        let frames: u64 = frames_text.parse().map_err(|_| {
-            err(
-                frames_line,
-                SyntaxError::BadFrameCount {
-                    text: frames_text.clone(),
-                },
-            )
-        })?;
+        let all_digits = !frames_text.is_empty() && frames_text.bytes().all(|b| b.is_ascii_digit());
+        let frames: u64 = match frames_text.parse() {
+            Ok(n) => n,
+            // A whole number too large for 64 bits is absurd, not malformed.
+            Err(_) if all_digits => u64::MAX,
+            Err(_) => {
+                return Err(err(
+                    frames_line,
+                    SyntaxError::BadFrameCount {
+                        text: frames_text.clone(),
+                    },
+                ));
+            }
+        };
         if frames > self.limits.max_frames {
             return Err(err(
                 frames_line,
@@ -717,7 +808,7 @@ impl Parser<'_, '_> {
                 Some((w, line)) => values.push(number(w).map_err(|e| err(line, e))?),
                 None => {
                     return Err(err(
-                        self.cur.line,
+                        self.cur.last_line,
                         SyntaxError::TooFewValues {
                             frames,
                             per_frame,
@@ -757,5 +848,56 @@ impl Parser<'_, '_> {
             clip,
             warnings: std::mem::take(&mut self.warnings),
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    #[test]
+    fn fast_path_edge_cases_match_std() {
+        for w in [
+            "0",
+            "-0",
+            "-0.00000",
+            "1.",
+            ".5",
+            "+3.25",
+            "176.38841",
+            "9007199254740991",
+            "0.0083333",
+            "1e5",
+            "-.0",
+            "12345678901234567890",
+        ] {
+            let ours = number(w.as_bytes()).unwrap();
+            let std: f64 = w.parse().unwrap();
+            assert_eq!(ours.to_bits(), std.to_bits(), "{w}");
+        }
+        for bad in [".", "-", "+", "1.2.3", "--1", "abc", ""] {
+            assert!(number(bad.as_bytes()).is_err(), "{bad}");
+        }
+        assert!(matches!(number(b"nan"), Err(SyntaxError::NonFinite { .. })));
+        assert!(matches!(
+            number(b"1e999"),
+            Err(SyntaxError::NonFinite { .. })
+        ));
+    }
+
+    proptest! {
+        #[test]
+        fn fast_decimal_agrees_with_std(int in 0u64..10_000_000_000, frac in 0u64..1_000_000_000_000, width in 0usize..13, neg in any::<bool>()) {
+            let text = if width == 0 {
+                format!("{}{int}", if neg { "-" } else { "" })
+            } else {
+                let f = format!("{frac:0>13}");
+                format!("{}{int}.{}", if neg { "-" } else { "" }, &f[..width])
+            };
+            let ours = number(text.as_bytes()).unwrap();
+            let std: f64 = text.parse().unwrap();
+            prop_assert_eq!(ours.to_bits(), std.to_bits(), "{}", text);
+        }
     }
 }

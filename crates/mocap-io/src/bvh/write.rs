@@ -69,7 +69,7 @@ fn write_hierarchy(s: &Skeleton, out: &mut String) {
             if Some(top) == joint.parent {
                 break;
             }
-            close_joint(s, top, open.len() - 1, out);
+            close_joint(open.len() - 1, out);
             open.pop();
         }
         let depth = open.len();
@@ -90,21 +90,21 @@ fn write_hierarchy(s: &Skeleton, out: &mut String) {
             let _ = write!(out, " {c}");
         }
         out.push('\n');
+        // End Sites first, then child joints: the order `Skeleton` keeps.
+        for site in s.end_sites_of(i) {
+            let o = s.end_sites()[site].offset;
+            let _ = writeln!(out, "{tabs}\tEnd Site");
+            let _ = writeln!(out, "{tabs}\t{{");
+            let _ = writeln!(out, "{tabs}\t\tOFFSET {} {} {}", o.x, o.y, o.z);
+            let _ = writeln!(out, "{tabs}\t}}");
+        }
         open.push(i);
     }
-    while let Some(top) = open.pop() {
-        close_joint(s, top, open.len(), out);
+    while open.pop().is_some() {
+        close_joint(open.len(), out);
     }
 }
 
-fn close_joint(s: &Skeleton, joint: usize, depth: usize, out: &mut String) {
-    let tabs = "\t".repeat(depth);
-    for site in s.end_sites_of(joint) {
-        let o = s.end_sites()[site].offset;
-        let _ = writeln!(out, "{tabs}\tEnd Site");
-        let _ = writeln!(out, "{tabs}\t{{");
-        let _ = writeln!(out, "{tabs}\t\tOFFSET {} {} {}", o.x, o.y, o.z);
-        let _ = writeln!(out, "{tabs}\t}}");
-    }
-    let _ = writeln!(out, "{tabs}}}");
+fn close_joint(depth: usize, out: &mut String) {
+    let _ = writeln!(out, "{}}}", "\t".repeat(depth));
 }
