@@ -390,7 +390,10 @@ impl ContactDetector for VelocityHeightDetector {
                     _ => merged.push(i),
                 }
             }
-            merged.retain(|i| i.len() >= min_len);
+            // A contact cut by the clip's first or last frame may be longer
+            // than it looks: the minimum duration applies to whole contacts.
+            let last = soles.frames.saturating_sub(1);
+            merged.retain(|i| i.len() >= min_len || i.start == 0 || i.end == last);
             merged
         });
         FootContacts {

@@ -16,9 +16,15 @@
 //! action foot lifts off (so standing before a jump is not part of it). The
 //! support foot `p_sup` is the other foot's plant during the swing; when the
 //! step has a flight, it is the foot that left the ground last (the paper's
-//! rule for jumps), which for a hop is the action foot itself. A step whose
-//! action foot has no earlier plant in the clip (it is in the air at the
-//! start) cannot have a `p_start` and is skipped.
+//! rule for jumps), which for a hop is the action foot itself.
+//!
+//! **Open steps.** When the action foot is already in the air at the clip's
+//! first frame, its previous plant was not captured: the step is kept (its
+//! support plant, landing, root velocity and motion are real, and the
+//! transition stage needs every step's root speed) with `p_start: None`, and
+//! the stages that need both stances (footprint patterns, blending) skip it
+//! ([`StepRecord::is_complete`]). A touch-down with no support plant at all
+//! cannot be a step and is counted as skipped.
 //!
 //! **Labels** come from the data, in this order: a flight of at least
 //! `min_flight_s` whose hips follow a ballistic arc (fitted vertical
@@ -27,8 +33,9 @@
 //! plus hop and the ordinary running flight); otherwise a height change of
 //! at least `stair_height` is a stair step; a step that barely moves is a
 //! step in place (`stand`); travel 60–120° from the body's facing is a side
-//! step, beyond 120° a backward walk; a body turn of `turn_deg` or more is a
-//! turn variant. Runs are steps with a running flight or with the hips faster
+//! step, beyond 120° a backward walk; an action-foot heading change of at
+//! least `turn_deg` at `turn_rate_deg_s` or more (the verified labels' 20°/s)
+//! is a turn variant. Runs are steps with a flight or with the hips faster
 //! than `run_speed`.
 
 use crate::contact::{FootContacts, Interval};
@@ -191,6 +198,7 @@ pub struct SegmentSettings {
     pub in_place_distance: f64,
     pub in_place_speed: f64,
     pub turn_deg: f64,
+    pub turn_rate_deg_s: f64,
 }
 
 impl Default for SegmentSettings {
@@ -206,7 +214,8 @@ impl Default for SegmentSettings {
             run_speed: 2.0,
             in_place_distance: 0.15,
             in_place_speed: 0.25,
-            turn_deg: 30.0,
+            turn_deg: 20.0,
+            turn_rate_deg_s: 20.0,
         }
     }
 }
@@ -295,7 +304,7 @@ pub fn wrap_deg(a: f64) -> f64 {
     a
 }
 
-/// Plants of both feet in time order (by start frame, left first on ties).
+/// Plants of both feet in time order (by start frame, then by end frame).
 pub fn plants(k: &ClipKinematics, contacts: &FootContacts, end_sites: [&[usize]; 2]) -> Vec<Plant> {
     let mut out = Vec::new();
     for (si, side) in [Side::Left, Side::Right].into_iter().enumerate() {
@@ -330,7 +339,9 @@ pub fn plants(k: &ClipKinematics, contacts: &FootContacts, end_sites: [&[usize];
             });
         }
     }
-    out.sort_by_key(|p| (p.frames.start, p.foot == Side::Right));
+    // Plants that start together (both feet down at the first frame) are
+    // ordered by lift-off: the stance that ends first is the older one.
+    out.sort_by_key(|p| (p.frames.start, p.frames.end, p.foot == Side::Right));
     out
 }
 
@@ -420,8 +431,9 @@ pub struct StepRecord {
     pub p_sup: Plant,
     /// The support foot's frame (from `p_sup`).
     pub support_frame: SupportFrame,
-    /// Action foot before and after, in the support frame.
-    pub p_start: LocalPlant,
+    /// Action foot before (`None` for an open step: its plant is before
+    /// the clip's first frame) and after, in the support frame.
+    pub p_start: Option<LocalPlant>,
     pub p_end: LocalPlant,
     /// Mean root (hips) velocity over the step, support frame, m/s.
     pub root_velocity: DVec3,
@@ -431,15 +443,17 @@ pub struct StepRecord {
     pub flights: Vec<Interval>,
     pub takeoff: Feet,
     pub landing: Feet,
-    /// `p_end.y − p_start.y`, metres.
+    /// `p_end.y − p_start.y` (support plant for open steps), metres.
     pub height_change: f64,
     /// Direction of travel relative to the body's facing, degrees
     /// (0 forward, +90 left, ±180 backward).
     pub travel_deg: f64,
-    /// Change of the body's facing over the step, degrees (+ = left).
+    /// Heading change of the action foot from `p_start` to `p_end` (the
+    /// body's facing change over the step for open steps), degrees, + = left.
     pub turn_deg: f64,
-    /// Horizontal distance between `p_start` and `p_end`, metres.
-    pub stride: f64,
+    /// Horizontal distance between `p_start` and `p_end`, metres (`None` for
+    /// open steps).
+    pub stride: Option<f64>,
     pub motion: StepMotion,
 }
 
@@ -503,7 +517,7 @@ pub struct StepSpan {
     pub support: Side,
     pub action: Side,
     pub p_sup: Plant,
-    pub p_start: Plant,
+    pub p_start: Option<Plant>,
     pub p_end: Plant,
     pub takeoff: Feet,
     pub landing: Feet,
@@ -604,10 +618,7 @@ pub fn segment(
                 (s.other(), s)
             }
         };
-        let Some(p_start) = last_before(action, ev.first).copied() else {
-            skipped += 1;
-            continue;
-        };
+        let p_start = last_before(action, ev.first).copied();
         let end_start = match ev.feet {
             Feet::One(_) => ev.first,
             Feet::Both => {
@@ -623,7 +634,13 @@ pub fn segment(
             continue;
         };
         let p_sup = if support == action {
-            p_start
+            match p_start {
+                Some(p) => p,
+                None => {
+                    skipped += 1;
+                    continue;
+                }
+            }
         } else {
             match last_before(support, ev.first) {
                 Some(p) => *p,
@@ -633,11 +650,16 @@ pub fn segment(
                 }
             }
         };
-        let liftoff = p_start.frames.end + 1;
         let prev = if i > 0 { evs[i - 1].last } else { 0 };
-        let start = prev
-            .max(liftoff.saturating_sub(preroll))
-            .min(liftoff.saturating_sub(1));
+        let start = match p_start {
+            Some(p) => {
+                let liftoff = p.frames.end + 1;
+                prev.max(liftoff.saturating_sub(preroll))
+                    .min(liftoff.saturating_sub(1))
+            }
+            // Open step: the action foot is in the air from the first frame.
+            None => prev,
+        };
         let end = ev.last;
         let frames = Interval { start, end };
         let flights: Vec<Interval> = all_flights
@@ -661,11 +683,24 @@ pub fn segment(
         } else {
             0.0
         };
-        let turn_deg = wrap_deg(yaw_deg(k.facing(end)) - yaw_deg(k.facing(start)));
-        let height_change = p_end.position.y - p_start.position.y;
-        let mut stride_v = p_end.position - p_start.position;
-        stride_v.y = 0.0;
-        let stride = stride_v.length();
+        let (turn_deg, turn_time) = match p_start {
+            Some(p) => (
+                wrap_deg(p_end.heading_deg - p.heading_deg),
+                (p_end.frames.start - p.frames.start) as f64 * dt,
+            ),
+            None => (
+                wrap_deg(yaw_deg(k.facing(end)) - yaw_deg(k.facing(start))),
+                duration,
+            ),
+        };
+        let turn_rate = turn_deg.abs() / turn_time.max(dt);
+        let turning = turn_deg.abs() >= settings.turn_deg && turn_rate >= settings.turn_rate_deg_s;
+        let height_change = p_end.position.y - p_start.unwrap_or(p_sup).position.y;
+        let stride = p_start.map(|p| {
+            let mut v = p_end.position - p.position;
+            v.y = 0.0;
+            v.length()
+        });
         let flight_s = flight.map_or(0.0, |f| f.len() as f64 * dt);
         let rise = flight.map_or(0.0, |f| {
             (f.start..=f.end)
@@ -673,56 +708,42 @@ pub fn segment(
                 .fold(f64::NEG_INFINITY, f64::max)
                 - k.hips_position(f.start.saturating_sub(1)).y
         });
-        let label = if flight.is_some() && ballistic {
-            match (takeoff, landing) {
-                (Feet::Both, Feet::Both) => StepLabel::JumpTwoFeet,
-                (Feet::One(_), Feet::Both) => StepLabel::JumpOneFoot,
-                (Feet::Both, Feet::One(_)) => StepLabel::JumpLandOneFoot,
-                (Feet::One(t), Feet::One(l)) if t == l => StepLabel::Hop,
-                (Feet::One(_), Feet::One(_)) => {
-                    if flight_s >= settings.leap_flight_s || rise >= settings.leap_rise {
-                        StepLabel::Leap
-                    } else {
-                        StepLabel::Run
-                    }
-                }
-            }
-        } else {
-            let running = (flight.is_some()
-                && matches!((takeoff, landing), (Feet::One(t), Feet::One(l)) if t != l))
-                || speed > settings.run_speed;
-            if height_change >= settings.stair_height {
-                StepLabel::StairUp
-            } else if height_change <= -settings.stair_height {
-                StepLabel::StairDown
-            } else if !running
-                && stride < settings.in_place_distance
-                && speed < settings.in_place_speed
-            {
-                StepLabel::Stand
-            } else if !running && travel_deg.abs() > 120.0 && speed > settings.in_place_speed {
-                StepLabel::WalkBack
-            } else if travel_deg.abs() >= 60.0
-                && travel_deg.abs() <= 120.0
-                && speed > settings.in_place_speed
-            {
-                StepLabel::SideStep
-            } else if running {
-                if turn_deg.abs() >= settings.turn_deg {
-                    StepLabel::RunTurn
-                } else {
-                    StepLabel::Run
-                }
-            } else if turn_deg.abs() >= settings.turn_deg {
-                StepLabel::WalkTurn
-            } else {
-                StepLabel::Walk
-            }
+        // Jump-type behaviours: a ballistic flight involving both feet, or
+        // from one foot to the same foot, or a long one from foot to foot.
+        let jump = match (flight.is_some() && ballistic, takeoff, landing) {
+            (false, _, _) => None,
+            (true, Feet::Both, Feet::Both) => Some(StepLabel::JumpTwoFeet),
+            (true, Feet::One(_), Feet::Both) => Some(StepLabel::JumpOneFoot),
+            (true, Feet::Both, Feet::One(_)) => Some(StepLabel::JumpLandOneFoot),
+            (true, Feet::One(t), Feet::One(l)) if t == l => Some(StepLabel::Hop),
+            (true, Feet::One(_), Feet::One(_)) => (flight_s >= settings.leap_flight_s
+                || rise >= settings.leap_rise)
+                .then_some(StepLabel::Leap),
         };
-        let label = if label == StepLabel::Run && turn_deg.abs() >= settings.turn_deg {
-            StepLabel::RunTurn
+        let running = flight.is_some() || speed > settings.run_speed;
+        let moving = speed > settings.in_place_speed;
+        let label = if let Some(j) = jump {
+            j
+        } else if height_change >= settings.stair_height {
+            StepLabel::StairUp
+        } else if height_change <= -settings.stair_height {
+            StepLabel::StairDown
+        } else if !running && !moving && stride.is_none_or(|s| s < settings.in_place_distance) {
+            StepLabel::Stand
+        } else if moving && (60.0..=120.0).contains(&travel_deg.abs()) {
+            StepLabel::SideStep
+        } else if !running && moving && travel_deg.abs() > 120.0 {
+            StepLabel::WalkBack
+        } else if running {
+            if turning {
+                StepLabel::RunTurn
+            } else {
+                StepLabel::Run
+            }
+        } else if turning {
+            StepLabel::WalkTurn
         } else {
-            label
+            StepLabel::Walk
         };
         steps.push(StepSpan {
             frames,
@@ -759,6 +780,13 @@ fn clip_interval(i: &Interval, within: &Interval) -> Option<Interval> {
         start: start - within.start,
         end: end - within.start,
     })
+}
+
+impl StepRecord {
+    /// True when both stances of the action foot were captured.
+    pub fn is_complete(&self) -> bool {
+        self.p_start.is_some()
+    }
 }
 
 /// Builds the full record of a step of `clip` (metres, Y up).
@@ -814,8 +842,11 @@ pub fn record(
             .filter_map(|i| clip_interval(i, &span.frames))
             .collect(),
     };
-    let mut stride = span.p_end.position - span.p_start.position;
-    stride.y = 0.0;
+    let stride = span.p_start.map(|p| {
+        let mut v = span.p_end.position - p.position;
+        v.y = 0.0;
+        v.length()
+    });
     StepRecord {
         id,
         clip: clip_name.to_owned(),
@@ -828,7 +859,7 @@ pub fn record(
         action: span.action,
         p_sup: span.p_sup,
         support_frame: frame,
-        p_start: local_plant(&frame, &span.p_start, start),
+        p_start: span.p_start.map(|p| local_plant(&frame, &p, start)),
         p_end: local_plant(&frame, &span.p_end, start),
         root_velocity: frame.dir_to_local(velocity),
         contacts: step_contacts,
@@ -839,10 +870,10 @@ pub fn record(
             .collect(),
         takeoff: span.takeoff,
         landing: span.landing,
-        height_change: span.p_end.position.y - span.p_start.position.y,
+        height_change: span.p_end.position.y - span.p_start.unwrap_or(span.p_sup).position.y,
         travel_deg: span.travel_deg,
         turn_deg: span.turn_deg,
-        stride: stride.length(),
+        stride,
         motion,
     }
 }

@@ -1,6 +1,7 @@
 //! Subcommands of `stepwise`.
 
 mod convert;
+pub mod db;
 mod inspect;
 
 use clap::{Parser, Subcommand};
@@ -22,6 +23,12 @@ enum Command {
     Inspect(inspect::Args),
     /// Rewrite a BVH clip, optionally resampled and/or scaled to metres.
     Convert(convert::Args),
+    /// Build the step database of one skeleton set from the capture folder.
+    BuildDb(db::BuildArgs),
+    /// Print the summary of a step database.
+    DbInfo(db::InfoArgs),
+    /// Write the footprints (every plant of either foot) of a real clip.
+    Footprints(db::FootprintArgs),
 }
 
 /// Options that say how to read a clip's skeleton when detection is not enough.
@@ -71,6 +78,9 @@ pub fn run(cli: Cli) -> CliResult {
     match cli.command {
         Command::Inspect(a) => inspect::run(a),
         Command::Convert(a) => convert::run(a),
+        Command::BuildDb(a) => db::build(a),
+        Command::DbInfo(a) => db::info(a),
+        Command::Footprints(a) => db::footprints(a),
     }
 }
 

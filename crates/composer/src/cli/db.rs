@@ -1,0 +1,129 @@
+//! `stepwise build-db`, `stepwise db-info` and `stepwise footprints`.
+
+use super::CliResult;
+use mocap_io::FootJoints;
+use std::path::PathBuf;
+use step_db::build::{BuildOptions, build_and_save};
+use step_db::contact::{ContactDetector, SoleTracks, VelocityHeightDetector};
+use step_db::db::StepDatabase;
+use step_db::footprint::{Footprint, FootprintFile};
+use step_db::steps::{ClipKinematics, plants};
+
+#[derive(Debug, clap::Args)]
+pub struct BuildArgs {
+    /// The capture folder (default: $STEPWISE_MOCAP, else ../shared/mocap).
+    #[arg(long, value_name = "DIR")]
+    mocap: Option<PathBuf>,
+    /// The skeleton set (a subfolder of the capture folder).
+    #[arg(long, default_value = "cmu-deepmimic")]
+    set: String,
+    /// Output file: `.ron` for RON, anything else binary
+    /// (default: out/SET.stepdb).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// A data manifest (RON) instead of the committed one for the shared data.
+    #[arg(long, value_name = "FILE")]
+    manifest: Option<PathBuf>,
+}
+
+/// Builds a database; shared with `cargo xtask build-db`.
+pub fn build(args: BuildArgs) -> CliResult {
+    let dir = mocap_io::data::mocap_dir(args.mocap.as_deref()).map_err(|e| e.to_string())?;
+    let mut opts = BuildOptions::new(&dir, &args.set).map_err(|e| e.to_string())?;
+    if let Some(m) = &args.manifest {
+        opts.manifest = step_db::manifest::DataManifest::read(m).map_err(|e| e.to_string())?;
+    }
+    opts.progress = true;
+    let out = args
+        .out
+        .unwrap_or_else(|| PathBuf::from("out").join(format!("{}.stepdb", args.set)));
+    if let Some(parent) = out.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent).map_err(|e| format!("{}: {e}", parent.display()))?;
+    }
+    let (db, report) = build_and_save(&opts, &out)?;
+    for w in &report.warnings {
+        eprintln!("warning: {w}");
+    }
+    print!("{}", report.table(&db));
+    println!("wrote {} ({} steps)", out.display(), db.steps.len());
+    Ok(())
+}
+
+#[derive(Debug, clap::Args)]
+pub struct InfoArgs {
+    /// A database written by `stepwise build-db`.
+    db: PathBuf,
+}
+
+pub fn info(args: InfoArgs) -> CliResult {
+    let db = StepDatabase::load(&args.db).map_err(|e| e.to_string())?;
+    print!("{}", db.summary());
+    Ok(())
+}
+
+#[derive(Debug, clap::Args)]
+pub struct FootprintArgs {
+    /// A BVH clip.
+    clip: PathBuf,
+    /// Where to write the footprints (`.json` or `.ron`).
+    #[arg(long)]
+    out: PathBuf,
+    #[command(flatten)]
+    skeleton: super::SkeletonArgs,
+}
+
+/// The footprints of a real clip: one per plant of either foot, in time order.
+pub fn footprints_of(clip: &mocap_io::Clip, feet: FootJoints) -> Vec<Footprint> {
+    let k = ClipKinematics::new(clip, feet);
+    let soles = SoleTracks::from_positions(clip, &feet, &k.positions);
+    let contacts = VelocityHeightDetector::default().detect(&soles);
+    let s = clip.skeleton();
+    let sites = |ankle: usize| -> Vec<usize> {
+        (0..s.end_sites().len())
+            .filter(|&e| s.is_ancestor(ankle, s.end_sites()[e].parent))
+            .collect()
+    };
+    let (l, r) = (sites(feet.left.ankle), sites(feet.right.ankle));
+    plants(&k, &contacts, [&l, &r])
+        .into_iter()
+        .map(|p| Footprint {
+            foot: p.foot,
+            position: p.position.to_array(),
+            heading_deg: p.heading_deg,
+            behaviour: None,
+            time: Some(p.frames.start as f64 * clip.frame_time()),
+        })
+        .collect()
+}
+
+pub fn footprints(args: FootprintArgs) -> CliResult {
+    let mut clip = super::load(&args.clip)?;
+    let summary = mocap_io::summary::summarize(&clip, &args.skeleton.summary_options());
+    if let Some(e) = &summary.feet_error {
+        return Err(format!("{}: {e}", args.clip.display()));
+    }
+    if summary.up_axis.as_deref() != Some("+Y") {
+        return Err(format!(
+            "{}: up axis is {}; footprints need a Y-up clip",
+            args.clip.display(),
+            summary.up_axis.as_deref().unwrap_or("unknown")
+        ));
+    }
+    clip.scale_lengths(summary.metres_per_unit)
+        .map_err(|e| format!("{}: {e}", args.clip.display()))?;
+    let feet = match &args.skeleton.feet {
+        Some(m) => FootJoints::from_mapping(clip.skeleton(), m),
+        None => FootJoints::detect(clip.skeleton()),
+    }
+    .map_err(|e| format!("{}: {e}", args.clip.display()))?;
+    let file = FootprintFile {
+        footprints: footprints_of(&clip, feet),
+    };
+    file.write(&args.out).map_err(|e| e.to_string())?;
+    eprintln!(
+        "wrote {} ({} footprints)",
+        args.out.display(),
+        file.footprints.len()
+    );
+    Ok(())
+}
