@@ -5,6 +5,10 @@
 //!   hips height, warnings), or the error that stops a clip from loading.
 //! - `cargo xtask import-labels [--mocap DIR]`: regenerate
 //!   `data/mocap-manifest.ron` from the capture folder's verified `labels.csv`.
+//! - `cargo xtask build-db [--mocap DIR] [--set NAME] [--out FILE]`: build the
+//!   step database of one set (default: every set of the committed manifest,
+//!   into `out/SET.stepdb`) with `step_db::build::build_and_save`, the same
+//!   function `stepwise build-db` calls.
 //! - `cargo xtask contacts-report [--mocap DIR]`: detected touch-downs and
 //!   airborne phases per clip beside the verified counts of labels.csv.
 
@@ -21,12 +25,13 @@ fn main() -> ExitCode {
             let dir = mocap_io::data::mocap_dir(d.as_deref()).map_err(|e| e.to_string())?;
             import_labels(&dir)
         }),
+        Some("build-db") => build_db(&args[1..]),
         Some("contacts-report") => mocap_arg(&args[1..]).and_then(|d| {
             let dir = mocap_io::data::mocap_dir(d.as_deref()).map_err(|e| e.to_string())?;
             contacts::report(&dir)
         }),
         _ => Err(
-            "usage: cargo xtask data-report|contacts-report|import-labels [--mocap DIR]".to_owned(),
+            "usage: cargo xtask data-report|contacts-report|import-labels [--mocap DIR] | build-db [--mocap DIR] [--set NAME] [--out FILE]".to_owned(),
         ),
     };
     match result {
@@ -104,5 +109,54 @@ fn import_labels(dir: &std::path::Path) -> Result<(), String> {
     mocap_io::atomic::write_atomic(&out, body.as_bytes())
         .map_err(|e| format!("{}: {e}", out.display()))?;
     println!("wrote {} ({} clips)", out.display(), manifest.clips.len());
+    Ok(())
+}
+
+fn build_db(args: &[String]) -> Result<(), String> {
+    let mut mocap = None;
+    let mut set = None;
+    let mut out = None;
+    let mut it = args.iter();
+    while let Some(flag) = it.next() {
+        let value = it
+            .next()
+            .ok_or_else(|| format!("{flag} needs a value"))?
+            .clone();
+        match flag.as_str() {
+            "--mocap" => mocap = Some(PathBuf::from(value)),
+            "--set" => set = Some(value),
+            "--out" => out = Some(PathBuf::from(value)),
+            other => return Err(format!("unknown option {other}")),
+        }
+    }
+    let dir = mocap_io::data::mocap_dir(mocap.as_deref()).map_err(|e| e.to_string())?;
+    let sets = match set {
+        Some(s) => vec![s],
+        None => step_db::manifest::DataManifest::shared()
+            .map_err(|e| e.to_string())?
+            .sets(),
+    };
+    if out.is_some() && sets.len() > 1 {
+        return Err("--out needs --set".into());
+    }
+    let manifest_dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let root = manifest_dir.parent().unwrap_or(manifest_dir);
+    for set in sets {
+        let path = out
+            .clone()
+            .unwrap_or_else(|| root.join("out").join(format!("{set}.stepdb")));
+        if let Some(parent) = path.parent() {
+            std::fs::create_dir_all(parent).map_err(|e| format!("{}: {e}", parent.display()))?;
+        }
+        let mut opts = step_db::build::BuildOptions::new(&dir, &set).map_err(|e| e.to_string())?;
+        opts.progress = true;
+        let (db, report) = step_db::build::build_and_save(&opts, &path)?;
+        for w in &report.warnings {
+            eprintln!("warning: {w}");
+        }
+        println!("== {set}");
+        print!("{}", report.table(&db));
+        println!("wrote {} ({} steps)", path.display(), db.steps.len());
+    }
     Ok(())
 }

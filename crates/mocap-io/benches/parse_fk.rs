@@ -4,7 +4,8 @@
 //! - `parse/largest_shared_clip`: our `bvh::read_bytes` against
 //!   `bvh_anim::from_bytes` on the largest `.bvh` under the mocap folder
 //!   (found by size at run time; `cmu-hahne/01_01.bvh`, ~2 MB), throughput in
-//!   bytes.
+//!   bytes. `ours_with_poses` also builds the clip's quaternion poses, which
+//!   `read_bytes` leaves for first use (bvh_anim has no such step).
 //! - `parse/synthetic_50mb`: the same two readers on a ~50 MB BVH built in
 //!   memory from that clip: its hierarchy, then its motion lines repeated until
 //!   the text reaches 50 MB, with `Frames:` adjusted. Flat sampling, 10
@@ -100,6 +101,19 @@ fn synthetic(bytes: &[u8], frames: usize, target: usize) -> Result<Vec<u8>, Stri
 fn ours_vs_bvh_anim(group: &mut BenchmarkGroup<'_, WallTime>, bytes: &[u8]) {
     group.throughput(Throughput::Bytes(bytes.len() as u64));
     group.bench_function("ours", |b| b.iter(|| bvh::read_bytes(black_box(bytes))));
+    // Poses (quaternions) are built lazily; this variant includes building
+    // them, i.e. everything a caller that runs FK afterwards pays.
+    group.bench_function("ours_with_poses", |b| {
+        b.iter(|| {
+            let loaded = bvh::read_bytes(black_box(bytes));
+            if let Ok(l) = &loaded
+                && l.clip.frame_count() > 0
+            {
+                black_box(l.clip.frame_rotations(0));
+            }
+            loaded
+        })
+    });
     group.bench_function("bvh_anim", |b| {
         b.iter(|| bvh_anim::from_bytes(black_box(bytes)))
     });
