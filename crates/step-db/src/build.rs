@@ -96,9 +96,12 @@ pub struct BuildReport {
     /// Original steps per manifest segment label.
     pub per_manifest_label: BTreeMap<String, usize>,
     pub disagreements: Vec<Disagreement>,
-    /// Touch-downs that could not become a step (the foot was in the air
-    /// when the clip starts).
+    /// Touch-downs that could not become a step (no support plant: e.g. a
+    /// hop whose take-off is before the clip's first frame).
     pub partial_steps: usize,
+    /// Original steps whose action foot was in the air at the clip's first
+    /// frame (`p_start: None`).
+    pub open_steps: usize,
     /// Reader warnings, as "file: message".
     pub warnings: Vec<String>,
     /// Largest bone-length difference between mirrored partners, metres.
@@ -130,9 +133,10 @@ impl BuildReport {
         }
         let _ = writeln!(
             o,
-            "\nclips used: {}, skipped: {}; touch-downs without an earlier plant (not steps): {}",
+            "\nclips used: {}, skipped: {}; open steps (action foot airborne at the clip's start, no p_start): {}; touch-downs that are no step (no support plant): {}",
             db.build.sources.len(),
             db.build.skipped.len(),
+            self.open_steps,
             self.partial_steps
         );
         for s in &db.build.skipped {
@@ -424,6 +428,7 @@ pub fn build_database_with(
         let mut source = p.source.clone();
         source.steps = spans.len();
         sources.push(source);
+        report.open_steps += spans.iter().filter(|s| s.p_start.is_none()).count();
         for (span, mspan) in spans.iter().zip(&mspans) {
             let label = manifest_label(entry.as_ref(), span);
             if let Some(l) = &label {
