@@ -84,7 +84,7 @@ pub enum DbError {
         path: String,
         source: std::io::Error,
     },
-    #[error("{path}: not a stepwise step database (wrong magic bytes)")]
+    #[error("{path}: not a stepwise step database (neither the binary header nor RON with a `format_version`)")]
     NotADatabase { path: String },
     #[error(
         "{path}: written by database format version {found}; this stepwise reads version {expected}. Rebuild it with `stepwise build-db` (or `cargo xtask build-db`)"
@@ -162,10 +162,9 @@ impl StepDatabase {
 
     /// Decodes the RON encoding.
     pub fn from_ron(text: &str, path: &str) -> Result<StepDatabase, DbError> {
-        let version: VersionOnly = ron::from_str(text).map_err(|e| DbError::Decode {
-            path: path.into(),
-            message: e.to_string(),
-        })?;
+        // Anything without a top-level `format_version` is not one of ours.
+        let version: VersionOnly =
+            ron::from_str(text).map_err(|_| DbError::NotADatabase { path: path.into() })?;
         if version.format_version != FORMAT_VERSION {
             return Err(DbError::Version {
                 path: path.into(),
@@ -232,14 +231,15 @@ impl StepDatabase {
         })
     }
 
-    /// Loads a database written by [`StepDatabase::save`].
+    /// Loads a database written by [`StepDatabase::save`]. A binary database
+    /// is recognised by its header whatever the file is called.
     pub fn load(path: &Path) -> Result<StepDatabase, DbError> {
         let shown = path.display().to_string();
         let bytes = std::fs::read(path).map_err(|source| DbError::Io {
             path: shown.clone(),
             source,
         })?;
-        if is_ron(path) {
+        if is_ron(path) && !bytes.starts_with(MAGIC) {
             let text = String::from_utf8(bytes).map_err(|_| DbError::Decode {
                 path: shown.clone(),
                 message: "not UTF-8 text".into(),

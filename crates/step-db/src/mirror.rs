@@ -15,8 +15,12 @@
 //! 3. local rotations and translations are recovered from the new world
 //!    transforms.
 //!
-//! Bone lengths must match between partners (they do in the shared data; the
-//! largest mismatch is reported by [`MirrorMap::asymmetry`]).
+//! Joints without position channels keep their rest offsets, so the mirrored
+//! clip uses the same skeleton and can be written as BVH. Where partner bones
+//! differ in length (the CMU subject of `cmu-hahne/` by up to 1.6 cm; the
+//! other shared skeletons by under 0.3 mm), the mirrored joint positions
+//! differ from the exact reflection by about that much; the largest
+//! mismatch is [`MirrorMap::asymmetry`].
 
 use glam::{DMat3, DQuat, DVec3};
 use mocap_io::fk::Pose;
@@ -261,13 +265,19 @@ impl MirrorMap {
                     Some(p) => {
                         let inv = world_rot[p].inverse();
                         let t = inv * (world_pos[j] - world_pos[p]);
-                        // Keep a constant offset exactly when it is one.
-                        let t =
-                            if (t - joint.offset).length() < 1e-9 * (1.0 + joint.offset.length()) {
-                                joint.offset
-                            } else {
-                                t
-                            };
+                        // A joint without position channels keeps its rest
+                        // offset: the mirrored clip must be writable with the
+                        // same skeleton. Where partner bones differ in length
+                        // (CMU subjects), the mirrored joints are off the exact
+                        // reflection by that difference. Animated translations
+                        // keep their exact values; constant ones their offset.
+                        let t = if !joint.has_position_channels()
+                            || (t - joint.offset).length() < 1e-9 * (1.0 + joint.offset.length())
+                        {
+                            joint.offset
+                        } else {
+                            t
+                        };
                         translations.push(t);
                         rotations.push((inv * world_rot[j]).normalize());
                     }

@@ -2,8 +2,9 @@
 //!
 //! **Plants.** Each contact interval of a foot is one plant. Its position is
 //! the point on the ground under the ankle: the ankle's mean horizontal
-//! position over the middle half of the contact, at the height of the
-//! foot's lowest sole point during the contact. Its heading is the yaw of
+//! position over the middle half of the contact (for a contact cut by the
+//! clip's ends: over its frames with the ankle within 1 cm of its lowest),
+//! at the height of the foot's lowest sole point during the contact. Its heading is the yaw of
 //! the ankle → toe direction over the same frames (0° = +Z, 90° = +X).
 //!
 //! **Events.** Touch-downs of either foot; touch-downs of both feet within
@@ -50,6 +51,8 @@ pub struct Plant {
     pub foot: Side,
     /// Contact frames.
     pub frames: Interval,
+    /// True when the contact is cut by the clip's first or last frame.
+    pub truncated: bool,
     /// The ground point under the ankle (metres).
     pub position: DVec3,
     /// Yaw of the ankle → toe direction, degrees (forward = (sin h, 0, cos h)).
@@ -310,13 +313,28 @@ pub fn plants(k: &ClipKinematics, contacts: &FootContacts, end_sites: [&[usize];
     for (si, side) in [Side::Left, Side::Right].into_iter().enumerate() {
         for &interval in contacts.foot(side) {
             let len = interval.len();
-            let a = interval.start + len / 4;
-            let b = (interval.start + (3 * len) / 4).max(a).min(interval.end);
-            let n = (b - a + 1) as f64;
+            let truncated = interval.start == 0 || interval.end + 1 >= k.frames;
+            // Representative frames: the middle half of a whole contact; for a
+            // contact cut by the clip's ends (only its heel-strike or toe-off
+            // is visible), the frames where the ankle is within 1 cm of its
+            // lowest, i.e. closest to flat-footed.
+            let frames: Vec<usize> = if truncated {
+                let lowest = (interval.start..=interval.end)
+                    .map(|f| k.ankle(side, f).y)
+                    .fold(f64::INFINITY, f64::min);
+                (interval.start..=interval.end)
+                    .filter(|&f| k.ankle(side, f).y <= lowest + 0.01)
+                    .collect()
+            } else {
+                let a = interval.start + len / 4;
+                let b = (interval.start + (3 * len) / 4).max(a).min(interval.end);
+                (a..=b).collect()
+            };
+            let n = frames.len().max(1) as f64;
             let mut ankle = DVec3::ZERO;
             let mut toe = DVec3::ZERO;
             let mut dir = DVec3::ZERO;
-            for f in a..=b {
+            for &f in &frames {
                 let (an, to) = (k.ankle(side, f), k.toe(side, f));
                 ankle += an;
                 toe += to;
@@ -332,6 +350,7 @@ pub fn plants(k: &ClipKinematics, contacts: &FootContacts, end_sites: [&[usize];
             out.push(Plant {
                 foot: side,
                 frames: interval,
+                truncated,
                 position: DVec3::new(ankle.x, ground, ankle.z),
                 heading_deg: yaw_deg(dir),
                 ankle,
