@@ -229,26 +229,25 @@ fn prepare(opts: &BuildOptions, rel: &str, report: &mut BuildReport) -> Result<P
         report.warnings.push(format!("{rel}: {w}"));
     }
     let mut clip = loaded.clip;
-    let summary = mocap_io::summary::summarize(
-        &clip,
-        &mocap_io::summary::SummaryOptions {
-            unit: opts.unit,
-            feet: None,
-        },
-    );
-    if let Some(e) = &summary.feet_error {
-        return Err(format!("feet not found: {e}"));
+    // Only what the build needs of `mocap_io::summary` (which also computes
+    // speeds and percentiles for `stepwise inspect`).
+    let feet = FootJoints::detect(clip.skeleton()).map_err(|e| format!("feet not found: {e}"))?;
+    let unit = match opts.unit {
+        Some(u) => u,
+        None => mocap_io::units::leg_length(clip.skeleton(), &feet)
+            .and_then(LengthUnit::from_leg_length)
+            .ok_or("cannot tell the length unit from the leg; pass one explicitly")?,
+    };
+    match mocap_io::units::detect_up_axis(&clip, &feet) {
+        Some(up) if up.axis == mocap_io::Axis::Y && up.positive => {}
+        other => {
+            return Err(format!(
+                "up axis is {}, the database needs +Y (convert the clip first)",
+                other.map_or("unknown".to_owned(), |u| u.to_string())
+            ));
+        }
     }
-    if summary.up_axis.as_deref() != Some("+Y") {
-        return Err(format!(
-            "up axis is {}, the database needs +Y (convert the clip first)",
-            summary.up_axis.as_deref().unwrap_or("unknown")
-        ));
-    }
-    if opts.unit.is_none() && summary.leg_length_m.is_none() {
-        return Err("cannot tell the length unit; pass one explicitly".into());
-    }
-    clip.scale_lengths(summary.metres_per_unit)
+    clip.scale_lengths(unit.metres_per_unit())
         .map_err(|e| e.to_string())?;
     if clip.frame_count() < 3 {
         return Err(format!("only {} frames", clip.frame_count()));
@@ -260,7 +259,7 @@ fn prepare(opts: &BuildOptions, rel: &str, report: &mut BuildReport) -> Result<P
             sha256: hex(&Sha256::digest(&bytes)),
             frames: clip.frame_count(),
             fps: clip.nominal_fps(),
-            unit: summary.unit,
+            unit,
             steps: 0,
         },
         clip,
@@ -413,18 +412,17 @@ pub fn build_database_with(
         let mk = ClipKinematics::new(&mirrored, feet);
         let mcontacts: FootContacts = contacts.swapped();
         let mplants = steps::plants(&mk, &mcontacts, [&sites[0], &sites[1]]);
-        let (mspans, _) = steps::segment(&mk, &mcontacts, &mplants, &opts.segmentation);
-        if mspans.len() != spans.len() {
+        let Some(mspans) = spans
+            .iter()
+            .map(|s| s.mirrored(&mplants))
+            .collect::<Option<Vec<StepSpan>>>()
+        else {
             skipped.push(SkippedClip {
                 path: p.path.clone(),
-                reason: format!(
-                    "mirrored clip gave {} steps instead of {}",
-                    mspans.len(),
-                    spans.len()
-                ),
+                reason: "the mirrored clip's plants do not match the original's".into(),
             });
             continue;
-        }
+        };
         let mut source = p.source.clone();
         source.steps = spans.len();
         sources.push(source);

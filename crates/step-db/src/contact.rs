@@ -21,8 +21,10 @@
 //! platform or stair tread far above the floor is in contact, and a foot
 //! that is low but moving is not.
 //!
-//! Hysteresis: once in contact, a foot stays in contact while the looser
-//! thresholds (`release_factor` × the speed limits, `+ release_height`) hold.
+//! Hysteresis: a contact starts where the strict test holds for
+//! `velocity_half_window_s` in a row (so one borderline sample at a high
+//! frame rate cannot start it), and lasts while the looser thresholds
+//! (`release_factor` × the speed limits, `+ release_height`) hold.
 //! Then gaps up to `max_gap_s` are filled and contacts shorter than
 //! `min_contact_s` are dropped.
 
@@ -372,13 +374,27 @@ impl ContactDetector for VelocityHeightDetector {
         let s = &self.settings;
         let dt = soles.frame_time;
         let max_gap = frames_for(s.max_gap_s, dt);
+        let enter = frames_for(s.velocity_half_window_s, dt).max(1);
         let min_len = frames_for(s.min_contact_s, dt).max(1);
         let [left, right] = self.conditions(soles).map(|(strict, loose)| {
-            // Hysteresis.
-            let mut on = vec![false; soles.frames];
+            // Hysteresis. A contact starts where the strict test holds for
+            // `enter` frames in a row (one frame at 30 fps: a single
+            // borderline sample at a high rate must not decide), and lasts
+            // while the loose test holds.
+            let n = soles.frames;
+            let mut run = vec![0usize; n + 1];
+            for f in (0..n).rev() {
+                run[f] = if strict[f] { run[f + 1] + 1 } else { 0 };
+            }
+            let mut on = vec![false; n];
             let mut state = false;
-            for f in 0..soles.frames {
-                state = if state { loose[f] } else { strict[f] };
+            for f in 0..n {
+                state = if state {
+                    loose[f]
+                } else {
+                    // Runs cut by the clip's ends count whatever their length.
+                    run[f] >= enter || (run[f] > 0 && (f == 0 || f + run[f] == n))
+                };
                 on[f] = state;
             }
             let mut intervals = to_intervals(&on);

@@ -6,7 +6,8 @@
 //!
 //! - **Binary** (`.stepdb`, anything but `.ron`): the 8-byte magic
 //!   `STEPWDB\0`, the format version as a little-endian `u32`, then the
-//!   database in [postcard](https://docs.rs/postcard). Fast to load.
+//!   database in [postcard](https://docs.rs/postcard), with the step motions'
+//!   arrays as little-endian `f64` byte blobs ([`blob`]). Fast to load.
 //! - **RON** (`.ron`): the same fields as text, for inspection and diffs.
 //!
 //! Both are deterministic: the same database gives the same bytes. A file
@@ -21,7 +22,7 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 /// Version of the database layout; bump on any change to the stored types.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 
 const MAGIC: &[u8; 8] = b"STEPWDB\0";
 
@@ -84,7 +85,9 @@ pub enum DbError {
         path: String,
         source: std::io::Error,
     },
-    #[error("{path}: not a stepwise step database (neither the binary header nor RON with a `format_version`)")]
+    #[error(
+        "{path}: not a stepwise step database (neither the binary header nor RON with a `format_version`)"
+    )]
     NotADatabase { path: String },
     #[error(
         "{path}: written by database format version {found}; this stepwise reads version {expected}. Rebuild it with `stepwise build-db` (or `cargo xtask build-db`)"
@@ -162,9 +165,18 @@ impl StepDatabase {
 
     /// Decodes the RON encoding.
     pub fn from_ron(text: &str, path: &str) -> Result<StepDatabase, DbError> {
-        // Anything without a top-level `format_version` is not one of ours.
-        let version: VersionOnly =
-            ron::from_str(text).map_err(|_| DbError::NotADatabase { path: path.into() })?;
+        // Anything without a `format_version` is not one of ours; a damaged
+        // database gets the parser's position.
+        let version: VersionOnly = ron::from_str(text).map_err(|e| {
+            if text.contains("format_version") {
+                DbError::Decode {
+                    path: path.into(),
+                    message: e.to_string(),
+                }
+            } else {
+                DbError::NotADatabase { path: path.into() }
+            }
+        })?;
         if version.format_version != FORMAT_VERSION {
             return Err(DbError::Version {
                 path: path.into(),
@@ -299,4 +311,102 @@ fn is_ron(path: &Path) -> bool {
     path.extension()
         .and_then(|e| e.to_str())
         .is_some_and(|e| e.eq_ignore_ascii_case("ron"))
+}
+
+/// Serde for the big motion arrays: a little-endian `f64` byte blob in
+/// binary formats (decoded in one pass, several times faster than element
+/// by element), an ordinary sequence in human-readable ones (RON).
+pub mod blob {
+    use glam::{DQuat, DVec3};
+    use serde::de::Visitor;
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    /// Types stored as a fixed number of `f64`s.
+    pub trait Floats: Sized + Copy {
+        const N: usize;
+        fn write(&self, out: &mut Vec<u8>);
+        fn read(f: &[f64]) -> Self;
+    }
+
+    impl Floats for DVec3 {
+        const N: usize = 3;
+        fn write(&self, out: &mut Vec<u8>) {
+            for v in self.to_array() {
+                out.extend_from_slice(&v.to_le_bytes());
+            }
+        }
+        fn read(f: &[f64]) -> Self {
+            DVec3::new(f[0], f[1], f[2])
+        }
+    }
+
+    impl Floats for DQuat {
+        const N: usize = 4;
+        fn write(&self, out: &mut Vec<u8>) {
+            for v in self.to_array() {
+                out.extend_from_slice(&v.to_le_bytes());
+            }
+        }
+        fn read(f: &[f64]) -> Self {
+            DQuat::from_xyzw(f[0], f[1], f[2], f[3])
+        }
+    }
+
+    pub fn serialize<T: Floats + Serialize, S: Serializer>(
+        v: &[T],
+        s: S,
+    ) -> Result<S::Ok, S::Error> {
+        if s.is_human_readable() {
+            return v.serialize(s);
+        }
+        let mut out = Vec::with_capacity(v.len() * T::N * 8);
+        for x in v {
+            x.write(&mut out);
+        }
+        s.serialize_bytes(&out)
+    }
+
+    struct BlobVisitor<T>(std::marker::PhantomData<T>);
+
+    impl<T: Floats> Visitor<'_> for BlobVisitor<T> {
+        type Value = Vec<T>;
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            write!(f, "a byte blob of {}-float records", T::N)
+        }
+        fn visit_bytes<E: serde::de::Error>(self, b: &[u8]) -> Result<Vec<T>, E> {
+            let record = T::N * 8;
+            if !b.len().is_multiple_of(record) {
+                return Err(E::custom(format!(
+                    "blob of {} bytes is not a whole number of {record}-byte records",
+                    b.len()
+                )));
+            }
+            let mut floats = [0.0f64; 4];
+            Ok(b.chunks_exact(record)
+                .map(|c| {
+                    for (k, w) in c.chunks_exact(8).enumerate() {
+                        let mut a = [0u8; 8];
+                        a.copy_from_slice(w);
+                        floats[k] = f64::from_le_bytes(a);
+                    }
+                    T::read(&floats[..T::N])
+                })
+                .collect())
+        }
+        fn visit_byte_buf<E: serde::de::Error>(self, b: Vec<u8>) -> Result<Vec<T>, E> {
+            self.visit_bytes(&b)
+        }
+    }
+
+    pub fn deserialize<'de, T, D>(d: D) -> Result<Vec<T>, D::Error>
+    where
+        T: Floats + Deserialize<'de>,
+        D: Deserializer<'de>,
+    {
+        if d.is_human_readable() {
+            let v = Vec::<T>::deserialize(d)?;
+            return Ok(v);
+        }
+        d.deserialize_bytes(BlobVisitor(std::marker::PhantomData))
+    }
 }

@@ -418,12 +418,16 @@ pub struct StepMotion {
     pub frame_time: f64,
     pub frames: usize,
     /// Root translation per frame, support frame, metres.
+    #[serde(with = "crate::db::blob")]
     pub root_translation: Vec<DVec3>,
     /// Root rotation per frame, support frame.
+    #[serde(with = "crate::db::blob")]
     pub root_rotation: Vec<DQuat>,
     /// Local rotations of joints 1.., frame-major (`frame * (joints-1) + j-1`).
+    #[serde(with = "crate::db::blob")]
     pub rotations: Vec<DQuat>,
     /// Local translations of the database's `translated_joints`, frame-major.
+    #[serde(with = "crate::db::blob")]
     pub translations: Vec<DVec3>,
 }
 
@@ -780,6 +784,39 @@ pub fn segment(
         });
     }
     (steps, skipped)
+}
+
+impl StepSpan {
+    /// The same step in the mirrored clip (cut with the same contacts, sides
+    /// exchanged): its plants are `mirrored_plants`' plants of the other foot
+    /// over the same frames. Building the twin from the original, instead of
+    /// segmenting the mirrored clip again, keeps every choice (ties between
+    /// feet included) the mirror image of the original's.
+    pub fn mirrored(&self, mirrored_plants: &[Plant]) -> Option<StepSpan> {
+        let find = |p: &Plant| {
+            mirrored_plants
+                .iter()
+                .find(|m| m.foot == p.foot.other() && m.frames == p.frames)
+                .copied()
+        };
+        Some(StepSpan {
+            frames: self.frames,
+            support: self.support.other(),
+            action: self.action.other(),
+            p_sup: find(&self.p_sup)?,
+            p_start: match &self.p_start {
+                Some(p) => Some(find(p)?),
+                None => None,
+            },
+            p_end: find(&self.p_end)?,
+            takeoff: self.takeoff.mirrored(),
+            landing: self.landing.mirrored(),
+            flights: self.flights.clone(),
+            label: self.label,
+            travel_deg: -self.travel_deg,
+            turn_deg: -self.turn_deg,
+        })
+    }
 }
 
 fn local_plant(frame: &SupportFrame, p: &Plant, step_start: usize) -> LocalPlant {
