@@ -378,12 +378,6 @@ pub fn build_database_with(
             })
         })
         .collect();
-    let end_sites = |clip: &Clip, ankle: usize| -> Vec<usize> {
-        let s = clip.skeleton();
-        (0..s.end_sites().len())
-            .filter(|&e| s.is_ancestor(ankle, s.end_sites()[e].parent))
-            .collect()
-    };
     let mut originals: Vec<StepRecord> = Vec::new();
     let mut twins: Vec<StepRecord> = Vec::new();
     for (p, entry) in &prepared {
@@ -392,8 +386,8 @@ pub fn build_database_with(
         let soles = SoleTracks::from_positions(clip, &feet, &k.positions);
         let contacts = detector.detect(&soles);
         let sites = [
-            end_sites(clip, feet.left.ankle),
-            end_sites(clip, feet.right.ankle),
+            steps::sole_end_sites(clip.skeleton(), feet.left.ankle),
+            steps::sole_end_sites(clip.skeleton(), feet.right.ankle),
         ];
         let plants = steps::plants(&k, &contacts, [&sites[0], &sites[1]]);
         let (spans, partial) = steps::segment(&k, &contacts, &plants, &opts.segmentation);

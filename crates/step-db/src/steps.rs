@@ -307,6 +307,42 @@ pub fn wrap_deg(a: f64) -> f64 {
     a
 }
 
+/// The End Sites below an ankle (the sole points a foot has besides its
+/// ankle and toe).
+pub fn sole_end_sites(s: &mocap_io::Skeleton, ankle: usize) -> Vec<usize> {
+    (0..s.end_sites().len())
+        .filter(|&e| s.is_ancestor(ankle, s.end_sites()[e].parent))
+        .collect()
+}
+
+/// Contacts and plants of a clip (metres, Y up) with a contact detector.
+pub fn clip_plants(
+    clip: &Clip,
+    k: &ClipKinematics,
+    detector: &dyn crate::contact::ContactDetector,
+) -> (FootContacts, Vec<Plant>) {
+    let soles = crate::contact::SoleTracks::from_positions(clip, &k.feet, &k.positions);
+    let contacts = detector.detect(&soles);
+    let s = clip.skeleton();
+    let l = sole_end_sites(s, k.feet.left.ankle);
+    let r = sole_end_sites(s, k.feet.right.ankle);
+    let p = plants(k, &contacts, [&l, &r]);
+    (contacts, p)
+}
+
+impl Plant {
+    /// The plant as a footprint, with its touch-down time.
+    pub fn to_footprint(&self, frame_time: f64) -> crate::footprint::Footprint {
+        crate::footprint::Footprint {
+            foot: self.foot,
+            position: self.position.to_array(),
+            heading_deg: self.heading_deg,
+            behaviour: None,
+            time: Some(self.frames.start as f64 * frame_time),
+        }
+    }
+}
+
 /// Plants of both feet in time order (by start frame, then by end frame).
 pub fn plants(k: &ClipKinematics, contacts: &FootContacts, end_sites: [&[usize]; 2]) -> Vec<Plant> {
     let mut out = Vec::new();

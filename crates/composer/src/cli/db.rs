@@ -4,10 +4,10 @@ use super::CliResult;
 use mocap_io::FootJoints;
 use std::path::PathBuf;
 use step_db::build::{BuildOptions, build_and_save};
-use step_db::contact::{ContactDetector, SoleTracks, VelocityHeightDetector};
+use step_db::contact::VelocityHeightDetector;
 use step_db::db::StepDatabase;
 use step_db::footprint::{Footprint, FootprintFile};
-use step_db::steps::{ClipKinematics, plants};
+use step_db::steps::{ClipKinematics, clip_plants};
 
 #[derive(Debug, clap::Args)]
 pub struct BuildArgs {
@@ -75,24 +75,10 @@ pub struct FootprintArgs {
 /// The footprints of a real clip: one per plant of either foot, in time order.
 pub fn footprints_of(clip: &mocap_io::Clip, feet: FootJoints) -> Vec<Footprint> {
     let k = ClipKinematics::new(clip, feet);
-    let soles = SoleTracks::from_positions(clip, &feet, &k.positions);
-    let contacts = VelocityHeightDetector::default().detect(&soles);
-    let s = clip.skeleton();
-    let sites = |ankle: usize| -> Vec<usize> {
-        (0..s.end_sites().len())
-            .filter(|&e| s.is_ancestor(ankle, s.end_sites()[e].parent))
-            .collect()
-    };
-    let (l, r) = (sites(feet.left.ankle), sites(feet.right.ankle));
-    plants(&k, &contacts, [&l, &r])
-        .into_iter()
-        .map(|p| Footprint {
-            foot: p.foot,
-            position: p.position.to_array(),
-            heading_deg: p.heading_deg,
-            behaviour: None,
-            time: Some(p.frames.start as f64 * clip.frame_time()),
-        })
+    let (_, plants) = clip_plants(clip, &k, &VelocityHeightDetector::default());
+    plants
+        .iter()
+        .map(|p| p.to_footprint(clip.frame_time()))
         .collect()
 }
 

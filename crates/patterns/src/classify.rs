@@ -1,0 +1,426 @@
+//! Behaviour recognition from footprints (Sections 4.1 and 5).
+//!
+//! The step that ends at footprint `i` has the action foot `f_i.foot`; its
+//! start `p_start` is the previous footprint of the same foot and its
+//! support `p_sup` the footprint before it. [`PaperClassifier`] applies, in
+//! order:
+//!
+//! 1. a `behaviour` hint on the footprint;
+//! 2. the first footprint of each foot: the initial stance (`stand`);
+//! 3. the same foot twice in a row: a hop;
+//! 4. the local two-feet pattern (θ against the support's lateral axis
+//!    within `θ_thres`, feet closer than `d_max`): take-off with both feet
+//!    when `p_start` stands beside `p_sup`, landing with both feet when the
+//!    next footprint stands beside `f_i`. Both and both: a two-feet jump at
+//!    any distance; one of them with a stride beyond walking: the one-foot
+//!    jump patterns; the second foot of a two-feet landing gets its jump's
+//!    label;
+//! 5. the global patterns: the stride's area. In `A_walk ∩ A_run` the step is
+//!    a long walking step if the next `lookahead` steps all stay in the
+//!    overlap (or below), and running if any of them is in the running-only
+//!    area or beyond; the same rule between running and jumping;
+//! 6. modifiers of walking and running: a height change of at least the
+//!    stair threshold makes a stair step; travel 60–120° from the foot's
+//!    heading a side step (beyond 120°, walking backward); a heading change of
+//!    at least `turn_deg` a turn.
+//!
+//! Everything is measured in the support footprint's frame, so recognition
+//! does not change when the whole sequence is moved, turned or mirrored.
+
+use crate::learn::{Area, Patterns, pair_measure};
+use glam::{DQuat, DVec3};
+use mocap_io::Side;
+use serde::{Deserialize, Serialize};
+use step_db::footprint::Footprint;
+use step_db::steps::{Feet, StepLabel};
+
+/// The behaviour of the step ending at one footprint.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Classification {
+    pub label: StepLabel,
+    /// 0–1: 1 for a hint, lower in overlaps, 0 beyond every limit.
+    pub confidence: f64,
+    /// Why, in words.
+    pub reason: String,
+    /// Take-off and landing feet, for jumps.
+    pub takeoff: Option<Feet>,
+    pub landing: Option<Feet>,
+    /// True when the step is beyond what the database can do.
+    pub unreachable: bool,
+}
+
+/// Why a footprint sequence cannot be classified.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ClassifyError {
+    #[error("footprint {index}: unknown behaviour hint `{hint}` (expected one of {known})")]
+    UnknownHint {
+        index: usize,
+        hint: String,
+        known: String,
+    },
+}
+
+/// Footprints + patterns → one behaviour per footprint. Implement this to
+/// replace the paper's rules.
+pub trait BehaviourClassifier {
+    fn classify(
+        &self,
+        footprints: &[Footprint],
+        patterns: &Patterns,
+    ) -> Result<Vec<Classification>, ClassifyError>;
+}
+
+/// The paper's rules (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PaperClassifier {
+    /// How many following steps the look-ahead examines (the paper reads
+    /// four from its walk → run transition graph; the composer passes the
+    /// number of steps of the learned walk → run graph).
+    pub lookahead: usize,
+}
+
+impl Default for PaperClassifier {
+    /// Four following steps: the paper's walk → run graph (Figure 8c),
+    /// used when no learned transition graph says otherwise.
+    fn default() -> Self {
+        PaperClassifier { lookahead: 4 }
+    }
+}
+
+fn local(frame_of: &Footprint, p: &Footprint) -> DVec3 {
+    let yaw = DQuat::from_rotation_y(frame_of.heading_deg.to_radians());
+    yaw.inverse() * (p.position() - frame_of.position())
+}
+
+/// Plane distance between two footprints.
+pub fn plane_distance(a: &Footprint, b: &Footprint) -> f64 {
+    let d = b.position() - a.position();
+    d.x.hypot(d.z)
+}
+
+/// The previous footprint of the same foot.
+fn same_foot_before(f: &[Footprint], i: usize) -> Option<usize> {
+    (0..i).rev().find(|&j| f[j].foot == f[i].foot)
+}
+
+/// Wraps an angle to (−180, 180] degrees.
+pub fn wrap(a: f64) -> f64 {
+    let mut a = a % 360.0;
+    if a > 180.0 {
+        a -= 360.0;
+    } else if a <= -180.0 {
+        a += 360.0;
+    }
+    a
+}
+
+/// The stride of the step ending at `i`, if it has a start.
+pub fn stride(f: &[Footprint], i: usize) -> Option<f64> {
+    let j = same_foot_before(f, i)?;
+    Some(plane_distance(&f[j], &f[i]))
+}
+
+impl PaperClassifier {
+    fn beside(patterns: &Patterns, support: &Footprint, other: &Footprint) -> bool {
+        if support.foot == other.foot {
+            return false;
+        }
+        let l = local(support, other);
+        let (theta, d) = pair_measure(DVec3::new(l.x, 0.0, l.z));
+        theta.abs() <= patterns.local.theta_thres_deg && d <= patterns.local.d_max && d > 0.0
+    }
+
+    fn area_at(f: &[Footprint], i: usize, patterns: &Patterns) -> Option<Area> {
+        stride(f, i).map(|d| patterns.global.area(d))
+    }
+}
+
+fn parse_hint(index: usize, hint: &str) -> Result<StepLabel, ClassifyError> {
+    StepLabel::ALL
+        .into_iter()
+        .find(|l| l.name() == hint)
+        .ok_or_else(|| ClassifyError::UnknownHint {
+            index,
+            hint: hint.to_owned(),
+            known: StepLabel::ALL.map(StepLabel::name).join(", "),
+        })
+}
+
+impl BehaviourClassifier for PaperClassifier {
+    fn classify(
+        &self,
+        f: &[Footprint],
+        patterns: &Patterns,
+    ) -> Result<Vec<Classification>, ClassifyError> {
+        let mut out: Vec<Classification> = Vec::with_capacity(f.len());
+        let n = f.len();
+        // Areas of every step, for the look-ahead (linear overall: each step
+        // looks at a bounded number of following ones).
+        let areas: Vec<Option<Area>> = (0..n).map(|i| Self::area_at(f, i, patterns)).collect();
+        for i in 0..n {
+            let c = |label, confidence, reason: String| Classification {
+                label,
+                confidence,
+                reason,
+                takeoff: None,
+                landing: None,
+                unreachable: false,
+            };
+            if let Some(hint) = &f[i].behaviour {
+                let label = parse_hint(i, hint)?;
+                out.push(c(label, 1.0, format!("hint `{hint}` on the footprint")));
+                continue;
+            }
+            let Some(start) = same_foot_before(f, i) else {
+                out.push(c(
+                    StepLabel::Stand,
+                    1.0,
+                    "initial stance (first footprint of this foot)".into(),
+                ));
+                continue;
+            };
+            let sup = &f[i - 1];
+            // The same foot twice in a row: a hop, unless both pairs around it
+            // stand side by side (a two-feet jump whose feet land in the other
+            // order than they left).
+            if sup.foot == f[i].foot
+                && i >= 2
+                && f[i - 2].foot != f[i].foot
+                && Self::beside(patterns, &f[i - 1], &f[i - 2])
+                && f.get(i + 1).is_some_and(|next| {
+                    next.foot != f[i].foot
+                        && Self::beside(patterns, next, &f[i])
+                        && next
+                            .time
+                            .zip(f[i].time)
+                            .is_none_or(|(a, b)| (a - b).abs() <= patterns.simultaneous_s + 1e-9)
+                })
+            {
+                let mut r = c(
+                    StepLabel::JumpTwoFeet,
+                    0.9,
+                    "both feet side by side at take-off and landing (landing in the other order)"
+                        .into(),
+                );
+                r.takeoff = Some(Feet::Both);
+                r.landing = Some(Feet::Both);
+                out.push(r);
+                continue;
+            }
+            if sup.foot == f[i].foot {
+                let mut r = c(
+                    StepLabel::Hop,
+                    0.9,
+                    format!("{:?} foot twice in a row: a hop", f[i].foot).to_lowercase(),
+                );
+                r.takeoff = Some(Feet::One(f[i].foot));
+                r.landing = Some(Feet::One(f[i].foot));
+                out.push(r);
+                continue;
+            }
+            // Second foot of a two-feet landing: the previous step landed
+            // with both feet and this footprint is its partner.
+            if let Some(prev) = out.last()
+                && prev.landing == Some(Feet::Both)
+                && prev.label.is_jump()
+                && Self::beside(patterns, &f[i], &f[i - 1])
+                && f[i]
+                    .time
+                    .zip(f[i - 1].time)
+                    .is_none_or(|(a, b)| (a - b).abs() <= patterns.simultaneous_s + 1e-9)
+            {
+                let mut r = c(
+                    prev.label,
+                    prev.confidence,
+                    format!("second foot of the two-feet landing of footprint {}", i - 1),
+                );
+                r.takeoff = prev.takeoff;
+                r.landing = prev.landing;
+                out.push(r);
+                continue;
+            }
+            let d = plane_distance(&f[start], &f[i]);
+            let area = areas[i].unwrap_or(Area::WalkOnly);
+            let takeoff_both = Self::beside(patterns, sup, &f[start]);
+            // With times, a two-feet landing must also be simultaneous.
+            let simultaneous = |a: &Footprint, b: &Footprint| match (a.time, b.time) {
+                (Some(x), Some(y)) => (y - x).abs() <= patterns.simultaneous_s + 1e-9,
+                _ => true,
+            };
+            let landing_both = f.get(i + 1).is_some_and(|next| {
+                next.foot == sup.foot
+                    && Self::beside(patterns, next, &f[i])
+                    && simultaneous(&f[i], next)
+            });
+            let beyond_walk = matches!(
+                area,
+                Area::RunOnly | Area::RunJump | Area::JumpOnly | Area::Beyond
+            );
+            let jumpish = matches!(area, Area::JumpOnly | Area::Beyond);
+            let side = |s: Side| Feet::One(s);
+            let jump = match (takeoff_both, landing_both) {
+                (true, true) => Some((
+                    StepLabel::JumpTwoFeet,
+                    Feet::Both,
+                    Feet::Both,
+                    format!("both feet side by side at take-off and landing (stride {d:.2} m)"),
+                )),
+                (false, true) if beyond_walk => Some((
+                    StepLabel::JumpOneFoot,
+                    side(sup.foot),
+                    Feet::Both,
+                    format!(
+                        "one-foot take-off, both feet side by side at landing, stride {d:.2} m"
+                    ),
+                )),
+                (true, false) if beyond_walk => Some((
+                    StepLabel::JumpLandOneFoot,
+                    Feet::Both,
+                    side(f[i].foot),
+                    format!(
+                        "both feet side by side at take-off, one-foot landing, stride {d:.2} m"
+                    ),
+                )),
+                (false, false) if jumpish => Some((
+                    StepLabel::Leap,
+                    side(sup.foot),
+                    side(f[i].foot),
+                    format!(
+                        "stride {d:.2} m beyond the running limit {:.2} m",
+                        patterns.global.run_max()
+                    ),
+                )),
+                _ => None,
+            };
+            let unreachable = area == Area::Beyond;
+            if let Some((label, takeoff, landing, reason)) = jump {
+                let mut r = c(label, if unreachable { 0.0 } else { 0.9 }, reason);
+                if unreachable {
+                    r.reason.push_str(&format!(
+                        "; beyond the jump limit {:.2} m",
+                        patterns.global.jump_max()
+                    ));
+                }
+                r.takeoff = Some(takeoff);
+                r.landing = Some(landing);
+                r.unreachable = unreachable;
+                out.push(r);
+                continue;
+            }
+            // Global patterns with look-ahead; with footprint times, the
+            // learned speed split decides between walking and running.
+            let ahead = || areas.iter().skip(i + 1).take(self.lookahead).flatten();
+            // The start's time is a touch-down only if it is not the first
+            // footprint of its foot (that one is where the motion begins).
+            let start_is_touchdown = same_foot_before(f, start).is_some();
+            let sup_is_touchdown = same_foot_before(f, i - 1).is_some();
+            let speed = match (f[start].time, sup.time, f[i].time) {
+                (Some(a), _, Some(b)) if b > a && start_is_touchdown => Some(d / (b - a)),
+                // Otherwise half a cycle: from the support's touch-down.
+                (_, Some(a), Some(b)) if b > a && sup_is_touchdown => {
+                    Some(plane_distance(sup, &f[i]) / (b - a))
+                }
+                _ => None,
+            };
+            let by_speed = match (speed, patterns.speed.walk_run_split) {
+                (Some(v), Some(split)) if area == Area::WalkRun => Some((v, split)),
+                _ => None,
+            };
+            let (running, confidence, why) = if let Some((v, split)) = by_speed {
+                (
+                    v > split,
+                    0.85,
+                    format!(
+                        "stride {d:.2} m at {v:.2} m/s, {} the walk/run split {split:.2} m/s",
+                        if v > split { "above" } else { "below" }
+                    ),
+                )
+            } else {
+                match area {
+                    Area::WalkOnly => (false, 0.9, format!("stride {d:.2} m in the walking area")),
+                    Area::WalkRun => {
+                        if ahead().any(|a| !matches!(a, Area::WalkOnly | Area::WalkRun)) {
+                            (
+                                true,
+                                0.75,
+                                format!(
+                                    "stride {d:.2} m in A_walk ∩ A_run, and a following step is in the running area"
+                                ),
+                            )
+                        } else {
+                            (
+                                false,
+                                0.6,
+                                format!(
+                                    "stride {d:.2} m in A_walk ∩ A_run, and the next {} steps stay there: a long step",
+                                    self.lookahead
+                                ),
+                            )
+                        }
+                    }
+                    Area::RunOnly => (true, 0.9, format!("stride {d:.2} m in the running area")),
+                    Area::RunJump => {
+                        // No jump pattern fitted: a long running step, unless a
+                        // following step needs jumping.
+                        if ahead().any(|a| matches!(a, Area::JumpOnly | Area::Beyond)) {
+                            (
+                                true,
+                                0.6,
+                                format!(
+                                    "stride {d:.2} m in A_run ∩ A_jump before a jump: a long running step"
+                                ),
+                            )
+                        } else {
+                            (
+                                true,
+                                0.7,
+                                format!("stride {d:.2} m in A_run ∩ A_jump: a long running step"),
+                            )
+                        }
+                    }
+                    Area::JumpOnly | Area::Beyond => (true, 0.0, format!("stride {d:.2} m")),
+                }
+            };
+            // Modifiers.
+            let h = f[i].position[1] - f[start].position[1];
+            let travel = local(&f[i], &f[start]) * -1.0;
+            let travel_deg = travel.x.atan2(travel.z).to_degrees().abs();
+            let turn = wrap(f[i].heading_deg - f[start].heading_deg);
+            let (lo, hi) = patterns.side_step_deg;
+            let label = if h >= patterns.height.stair_threshold {
+                StepLabel::StairUp
+            } else if -h >= patterns.height.stair_threshold {
+                StepLabel::StairDown
+            } else if d > 0.05 && travel_deg >= lo && travel_deg <= hi {
+                StepLabel::SideStep
+            } else if !running && d > 0.05 && travel_deg > hi {
+                StepLabel::WalkBack
+            } else if turn.abs() >= patterns.turn_deg {
+                if running {
+                    StepLabel::RunTurn
+                } else {
+                    StepLabel::WalkTurn
+                }
+            } else if running {
+                StepLabel::Run
+            } else {
+                StepLabel::Walk
+            };
+            let mut why = why;
+            match label {
+                StepLabel::StairUp | StepLabel::StairDown => {
+                    why.push_str(&format!("; height change {h:+.2} m"))
+                }
+                StepLabel::SideStep | StepLabel::WalkBack => why.push_str(&format!(
+                    "; travel {travel_deg:.0}° from the foot's heading"
+                )),
+                StepLabel::WalkTurn | StepLabel::RunTurn => {
+                    why.push_str(&format!("; heading change {turn:+.0}°"))
+                }
+                _ => {}
+            }
+            out.push(c(label, confidence, why));
+        }
+        Ok(out)
+    }
+}
