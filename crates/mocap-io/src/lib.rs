@@ -20,6 +20,7 @@
 //! - [`units`]: length-unit detection from the leg ([`LengthUnit`]) and up-axis
 //!   detection.
 //! - [`summary`]: the clip report behind `stepwise inspect`.
+//! - [`angles`]: yaw conventions (0° = +Z, 90° = +X) shared by every stage.
 //! - [`atomic`]: write-to-temporary-then-rename, used by every output.
 //! - [`data`]: where the capture data is found (`--mocap`, `$STEPWISE_MOCAP`,
 //!   `../shared/mocap`).
@@ -29,6 +30,7 @@
 //! [`LengthUnit::metres_per_unit`] gives metres, which everything downstream
 //! of this crate uses (Y up).
 
+pub mod angles;
 pub mod atomic;
 pub mod bvh;
 pub mod clip;

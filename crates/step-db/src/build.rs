@@ -291,6 +291,17 @@ fn manifest_label(entry: Option<&ManifestClip>, span: &StepSpan) -> Option<Strin
     entry.label_at(span.p_end.frames.start).map(str::to_owned)
 }
 
+fn nothing_usable(set: &str, skipped: &[SkippedClip]) -> BuildError {
+    BuildError::NothingUsable {
+        set: set.to_owned(),
+        reasons: skipped
+            .iter()
+            .map(|s| format!("{}: {}", s.path, s.reason))
+            .collect::<Vec<_>>()
+            .join("; "),
+    }
+}
+
 /// Builds the database of one set.
 pub fn build_database(opts: &BuildOptions) -> Result<(StepDatabase, BuildReport), BuildError> {
     build_database_with(
@@ -349,14 +360,7 @@ pub fn build_database_with(
         progress.inc(1);
     }
     let Some(skeleton) = reference else {
-        return Err(BuildError::NothingUsable {
-            set: opts.set.clone(),
-            reasons: skipped
-                .iter()
-                .map(|s| format!("{}: {}", s.path, s.reason))
-                .collect::<Vec<_>>()
-                .join("; "),
-        });
+        return Err(nothing_usable(&opts.set, &skipped));
     };
     let feet = FootJoints::detect(&skeleton).map_err(|e| BuildError::NothingUsable {
         set: opts.set.clone(),
@@ -460,14 +464,7 @@ pub fn build_database_with(
     }
     progress.finish_and_clear();
     if sources.is_empty() {
-        return Err(BuildError::NothingUsable {
-            set: opts.set.clone(),
-            reasons: skipped
-                .iter()
-                .map(|s| format!("{}: {}", s.path, s.reason))
-                .collect::<Vec<_>>()
-                .join("; "),
-        });
+        return Err(nothing_usable(&opts.set, &skipped));
     }
     let n = originals.len();
     let mut all = originals;

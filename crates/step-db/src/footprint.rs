@@ -38,8 +38,7 @@ impl Footprint {
 
     /// The unit forward direction `(sin h, 0, cos h)`.
     pub fn forward(&self) -> DVec3 {
-        let h = self.heading_deg.to_radians();
-        DVec3::new(h.sin(), 0.0, h.cos())
+        mocap_io::angles::heading_dir(self.heading_deg)
     }
 }
 

@@ -291,21 +291,7 @@ impl ClipKinematics {
     }
 }
 
-/// Yaw (degrees) of a horizontal direction: 0 = +Z, 90 = +X.
-pub fn yaw_deg(v: DVec3) -> f64 {
-    v.x.atan2(v.z).to_degrees()
-}
-
-/// Wraps an angle to (−180, 180].
-pub fn wrap_deg(a: f64) -> f64 {
-    let mut a = a % 360.0;
-    if a > 180.0 {
-        a -= 360.0;
-    } else if a <= -180.0 {
-        a += 360.0;
-    }
-    a
-}
+pub use mocap_io::angles::{wrap_deg, yaw_deg};
 
 /// The End Sites below an ankle (the sole points a foot has besides its
 /// ankle and toe).
