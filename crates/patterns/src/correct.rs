@@ -7,8 +7,10 @@
 //!   that makes it too high above its own predecessor, the rule repeats
 //!   backwards. The first footprint is where the character starts and is
 //!   never moved; when the chain reaches it, the gap is *saturated* and new
-//!   footprints are inserted (a pair, so the feet keep alternating) that
-//!   climb the rest in steps within the limit.
+//!   footprints are inserted, evenly spaced between the first two, as many as
+//!   climbing the rest in steps within the limit takes (an even number, so
+//!   the feet keep alternating). When those would stand on each other (a
+//!   climb far steeper than any stair), the sequence cannot be corrected.
 //! - **Distance (Eq. 5).** When a stride is longer than the jump limit, the
 //!   excess `e` is spread over the earlier footprints: the k-th footprint
 //!   (counted from the first, which stays) moves `e · k / m` along the
@@ -18,7 +20,20 @@
 //!   uniform shift would move the start by only `e / n_prev`, so we read it
 //!   as the cumulative distribution that makes the last stride fit.) When an
 //!   earlier stride would then exceed the limit itself, or there is nothing
-//!   to move, a pair of footprints is inserted in the gap instead.
+//!   to move, a pair of footprints is inserted before the footprint instead:
+//!   the action foot halfway along its stride (on its own track), then the
+//!   support foot moved on by a quarter of the stride, so the stride is
+//!   halved (split 40/60 where halving would put two feet on one spot) and
+//!   the feet keep alternating. After a hop (the same foot twice) the pair
+//!   hops on, at a third and two thirds of the gap. Inserted footprints have
+//!   no time and no hint.
+//! - **Limits** are inclusive up to [`LIMIT_TOLERANCE_M`], in correction as
+//!   in recognition, so a stride corrected to the limit is reachable.
+//! - **Validity.** At least two footprints, finite numbers, and no two
+//!   consecutive footprints of *different* feet within [`SAME_PLACE_M`] of
+//!   each other in the plane (one foot cannot stand on the other); the same
+//!   foot twice at one place is a hop in place, as in the captures. A
+//!   corrected sequence is valid and needs no further correction.
 //!
 //! Every change is a [`Correction`]. [`CorrectionMode::Strict`] changes
 //! nothing and names the first unreachable footprint. At most
@@ -26,14 +41,15 @@
 //! refused.
 
 use crate::classify::{plane_distance, stride};
-use crate::learn::Patterns;
+use crate::learn::{LIMIT_TOLERANCE_M, Patterns};
 use serde::{Deserialize, Serialize};
 use step_db::footprint::Footprint;
 
 /// The most footprints a correction may insert.
 pub const MAX_INSERTED: usize = 1000;
 
-/// Two footprints closer than this (metres, in the plane) are "at the same place".
+/// Two footprints of different feet closer than this in the plane (metres)
+/// are "at the same place".
 pub const SAME_PLACE_M: f64 = 0.02;
 
 /// Correct or refuse.
@@ -88,6 +104,8 @@ pub enum CorrectionError {
     SamePlace { a: usize, b: usize, distance: f64 },
     #[error("footprint {index} is unreachable: {why} (strict mode: no correction)")]
     Unreachable { index: usize, why: String },
+    #[error("footprint {index} cannot be corrected: {why}")]
+    CannotCorrect { index: usize, why: String },
     #[error("correcting would insert more than {MAX_INSERTED} footprints (at footprint {index})")]
     TooManyInsertions { index: usize },
 }
@@ -112,9 +130,8 @@ pub fn validate(f: &[Footprint]) -> Result<(), CorrectionError> {
         }
     }
     for i in 1..f.len() {
-        let distance = plane_distance(&f[i - 1], &f[i]);
-        if distance < SAME_PLACE_M && (f[i].position[1] - f[i - 1].position[1]).abs() < SAME_PLACE_M
-        {
+        if same_place(&f[i - 1], &f[i]) {
+            let distance = plane_distance(&f[i - 1], &f[i]);
             return Err(CorrectionError::SamePlace {
                 a: i - 1,
                 b: i,
@@ -125,11 +142,18 @@ pub fn validate(f: &[Footprint]) -> Result<(), CorrectionError> {
     Ok(())
 }
 
+/// Two footprints of different feet on one spot (in the plane: one foot
+/// cannot stand on the other, and no correction moves a footprint
+/// horizontally onto another by changing heights).
+fn same_place(a: &Footprint, b: &Footprint) -> bool {
+    a.foot != b.foot && plane_distance(a, b) < SAME_PLACE_M
+}
+
 fn height_problem(p: &Patterns, below: &Footprint, above: &Footprint) -> Option<f64> {
     let h = above.position[1] - below.position[1];
-    if h > p.height.up_limit + 1e-9 {
+    if h > p.height.up_limit + LIMIT_TOLERANCE_M {
         Some(h - p.height.up_limit)
-    } else if -h > p.height.down_limit + 1e-9 {
+    } else if -h > p.height.down_limit + LIMIT_TOLERANCE_M {
         Some(h + p.height.down_limit)
     } else {
         None
@@ -147,6 +171,42 @@ fn lerp(a: &Footprint, b: &Footprint, t: f64, foot: mocap_io::Side) -> Footprint
         behaviour: None,
         time: None,
     }
+}
+
+/// The pair inserted before `target` when its stride from `start` (the
+/// previous footprint of its foot) is too long; `support` is the footprint
+/// just before `target` (see the module docs).
+fn stride_pair(start: &Footprint, support: &Footprint, target: &Footprint) -> [Footprint; 2] {
+    if support.foot == target.foot {
+        // After a hop (start = support): hop on, in thirds.
+        return [
+            lerp(support, target, 1.0 / 3.0, target.foot),
+            lerp(support, target, 2.0 / 3.0, support.foot),
+        ];
+    }
+    let along = target.position() - start.position();
+    let other_at = |t: f64| {
+        let mut y = support.clone();
+        y.position = (support.position() + along * t).to_array();
+        y.heading_deg = support.heading_deg
+            + crate::classify::wrap(target.heading_deg - support.heading_deg) * (2.0 * t).min(1.0);
+        y.behaviour = None;
+        y.time = None;
+        y
+    };
+    // The first candidates that put no two feet on one spot; candidates are
+    // a tenth of the stride or more apart, so one of them always does.
+    let action = [0.5, 0.4, 0.6]
+        .into_iter()
+        .map(|t| lerp(start, target, t, target.foot))
+        .find(|x| !same_place(support, x))
+        .unwrap_or_else(|| lerp(start, target, 0.5, target.foot));
+    let other = [0.25, 0.125, 0.375]
+        .into_iter()
+        .map(other_at)
+        .find(|y| !same_place(&action, y) && !same_place(y, target))
+        .unwrap_or_else(|| other_at(0.25));
+    [action, other]
 }
 
 /// Corrects (or, in strict mode, checks) a sequence.
@@ -171,7 +231,7 @@ pub fn correct(
                 });
             }
             if let Some(d) = stride(input, i)
-                && d > jump_max + 1e-9
+                && d > jump_max + LIMIT_TOLERANCE_M
             {
                 return Err(CorrectionError::Unreachable {
                     index: i,
@@ -223,21 +283,46 @@ pub fn correct(
                 k -= 1;
             }
             if saturated {
-                // Insert a pair between the first footprint and the next one
-                // still too far away, climbing within the limit.
+                // Fill the gap between the first footprint and the next one,
+                // still too far above or below it, with evenly spaced pairs
+                // that climb within the limit.
                 let at = k;
                 let (a, b) = (f[at - 1].clone(), f[at].clone());
-                let pair = [
-                    lerp(&a, &b, 1.0 / 3.0, b.foot),
-                    lerp(&a, &b, 2.0 / 3.0, a.foot),
-                ];
-                inserted += 2;
-                if inserted > MAX_INSERTED {
+                let h = b.position[1] - a.position[1];
+                let limit = if h > 0.0 {
+                    patterns.height.up_limit
+                } else {
+                    patterns.height.down_limit
+                };
+                // m footprints make m + 1 rises of h / (m + 1) ≤ limit; m even.
+                let needed = (h.abs() / limit).ceil().min((MAX_INSERTED + 2) as f64) as usize;
+                let m = needed.saturating_sub(1).div_ceil(2).max(1) * 2;
+                if inserted + m > MAX_INSERTED {
                     return Err(CorrectionError::TooManyInsertions {
                         index: origin[i].unwrap_or(i),
                     });
                 }
-                for (n, fp) in pair.into_iter().enumerate() {
+                let gap = plane_distance(&a, &b) / (m + 1) as f64;
+                if a.foot != b.foot && gap < SAME_PLACE_M {
+                    return Err(CorrectionError::CannotCorrect {
+                        index: origin[at].unwrap_or(at),
+                        why: format!(
+                            "it is {h:+.2} m from footprint {} but only {:.2} m away: {m} footprints \
+                             climbing within the {limit:.2} m limit would stand on each other",
+                            origin[at - 1].unwrap_or(at - 1),
+                            plane_distance(&a, &b)
+                        ),
+                    });
+                }
+                inserted += m;
+                let fill: Vec<Footprint> = (1..=m)
+                    .map(|n| {
+                        // Alternating from the first: b's foot, then a's, …
+                        let foot = if n % 2 == 1 { b.foot } else { a.foot };
+                        lerp(&a, &b, n as f64 / (m + 1) as f64, foot)
+                    })
+                    .collect();
+                for (n, fp) in fill.into_iter().enumerate() {
                     corrections.push(Correction {
                         index: at + n,
                         original_index: None,
@@ -248,7 +333,7 @@ pub fn correct(
                     f.insert(at + n, fp);
                     origin.insert(at + n, None);
                 }
-                renumber(&mut corrections, at, 2);
+                renumber(&mut corrections, at, m);
                 // Re-check from the insertion.
                 i = at.max(1);
                 continue;
@@ -257,7 +342,7 @@ pub fn correct(
         }
         // Eq. (5): distance.
         if let Some(d) = stride(&f, i)
-            && d > jump_max + 1e-9
+            && d > jump_max + LIMIT_TOLERANCE_M
         {
             let excess = d - jump_max;
             let start = (0..i).rev().find(|&j| f[j].foot == f[i].foot).unwrap_or(0);
@@ -275,8 +360,9 @@ pub fn correct(
                 }
             }
             let ok = start >= 1
-                && (1..i).all(|k| stride(&moved, k).is_none_or(|s| s <= jump_max + 1e-9))
-                && (1..=i).all(|k| plane_distance(&moved[k - 1], &moved[k]) >= SAME_PLACE_M);
+                && (1..i)
+                    .all(|k| stride(&moved, k).is_none_or(|s| s <= jump_max + LIMIT_TOLERANCE_M))
+                && (1..=i).all(|k| !same_place(&moved[k - 1], &moved[k]));
             if ok {
                 for k in 1..i {
                     if moved[k].position != f[k].position {
@@ -291,12 +377,8 @@ pub fn correct(
                 }
                 f = moved;
             } else {
-                // Saturated: insert a pair in the gap before footprint i.
-                let (a, b) = (f[i - 1].clone(), f[i].clone());
-                let pair = [
-                    lerp(&a, &b, 1.0 / 3.0, b.foot),
-                    lerp(&a, &b, 2.0 / 3.0, a.foot),
-                ];
+                // Saturated: insert a pair before footprint i.
+                let pair = stride_pair(&f[start], &f[i - 1], &f[i]);
                 inserted += 2;
                 if inserted > MAX_INSERTED {
                     return Err(CorrectionError::TooManyInsertions {

@@ -51,6 +51,11 @@ pub const PATTERNS_VERSION: u32 = 1;
 /// are reachable by adapted walking steps.
 pub const DEFAULT_STAIR_LIMIT_M: f64 = 0.30;
 
+/// Limits are inclusive up to this much (metres): a stride that the
+/// correction brought to a limit, or a database example equal to one but
+/// measured in another frame, is within it whatever the rounding.
+pub const LIMIT_TOLERANCE_M: f64 = 1e-9;
+
 /// Coarse behaviour families of the global patterns.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -177,16 +182,19 @@ impl GlobalPatterns {
         self.jump.is_some()
     }
 
-    /// The area of a stride.
+    /// The area of a stride (limits inclusive up to [`LIMIT_TOLERANCE_M`]).
     pub fn area(&self, d: f64) -> Area {
-        let in_overlap = |o: Option<(f64, f64)>| o.is_some_and(|(a, b)| d >= a && d <= b);
-        if d <= self.walk_max() {
+        let tol = LIMIT_TOLERANCE_M;
+        let within = |limit: f64| d <= limit + tol;
+        let in_overlap =
+            |o: Option<(f64, f64)>| o.is_some_and(|(a, b)| d >= a - tol && d <= b + tol);
+        if within(self.walk_max()) {
             if in_overlap(self.walk_run_overlap) {
                 Area::WalkRun
             } else {
                 Area::WalkOnly
             }
-        } else if d <= self.run_max() {
+        } else if within(self.run_max()) {
             if in_overlap(self.run_jump_overlap) {
                 Area::RunJump
             } else {
@@ -195,12 +203,12 @@ impl GlobalPatterns {
         } else if !self.has_jumps() {
             // Without jump examples, strides past the running percentile up to
             // the longest example are still runs.
-            if d <= self.jump_max() {
+            if within(self.jump_max()) {
                 Area::RunOnly
             } else {
                 Area::Beyond
             }
-        } else if d <= self.jump_max() {
+        } else if within(self.jump_max()) {
             Area::JumpOnly
         } else {
             Area::Beyond

@@ -1,8 +1,12 @@
 //! Subcommands of `stepwise`.
 
+mod classify;
+mod cleanup;
 mod convert;
 pub mod db;
+mod graphs;
 mod inspect;
+mod patterns;
 
 use clap::{Parser, Subcommand};
 use mocap_io::LengthUnit;
@@ -29,6 +33,14 @@ enum Command {
     DbInfo(db::InfoArgs),
     /// Write the footprints (every plant of either foot) of a real clip.
     Footprints(db::FootprintArgs),
+    /// Velocity transition graphs of a step database: what is learned, what falls back; `--plot DIR` draws Figure 8.
+    Graphs(graphs::Args),
+    /// Remove foot sliding: hold every plant (or the given footprints) with leg IK.
+    Cleanup(cleanup::Args),
+    /// Dry run of recognition: per footprint the behaviour, confidence, reason and any correction.
+    Classify(classify::Args),
+    /// Print the footprint patterns learned from a database; --plot draws Figure 4 and the jump patterns.
+    Patterns(patterns::Args),
 }
 
 /// Options that say how to read a clip's skeleton when detection is not enough.
@@ -81,6 +93,10 @@ pub fn run(cli: Cli) -> CliResult {
         Command::BuildDb(a) => db::build(a),
         Command::DbInfo(a) => db::info(a),
         Command::Footprints(a) => db::footprints(a),
+        Command::Graphs(a) => graphs::run(a),
+        Command::Cleanup(a) => cleanup::run(a),
+        Command::Classify(a) => classify::run(a),
+        Command::Patterns(a) => patterns::run(a),
     }
 }
 

@@ -1,0 +1,227 @@
+//! `stepwise classify FOOTPRINTS.{json,ron} [--db DB | --mocap DIR --set NAME] [--strict] [--json]`.
+//!
+//! A dry run of recognition: the footprints are read, corrected (or, with
+//! `--strict`, checked) against the patterns of a step database
+//! (`patterns::correct`), and every footprint of the corrected sequence gets
+//! its behaviour, the confidence and the reason (`PaperClassifier`), plus
+//! the correction that moved it, if any. Nothing is written.
+//!
+//! The patterns come from `--db` (a database written by `stepwise build-db`)
+//! or, without it, from the database of `--set` (default `cmu-deepmimic`)
+//! built in memory from the capture folder.
+//!
+//! `--json` prints one object:
+//! `{"footprints": [{"index", "foot", "behaviour", "confidence", "reason",
+//! "corrected_from", "position"}, …], "inserted": [{"index", "foot",
+//! "position"}, …]}` where `index` is the position in the corrected sequence
+//! and `corrected_from` the input position of a footprint the correction
+//! moved (`null` otherwise, and for inserted footprints).
+
+use super::CliResult;
+use mocap_io::Side;
+use patterns::correct::{Corrected, CorrectionMode, Rule, correct};
+use patterns::{BehaviourClassifier, Classification, PaperClassifier, Patterns};
+use serde::Serialize;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use step_db::build::{BuildOptions, build_database};
+use step_db::db::StepDatabase;
+use step_db::footprint::{Footprint, FootprintFile};
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The footprints (`.json` or `.ron`).
+    footprints: PathBuf,
+    /// A step database written by `stepwise build-db` (default: build the
+    /// database of `--set` from the capture folder in memory).
+    #[arg(long, value_name = "DB", conflicts_with_all = ["mocap", "set"])]
+    db: Option<PathBuf>,
+    /// The capture folder (default: $STEPWISE_MOCAP, else ../shared/mocap).
+    #[arg(long, value_name = "DIR")]
+    mocap: Option<PathBuf>,
+    /// The skeleton set whose database gives the patterns.
+    #[arg(long, value_name = "NAME")]
+    set: Option<String>,
+    /// Refuse footprints the database cannot reach instead of correcting them.
+    #[arg(long)]
+    strict: bool,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    json: bool,
+}
+
+/// The default skeleton set.
+const DEFAULT_SET: &str = "cmu-deepmimic";
+
+/// One footprint of the corrected sequence, as printed.
+#[derive(Debug, Serialize)]
+struct Row {
+    index: usize,
+    foot: Side,
+    behaviour: &'static str,
+    confidence: f64,
+    reason: String,
+    corrected_from: Option<[f64; 3]>,
+    position: [f64; 3],
+}
+
+/// An inserted footprint, as printed.
+#[derive(Debug, Serialize)]
+struct Inserted {
+    index: usize,
+    foot: Side,
+    position: [f64; 3],
+}
+
+#[derive(Debug, Serialize)]
+struct Report {
+    footprints: Vec<Row>,
+    inserted: Vec<Inserted>,
+}
+
+/// The patterns of a saved database, or of a set built in memory.
+fn patterns_of(args: &Args) -> Result<Patterns, String> {
+    let db = match &args.db {
+        Some(path) => StepDatabase::load(path).map_err(|e| e.to_string())?,
+        None => build_default(args.mocap.as_deref(), args.set.as_deref())?,
+    };
+    Patterns::learn(&db).map_err(|e| format!("database of `{}`: {e}", db.set))
+}
+
+/// Builds the database of `set` (default `cmu-deepmimic`) from the capture folder.
+pub(super) fn build_default(
+    mocap: Option<&Path>,
+    set: Option<&str>,
+) -> Result<StepDatabase, String> {
+    let dir = mocap_io::data::mocap_dir(mocap).map_err(|e| e.to_string())?;
+    let opts = BuildOptions::new(&dir, set.unwrap_or(DEFAULT_SET)).map_err(|e| e.to_string())?;
+    let (db, _report) = build_database(&opts).map_err(|e| e.to_string())?;
+    Ok(db)
+}
+
+pub fn run(args: Args) -> CliResult {
+    let shown = args.footprints.display().to_string();
+    let file = FootprintFile::read(&args.footprints).map_err(|e| e.to_string())?;
+    let patterns = patterns_of(&args)?;
+    let mode = if args.strict {
+        CorrectionMode::Strict
+    } else {
+        CorrectionMode::Correct
+    };
+    let corrected =
+        correct(&file.footprints, &patterns, mode).map_err(|e| format!("{shown}: {e}"))?;
+    let labels = PaperClassifier::default()
+        .classify(&corrected.footprints, &patterns)
+        .map_err(|e| format!("{shown}: {e}"))?;
+    let report = report(&file.footprints, &corrected, &labels);
+    if args.json {
+        let text = serde_json::to_string(&report).map_err(|e| e.to_string())?;
+        println!("{text}");
+    } else {
+        print!("{}", text(&shown, &patterns, &corrected, &report));
+    }
+    Ok(())
+}
+
+fn report(input: &[Footprint], corrected: &Corrected, labels: &[Classification]) -> Report {
+    let mut footprints = Vec::with_capacity(labels.len());
+    let mut inserted = Vec::new();
+    for (index, (fp, c)) in corrected.footprints.iter().zip(labels).enumerate() {
+        let origin = corrected.origin.get(index).copied().flatten();
+        let corrected_from = origin
+            .and_then(|o| input.get(o))
+            .map(|orig| orig.position)
+            .filter(|&p| p != fp.position);
+        if origin.is_none() {
+            inserted.push(Inserted {
+                index,
+                foot: fp.foot,
+                position: fp.position,
+            });
+        }
+        footprints.push(Row {
+            index,
+            foot: fp.foot,
+            behaviour: c.label.name(),
+            confidence: c.confidence,
+            reason: c.reason.clone(),
+            corrected_from,
+            position: fp.position,
+        });
+    }
+    Report {
+        footprints,
+        inserted,
+    }
+}
+
+fn rule_name(r: Rule) -> &'static str {
+    match r {
+        Rule::Height => "height, Eq. 4",
+        Rule::Distance => "distance, Eq. 5",
+        Rule::Inserted => "inserted",
+    }
+}
+
+fn xyz(p: [f64; 3]) -> String {
+    format!("({:.2}, {:.2}, {:.2})", p[0], p[1], p[2])
+}
+
+fn text(shown: &str, patterns: &Patterns, corrected: &Corrected, r: &Report) -> String {
+    let mut o = String::new();
+    let moved = r
+        .footprints
+        .iter()
+        .filter(|f| f.corrected_from.is_some())
+        .count();
+    let _ = writeln!(
+        o,
+        "{shown}: {} footprints, patterns of `{}`; {} moved, {} inserted",
+        r.footprints.len(),
+        patterns.set,
+        moved,
+        r.inserted.len()
+    );
+    for row in &r.footprints {
+        let origin = corrected.origin.get(row.index).copied().flatten();
+        let foot = match row.foot {
+            Side::Left => "L",
+            Side::Right => "R",
+        };
+        let _ = write!(
+            o,
+            "{:>5} {foot} {:<20} {:<18} {:.2}  {}",
+            row.index,
+            xyz(row.position),
+            row.behaviour,
+            row.confidence,
+            row.reason
+        );
+        match (origin, row.corrected_from) {
+            (None, _) => {
+                let _ = write!(o, "  [inserted]");
+            }
+            (Some(orig), Some(from)) => {
+                let mut rules: Vec<&str> = corrected
+                    .corrections
+                    .iter()
+                    .filter(|c| c.original_index == Some(orig))
+                    .map(|c| rule_name(c.rule))
+                    .collect();
+                rules.dedup();
+                let _ = write!(
+                    o,
+                    "  [input footprint {orig} moved from {} ({})]",
+                    xyz(from),
+                    rules.join(", ")
+                );
+            }
+            (Some(orig), None) if orig != row.index => {
+                let _ = write!(o, "  [input footprint {orig}]");
+            }
+            _ => {}
+        }
+        o.push('\n');
+    }
+    o
+}

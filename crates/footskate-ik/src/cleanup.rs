@@ -1,0 +1,841 @@
+//! Footskate cleanup after Kovar, Schreiner and Gleicher (2002).
+//!
+//! [`KovarCleaner`] (behind the [`FootskateCleaner`] trait) takes a clip in
+//! metres (Y up), its feet and plant constraints, and returns the cleaned
+//! clip with a residual per constraint. Steps:
+//!
+//! 1. **Targets.** At every planted frame the ankle's target is the
+//!    constraint's `x, z` and the source ankle's height above the plant's
+//!    ground, moved to the constraint's ground: `y = ankle_y(f) −
+//!    ground_source + position.y`, with `ground_source` the lowest sole point
+//!    of that foot over the plant. Heel strike and toe-off keep their vertical
+//!    motion; only horizontal sliding is removed. The foot is turned about
+//!    the vertical to the constraint's heading.
+//! 2. **Toe-off.** With the ankle pinned, a heel that rises pulls the toe
+//!    (pinned to the ground by its height) back toward the ankle. The foot's
+//!    pitch is therefore allowed to rise only as fast as keeps that toe
+//!    slide below `toe_slide_m_s` (0.4 m/s, 80 % of the speed the skating
+//!    ratio counts as skating); the ankle is lowered by the lag so that the
+//!    toe keeps its source height, and the lag is released after the plant:
+//!    its height over `lift_release_s` (0.1 s, the foot is leaving the
+//!    ground), its pitch over `blend_s`. The heel coming down is not limited.
+//! 3. **Root.** The root translation moves by the smallest offset that puts
+//!    every planted ankle target within reach of its hip (the intersection of
+//!    one ball per planted foot, radius = the reach below). Offsets are
+//!    spread to neighbouring frames with a raised-cosine kernel of half-width
+//!    `root_smoothing_s`, iterated until every planted frame is feasible
+//!    (then projected exactly), so the root never jumps. A root without
+//!    position channels is not moved.
+//! 4. **Reach.** A leg reaches exactly up to `max(soften · (L1 + L2),
+//!    source hip–ankle distance)` and is softened beyond (see [`crate::ik`]):
+//!    softening never pulls in a leg the source already had more extended.
+//! 5. **Blend.** The world offset of the ankle target from the source ankle
+//!    and the foot's rotation are known at planted frames. Across a gap of
+//!    at most `2 · blend_s` between two plants of one foot they are
+//!    interpolated (smoothstep), scaled by the larger of the two fades
+//!    below; across a longer gap they fade to zero over `blend_s` after a
+//!    plant and before the next. Where the offset is zero the IK keeps the
+//!    source ankle's world position, so a lowered root does not drag a
+//!    swinging foot into the floor. Frames with no offset, no foot rotation
+//!    and no root offset keep their values.
+//! 6. **Solve.** Per frame and leg: two-bone IK to the target (pole from the
+//!    input pose), then the ankle's local rotation that gives the foot its
+//!    source world orientation turned by the blended correction
+//!    ([`crate::ik::corrected_local_rotation`]); a toe joint directly below
+//!    the ankle gets the yaw only, so the toe segment keeps its source pitch
+//!    and its tip its height. Only hip, knee, ankle and toe rotations and
+//!    the root translation change, so bone lengths are those of the input.
+//! 7. **Length (optional).** With `max_length_change > 0` a plant that is
+//!    still out of reach after the root offset scales that leg's thigh and
+//!    shank by up to `1 + max_length_change`, spread over `blend_s` (Kovar's
+//!    small length adjustment). It needs position channels on the knee and
+//!    ankle (a BVH cannot store a per-frame bone length otherwise).
+//!
+//! Residuals are measured by forward kinematics of the result at every
+//! planted frame.
+
+use crate::constraint::{ConstraintError, PlantConstraint, validate};
+use crate::ik::{
+    IkError, JointTransform, TwoBoneIkJob, corrected_local_rotation, foot_correction, foot_pitch,
+    wrap_deg, yaw_deg,
+};
+use crate::leg::{LegChain, LegError, Legs, WorldPoses};
+use glam::{DQuat, DVec3};
+use mocap_io::{Clip, FootJoints, Pose, Side, ToePoint};
+use serde::{Deserialize, Serialize};
+
+/// Settings of [`KovarCleaner`]; lengths are fractions, times seconds.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CleanupOptions {
+    /// Fraction of the leg length (thigh + shank) up to which the ankle is
+    /// placed exactly; softened beyond unless the source is already more
+    /// extended. In (0, 1].
+    pub soften: f64,
+    /// Seconds over which corrections fade in before and out after a plant.
+    pub blend_s: f64,
+    /// Seconds over which the heel-lift lag (see `toe_slide_m_s`) is
+    /// released after a plant: the foot is leaving the ground, and a slow
+    /// release would keep its toe skimming it.
+    pub lift_release_s: f64,
+    /// Half-width (seconds) of the kernel that spreads root offsets.
+    pub root_smoothing_s: f64,
+    /// Largest relative change of thigh and shank length allowed to reach a
+    /// target (0 = lengths never change).
+    pub max_length_change: f64,
+    /// During a plant the heel rises no faster than lets the toe, pinned
+    /// horizontally with the ankle, slide this fast toward the ankle (m/s);
+    /// the rest of the heel lift happens after the plant. `None`: the foot
+    /// keeps the source's pitch.
+    pub toe_slide_m_s: Option<f64>,
+}
+
+impl Default for CleanupOptions {
+    fn default() -> Self {
+        CleanupOptions {
+            soften: 0.97,
+            blend_s: 0.25,
+            lift_release_s: 0.1,
+            root_smoothing_s: 0.25,
+            max_length_change: 0.0,
+            toe_slide_m_s: Some(0.4),
+        }
+    }
+}
+
+/// Why a cleanup cannot run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CleanupError {
+    #[error(transparent)]
+    Constraint(#[from] ConstraintError),
+    #[error(transparent)]
+    Leg(#[from] LegError),
+    #[error("option {name} = {value}: must be {expected}")]
+    BadOption {
+        name: &'static str,
+        value: f64,
+        expected: &'static str,
+    },
+    #[error(
+        "max_length_change needs per-frame bone lengths, but joint `{joint}` has no position channels"
+    )]
+    LengthChangeNeedsPositionChannels { joint: String },
+    #[error("frame {frame}, {side:?} leg: {source}")]
+    Ik {
+        frame: usize,
+        side: Side,
+        source: IkError,
+    },
+    #[error("the cleaned clip is not valid: {0}")]
+    Clip(String),
+}
+
+/// How well one constraint holds after cleanup (measured by forward
+/// kinematics of the cleaned clip at its planted frames).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ConstraintResidual {
+    /// Largest distance from the ankle to its target (m).
+    pub max_position_error_m: f64,
+    /// Largest horizontal distance from the ankle to the constraint's
+    /// position (m).
+    pub max_horizontal_error_m: f64,
+    /// Largest |heading − yaw(ankle → toe)| (degrees).
+    pub max_heading_error_deg: f64,
+    /// Planted frames at which the IK did not reach its target.
+    pub unreached_frames: usize,
+    /// Largest root offset applied during the plant (m).
+    pub max_root_offset_m: f64,
+    /// Largest relative bone-length change during the plant.
+    pub max_length_change: f64,
+}
+
+/// A cleaned clip and one residual per constraint (same order).
+#[derive(Debug, Clone)]
+pub struct Cleaned {
+    pub clip: Clip,
+    pub residuals: Vec<ConstraintResidual>,
+}
+
+/// Removes foot sliding: a clip and its plant constraints in, a clip whose
+/// planted feet stay on their targets out. Implement it to replace the method.
+pub trait FootskateCleaner {
+    /// Cleans `clip` (metres, Y up) so that the constraints hold.
+    fn clean(
+        &self,
+        clip: &Clip,
+        feet: &FootJoints,
+        constraints: &[PlantConstraint],
+    ) -> Result<Cleaned, CleanupError>;
+}
+
+/// Kovar, Schreiner and Gleicher's footskate cleanup (see the module docs).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct KovarCleaner {
+    pub options: CleanupOptions,
+}
+
+impl CleanupOptions {
+    /// Checks every value.
+    pub fn validate(&self) -> Result<(), CleanupError> {
+        let check = |name, value: f64, ok: bool, expected| {
+            if ok && value.is_finite() {
+                Ok(())
+            } else {
+                Err(CleanupError::BadOption {
+                    name,
+                    value,
+                    expected,
+                })
+            }
+        };
+        check(
+            "soften",
+            self.soften,
+            self.soften > 0.0 && self.soften <= 1.0,
+            "in (0, 1]",
+        )?;
+        check("blend_s", self.blend_s, self.blend_s >= 0.0, "≥ 0")?;
+        check(
+            "lift_release_s",
+            self.lift_release_s,
+            self.lift_release_s >= 0.0,
+            "≥ 0",
+        )?;
+        check(
+            "root_smoothing_s",
+            self.root_smoothing_s,
+            self.root_smoothing_s >= 0.0,
+            "≥ 0",
+        )?;
+        check(
+            "max_length_change",
+            self.max_length_change,
+            (0.0..=0.2).contains(&self.max_length_change),
+            "in [0, 0.2]",
+        )?;
+        if let Some(v) = self.toe_slide_m_s {
+            check("toe_slide_m_s", v, v > 0.0, "> 0")?;
+        }
+        Ok(())
+    }
+}
+
+/// Everything the solve needs about one leg, per frame.
+struct LegPlan {
+    /// The constraint planting this leg at each frame.
+    planted: Vec<Option<usize>>,
+    /// Ankle target at planted frames.
+    target: Vec<DVec3>,
+    /// Distance hip → ankle reached exactly.
+    reach: Vec<f64>,
+    /// Thigh + shank length.
+    chain: Vec<f64>,
+    /// Ankle offset beyond the root's rigid motion (blended).
+    offset: Vec<DVec3>,
+    /// Yaw correction of the foot about the ankle, world space (blended);
+    /// the toe joint gets only this part.
+    yaw: Vec<DQuat>,
+    /// Heel-lift lag: the pitch correction of the foot, world space, applied
+    /// after the yaw (blended over the lift window).
+    pitch: Vec<DQuat>,
+    /// Heel-lift lag: how much lower the ankle is than the source's (m,
+    /// blended over the lift window).
+    lift: Vec<f64>,
+    /// Thigh and shank length scale.
+    scale: Vec<f64>,
+}
+
+fn smoothstep(x: f64) -> f64 {
+    let x = x.clamp(0.0, 1.0);
+    x * x * (3.0 - 2.0 * x)
+}
+
+/// Raised-cosine kernel of half-width `half` frames (1 at 0, 0 at ±(half+1)).
+fn kernel(x: usize, half: usize) -> f64 {
+    0.5 * (1.0 + (std::f64::consts::PI * x as f64 / (half + 1) as f64).cos())
+}
+
+fn frames_for(seconds: f64, frame_time: f64) -> usize {
+    (seconds / frame_time).round().max(0.0) as usize
+}
+
+/// Shortest-path slerp.
+fn slerp(a: DQuat, b: DQuat, t: f64) -> DQuat {
+    let b = if a.dot(b) < 0.0 { -b } else { b };
+    a.slerp(b, t).normalize()
+}
+
+/// Maximal runs of consecutive planted frames.
+fn runs(planted: &[Option<usize>]) -> Vec<(usize, usize)> {
+    let mut out = Vec::new();
+    let mut start = None;
+    for (f, p) in planted.iter().enumerate() {
+        match (p.is_some(), start) {
+            (true, None) => start = Some(f),
+            (false, Some(s)) => {
+                out.push((s, f - 1));
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    if let Some(s) = start {
+        out.push((s, planted.len() - 1));
+    }
+    out
+}
+
+/// Fills the frames outside plants: across gaps of at most `2 · window`
+/// frames a smoothstep interpolation, scaled by the larger of the two fades
+/// below; else a fade to `zero` over `window` frames after a plant and
+/// before the next.
+fn blend_out<T: Copy>(
+    planted: &[Option<usize>],
+    values: &mut [T],
+    window: usize,
+    zero: T,
+    lerp: impl Fn(T, T, f64) -> T,
+) {
+    let n = values.len();
+    let runs = runs(planted);
+    let fade_after = |values: &mut [T], end: usize| {
+        let v = values[end];
+        for k in 1..=window {
+            if end + k >= n {
+                break;
+            }
+            values[end + k] = lerp(zero, v, smoothstep(1.0 - k as f64 / (window + 1) as f64));
+        }
+    };
+    let fade_before = |values: &mut [T], start: usize| {
+        let v = values[start];
+        for k in 1..=window.min(start) {
+            values[start - k] = lerp(zero, v, smoothstep(1.0 - k as f64 / (window + 1) as f64));
+        }
+    };
+    if let Some(&(s, _)) = runs.first() {
+        fade_before(values, s);
+    }
+    for pair in runs.windows(2) {
+        let ((_, ea), (sb, _)) = (pair[0], pair[1]);
+        let gap = sb - ea - 1;
+        if gap <= 2 * window {
+            // Interpolate, pulled toward zero by as much as the two fades
+            // would be: short gaps interpolate, gaps near 2·window come back
+            // close to the source in their middle.
+            let (va, vb) = (values[ea], values[sb]);
+            let fade = |k: usize| smoothstep(1.0 - k as f64 / (window + 1) as f64);
+            for (f, value) in values.iter_mut().enumerate().take(sb).skip(ea + 1) {
+                let weight = fade(f - ea).max(fade(sb - f));
+                let between = lerp(va, vb, smoothstep((f - ea) as f64 / (sb - ea) as f64));
+                *value = lerp(zero, between, weight);
+            }
+        } else {
+            fade_after(values, ea);
+            fade_before(values, sb);
+        }
+    }
+    if let Some(&(_, e)) = runs.last() {
+        fade_after(values, e);
+    }
+}
+
+/// The point nearest `p` inside every ball `(centre, radius)` (at most two);
+/// when two balls do not intersect, the point that violates both equally.
+fn project(p: DVec3, balls: &[(DVec3, f64)]) -> DVec3 {
+    let inside = |q: DVec3, (c, r): (DVec3, f64)| (q - c).length() <= r * (1.0 + 1e-12) + 1e-15;
+    let onto = |q: DVec3, (c, r): (DVec3, f64)| {
+        let d = q - c;
+        let len = d.length();
+        if len <= r { q } else { c + d * (r / len) }
+    };
+    match balls {
+        [] => p,
+        [b] => onto(p, *b),
+        [b1, b2, ..] => {
+            if inside(p, *b1) && inside(p, *b2) {
+                return p;
+            }
+            let q1 = onto(p, *b1);
+            if inside(q1, *b2) {
+                return q1;
+            }
+            let q2 = onto(p, *b2);
+            if inside(q2, *b1) {
+                return q2;
+            }
+            let ((c1, r1), (c2, r2)) = (*b1, *b2);
+            let axis = c2 - c1;
+            let d = axis.length();
+            if d <= 1e-15 {
+                return if r1 <= r2 { q1 } else { q2 };
+            }
+            let e = axis / d;
+            if d >= r1 + r2 {
+                return c1 + e * ((d + r1 - r2) / 2.0);
+            }
+            // The intersection circle.
+            let along = (d * d + r1 * r1 - r2 * r2) / (2.0 * d);
+            let radius = (r1 * r1 - along * along).max(0.0).sqrt();
+            let centre = c1 + e * along;
+            let off = p - centre;
+            let radial = (off - e * e.dot(off))
+                .try_normalize()
+                .unwrap_or_else(|| e.any_orthonormal_vector());
+            centre + radial * radius
+        }
+    }
+}
+
+/// Root offsets: the smallest per-frame offsets that make every planted
+/// target reachable, spread smoothly over `half` frames either side.
+fn solve_root(balls: &[Vec<(DVec3, f64)>], half: usize) -> Vec<DVec3> {
+    let n = balls.len();
+    let mut offsets = vec![DVec3::ZERO; n];
+    let mut acc = vec![DVec3::ZERO; n];
+    let mut weight = vec![0.0; n];
+    for _ in 0..64 {
+        let mut worst: f64 = 0.0;
+        acc.iter_mut().for_each(|a| *a = DVec3::ZERO);
+        weight.iter_mut().for_each(|w| *w = 0.0);
+        for f in 0..n {
+            if balls[f].is_empty() {
+                continue;
+            }
+            let need = project(offsets[f], &balls[f]) - offsets[f];
+            if need == DVec3::ZERO {
+                continue;
+            }
+            worst = worst.max(need.length());
+            for g in f.saturating_sub(half)..=(f + half).min(n - 1) {
+                let k = kernel(f.abs_diff(g), half);
+                acc[g] += need * k;
+                weight[g] += k;
+            }
+        }
+        if worst <= 1e-10 {
+            break;
+        }
+        for g in 0..n {
+            if weight[g] > 0.0 {
+                offsets[g] += acc[g] / weight[g].max(1.0);
+            }
+        }
+    }
+    for f in 0..n {
+        if !balls[f].is_empty() {
+            offsets[f] = project(offsets[f], &balls[f]);
+        }
+    }
+    offsets
+}
+
+impl KovarCleaner {
+    /// A cleaner with these options.
+    pub fn new(options: CleanupOptions) -> KovarCleaner {
+        KovarCleaner { options }
+    }
+
+    fn plan_leg(
+        &self,
+        clip: &Clip,
+        poses: &WorldPoses,
+        leg: &LegChain,
+        constraints: &[PlantConstraint],
+    ) -> LegPlan {
+        let n = clip.frame_count();
+        let mut plan = LegPlan {
+            planted: vec![None; n],
+            target: vec![DVec3::ZERO; n],
+            reach: vec![0.0; n],
+            chain: vec![0.0; n],
+            offset: vec![DVec3::ZERO; n],
+            yaw: vec![DQuat::IDENTITY; n],
+            pitch: vec![DQuat::IDENTITY; n],
+            lift: vec![0.0; n],
+            scale: vec![1.0; n],
+        };
+        for f in 0..n {
+            let h = poses.position(f, leg.hip);
+            let k = poses.position(f, leg.knee);
+            let a = poses.position(f, leg.ankle);
+            let chain = (k - h).length() + (a - k).length();
+            plan.chain[f] = chain;
+            plan.reach[f] = (self.options.soften * chain)
+                .max((a - h).length())
+                .min(chain);
+        }
+        for (ci, c) in constraints.iter().enumerate() {
+            if c.foot != leg.side {
+                continue;
+            }
+            let ground = (c.first_frame..=c.last_frame)
+                .map(|f| leg.sole_height(poses, f))
+                .fold(f64::INFINITY, f64::min);
+            let slide = self.options.toe_slide_m_s.map(|v| v * clip.frame_time());
+            // (horizontal ankle → toe distance, pitch) of the previous frame.
+            let mut previous: Option<(f64, f64)> = None;
+            for f in c.first_frame..=c.last_frame {
+                let a = poses.position(f, leg.ankle);
+                let toe = leg.toe_position(poses, f) - a;
+                let length = toe.length();
+                let pitch_source = foot_pitch(toe).unwrap_or(0.0);
+                // Toe-off: the heel rises no faster than the toe may slide.
+                let mut pitch = pitch_source;
+                if let (Some(v), Some((reach_before, pitch_before))) = (slide, previous)
+                    && pitch_before >= 0.0
+                    && pitch > pitch_before
+                    && length > 0.0
+                {
+                    let reach_min = reach_before - v;
+                    if length * pitch.cos() < reach_min {
+                        pitch = (reach_min / length).clamp(-1.0, 1.0).acos();
+                    }
+                }
+                previous = Some((length * pitch.cos(), pitch));
+                let lift = length * (pitch.sin() - pitch_source.sin());
+                plan.planted[f] = Some(ci);
+                plan.target[f] = DVec3::new(
+                    c.position.x,
+                    a.y + lift - ground + c.position.y,
+                    c.position.z,
+                );
+                plan.lift[f] = lift;
+                if let (Some(yaw), Some(both)) = (
+                    foot_correction(toe, c.heading_deg, None),
+                    foot_correction(toe, c.heading_deg, Some(pitch)),
+                ) {
+                    plan.yaw[f] = yaw;
+                    plan.pitch[f] = (yaw.inverse() * both).normalize();
+                }
+            }
+        }
+        plan
+    }
+}
+
+impl FootskateCleaner for KovarCleaner {
+    fn clean(
+        &self,
+        clip: &Clip,
+        feet: &FootJoints,
+        constraints: &[PlantConstraint],
+    ) -> Result<Cleaned, CleanupError> {
+        self.options.validate()?;
+        let n = clip.frame_count();
+        validate(constraints, n)?;
+        let skeleton = clip.skeleton();
+        let mut legs = Legs::topology(skeleton, feet)?;
+        if constraints.is_empty() {
+            return Ok(Cleaned {
+                clip: clip.clone(),
+                residuals: Vec::new(),
+            });
+        }
+        let poses = WorldPoses::compute_for(clip, &legs.joints_used(), &legs.sites_used());
+        legs.estimate_hinges(&poses)?;
+        if self.options.max_length_change > 0.0 {
+            for leg in [&legs.left, &legs.right] {
+                for j in [leg.knee, leg.ankle] {
+                    if !skeleton.joints()[j].has_position_channels() {
+                        return Err(CleanupError::LengthChangeNeedsPositionChannels {
+                            joint: skeleton.joints()[j].name.clone(),
+                        });
+                    }
+                }
+            }
+        }
+        let dt = clip.frame_time();
+        let window = frames_for(self.options.blend_s, dt);
+        let lift_window = frames_for(self.options.lift_release_s, dt);
+        let root_half = frames_for(self.options.root_smoothing_s, dt);
+        let chains = [&legs.left, &legs.right];
+        let mut plans = chains.map(|leg| self.plan_leg(clip, &poses, leg, constraints));
+
+        // Root offsets.
+        let root_movable = skeleton.joint(0).is_some_and(|j| j.has_position_channels());
+        let balls: Vec<Vec<(DVec3, f64)>> = (0..n)
+            .map(|f| {
+                chains
+                    .iter()
+                    .zip(&plans)
+                    .filter(|(_, p)| p.planted[f].is_some())
+                    .map(|(leg, p)| (p.target[f] - poses.position(f, leg.hip), p.reach[f]))
+                    .collect()
+            })
+            .collect();
+        let root = if root_movable {
+            solve_root(&balls, root_half)
+        } else {
+            vec![DVec3::ZERO; n]
+        };
+
+        for (leg, plan) in chains.iter().zip(plans.iter_mut()) {
+            // Optional length scale for plants still out of reach.
+            if self.options.max_length_change > 0.0 {
+                let mut need = vec![0.0; n];
+                for f in 0..n {
+                    if plan.planted[f].is_some() {
+                        let d = (plan.target[f] - poses.position(f, leg.hip) - root[f]).length();
+                        if d > plan.reach[f] {
+                            need[f] = (d / plan.reach[f] - 1.0).min(self.options.max_length_change);
+                        }
+                    }
+                }
+                for (f, &v) in need.iter().enumerate() {
+                    if v > 0.0 {
+                        for g in f.saturating_sub(window)..=(f + window).min(n - 1) {
+                            let s = 1.0 + v * kernel(f.abs_diff(g), window);
+                            plan.scale[g] = plan.scale[g].max(s);
+                        }
+                    }
+                }
+            }
+            for f in 0..n {
+                if plan.planted[f].is_some() {
+                    plan.offset[f] = plan.target[f]
+                        - poses.position(f, leg.ankle)
+                        - DVec3::new(0.0, plan.lift[f], 0.0);
+                }
+            }
+            blend_out(
+                &plan.planted,
+                &mut plan.offset,
+                window,
+                DVec3::ZERO,
+                |a, b, t| a.lerp(b, t),
+            );
+            blend_out(&plan.planted, &mut plan.yaw, window, DQuat::IDENTITY, slerp);
+            blend_out(
+                &plan.planted,
+                &mut plan.pitch,
+                window,
+                DQuat::IDENTITY,
+                slerp,
+            );
+            blend_out(
+                &plan.planted,
+                &mut plan.lift,
+                lift_window,
+                0.0,
+                |a, b, t| a + (b - a) * t,
+            );
+        }
+
+        // Solve frame by frame.
+        // The output's poses, edited in place (cheaper than cloning the clip,
+        // which also copies its channel values).
+        let joints = skeleton.joint_count();
+        let mut all_translations = Vec::new();
+        let mut all_rotations = Vec::new();
+        let mut edited = false;
+        let mut unreached = [vec![false; n], vec![false; n]];
+        for f in 0..n {
+            let active: [bool; 2] = [0, 1].map(|i| {
+                let p = &plans[i];
+                root[f] != DVec3::ZERO
+                    || p.offset[f] != DVec3::ZERO
+                    || p.lift[f] != 0.0
+                    || p.yaw[f] != DQuat::IDENTITY
+                    || p.pitch[f] != DQuat::IDENTITY
+                    || p.scale[f] != 1.0
+            });
+            if root[f] == DVec3::ZERO && !active[0] && !active[1] {
+                continue;
+            }
+            if !edited {
+                edited = true;
+                all_translations.reserve_exact(n * joints);
+                all_rotations.reserve_exact(n * joints);
+                for g in 0..n {
+                    all_translations.extend_from_slice(clip.frame_translations(g));
+                    all_rotations.extend_from_slice(clip.frame_rotations(g));
+                }
+            }
+            let translations = &mut all_translations[f * joints..(f + 1) * joints];
+            let rotations = &mut all_rotations[f * joints..(f + 1) * joints];
+            translations[0] += root[f];
+            for i in 0..2 {
+                if !active[i] {
+                    continue;
+                }
+                let (leg, plan) = (chains[i], &plans[i]);
+                let hip_rotation = poses.rotation(f, leg.hip);
+                let knee_rotation = poses.rotation(f, leg.knee);
+                let hip = poses.position(f, leg.hip) + root[f];
+                let (knee, ankle) = if plan.scale[f] != 1.0 {
+                    translations[leg.knee] *= plan.scale[f];
+                    translations[leg.ankle] *= plan.scale[f];
+                    let knee = hip + hip_rotation * translations[leg.knee];
+                    (knee, knee + knee_rotation * translations[leg.ankle])
+                } else {
+                    (
+                        poses.position(f, leg.knee) + root[f],
+                        poses.position(f, leg.ankle) + root[f],
+                    )
+                };
+                let job = TwoBoneIkJob {
+                    target: poses.position(f, leg.ankle)
+                        + plan.offset[f]
+                        + DVec3::new(0.0, plan.lift[f], 0.0),
+                    mid_axis: leg.hinge_axis,
+                    pole_vector: None,
+                    soften: (plan.reach[f] / plan.chain[f]).clamp(f64::MIN_POSITIVE, 1.0),
+                    weight: 1.0,
+                    start: JointTransform {
+                        position: hip,
+                        rotation: hip_rotation,
+                    },
+                    mid: JointTransform {
+                        position: knee,
+                        rotation: knee_rotation,
+                    },
+                    end: ankle,
+                };
+                let solved = job.run().map_err(|source| CleanupError::Ik {
+                    frame: f,
+                    side: leg.side,
+                    source,
+                })?;
+                rotations[leg.hip] = (rotations[leg.hip] * solved.start_correction).normalize();
+                rotations[leg.knee] = (rotations[leg.knee] * solved.mid_correction).normalize();
+                let ankle_source = poses.rotation(f, leg.ankle);
+                let foot = (plan.yaw[f] * plan.pitch[f]).normalize();
+                rotations[leg.ankle] =
+                    corrected_local_rotation(solved.mid_rotation, ankle_source, foot);
+                if let ToePoint::Joint(t) = leg.toe
+                    && skeleton.joints()[t].parent == Some(leg.ankle)
+                {
+                    rotations[t] = corrected_local_rotation(
+                        (foot * ankle_source).normalize(),
+                        poses.rotation(f, t),
+                        plan.yaw[f],
+                    );
+                }
+                unreached[i][f] = !solved.reached;
+            }
+        }
+
+        // An unedited clip keeps its channel values (its BVH rewrites bit for bit).
+        let out = if edited {
+            Clip::from_poses(
+                skeleton.clone(),
+                clip.frame_time(),
+                n,
+                all_translations,
+                all_rotations,
+            )
+            .map_err(|e| CleanupError::Clip(e.to_string()))?
+        } else {
+            clip.clone()
+        };
+
+        // Residuals, from forward kinematics of the result.
+        let mut pose = Pose::for_skeleton(skeleton);
+        let mut residuals = Vec::with_capacity(constraints.len());
+        for c in constraints {
+            let i = usize::from(c.foot == Side::Right);
+            let (leg, plan) = (chains[i], &plans[i]);
+            let mut r = ConstraintResidual {
+                max_position_error_m: 0.0,
+                max_horizontal_error_m: 0.0,
+                max_heading_error_deg: 0.0,
+                unreached_frames: 0,
+                max_root_offset_m: 0.0,
+                max_length_change: 0.0,
+            };
+            for f in c.first_frame..=c.last_frame {
+                pose.compute(&out, f);
+                let a = pose.positions[leg.ankle];
+                let toe = match leg.toe {
+                    ToePoint::Joint(j) => pose.positions[j],
+                    ToePoint::EndSite(e) => pose.end_sites[e],
+                };
+                let horizontal = (a - c.position) * DVec3::new(1.0, 0.0, 1.0);
+                let heading = yaw_deg(toe - a).map_or(0.0, |y| wrap_deg(c.heading_deg - y).abs());
+                r.max_position_error_m = r.max_position_error_m.max((a - plan.target[f]).length());
+                r.max_horizontal_error_m = r.max_horizontal_error_m.max(horizontal.length());
+                r.max_heading_error_deg = r.max_heading_error_deg.max(heading);
+                r.unreached_frames += usize::from(unreached[i][f]);
+                r.max_root_offset_m = r.max_root_offset_m.max(root[f].length());
+                r.max_length_change = r.max_length_change.max(plan.scale[f] - 1.0);
+            }
+            residuals.push(r);
+        }
+        Ok(Cleaned {
+            clip: out,
+            residuals,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, clippy::expect_used)] // test code
+
+    use super::*;
+
+    #[test]
+    fn projection_onto_one_and_two_balls() {
+        let b1 = (DVec3::new(1.0, 0.0, 0.0), 0.5);
+        let b2 = (DVec3::new(-1.0, 0.0, 0.0), 0.5);
+        assert_eq!(project(DVec3::ZERO, &[]), DVec3::ZERO);
+        assert!((project(DVec3::ZERO, &[b1]) - DVec3::new(0.5, 0.0, 0.0)).length() < 1e-15);
+        // Disjoint: the point between them.
+        assert!(project(DVec3::ZERO, &[b1, b2]).length() < 1e-15);
+        // Intersecting: the nearest point of the lens.
+        let b2 = (DVec3::new(1.0, 1.0, 0.0), 0.8);
+        let p = project(DVec3::ZERO, &[b1, b2]);
+        assert!((p - b1.0).length() <= b1.1 + 1e-12);
+        assert!((p - b2.0).length() <= b2.1 + 1e-12);
+        // No feasible point is nearer than it (sampled).
+        for i in 0..2000 {
+            let t = i as f64 * 0.01;
+            let q = DVec3::new(
+                0.5 + 0.5 * t.cos(),
+                0.5 * (t * 1.3).sin(),
+                0.3 * (t * 0.7).sin(),
+            );
+            if (q - b1.0).length() <= b1.1 && (q - b2.0).length() <= b2.1 {
+                assert!(q.length() >= p.length() - 1e-12);
+            }
+        }
+    }
+
+    #[test]
+    fn blending_interpolates_short_gaps_and_fades_long_ones() {
+        let mut planted = vec![None; 20];
+        planted[5] = Some(0);
+        planted[8] = Some(1);
+        planted[19] = Some(2);
+        let mut v = vec![0.0; 20];
+        v[5] = 1.0;
+        v[8] = 3.0;
+        v[19] = 2.0;
+        blend_out(&planted, &mut v, 2, 0.0, |a, b, t| a + (b - a) * t);
+        // Gap of 2 ≤ 2·2: interpolated.
+        assert!(v[6] > 1.0 && v[7] > v[6] && v[7] < 3.0, "{v:?}");
+        // Before the first plant: a fade over 2 frames.
+        assert!(v[4] > 0.0 && v[4] < 1.0 && v[3] > 0.0 && v[3] < v[4] && v[2] == 0.0);
+        // Gap 9..19 is long: fades after 8 and before 19, zero between.
+        assert!(v[9] > 0.0 && v[11] == 0.0 && v[16] == 0.0 && v[18] > 0.0);
+    }
+
+    #[test]
+    fn root_offsets_are_feasible_and_smooth() {
+        // One isolated frame needs 5 cm down.
+        let n = 41;
+        let mut balls = vec![Vec::new(); n];
+        balls[20] = vec![(DVec3::new(0.0, -1.0, 0.0), 0.95)];
+        let d = solve_root(&balls, 5);
+        assert!(
+            (d[20] - DVec3::new(0.0, -0.05, 0.0)).length() < 1e-9,
+            "{}",
+            d[20]
+        );
+        assert_eq!(d[10], DVec3::ZERO);
+        for f in 0..n - 1 {
+            assert!((d[f + 1] - d[f]).length() <= 0.05 * 0.5);
+        }
+    }
+}

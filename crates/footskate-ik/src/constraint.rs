@@ -1,0 +1,175 @@
+//! Plant constraints: which foot is planted over which frames, where and
+//! facing which way.
+
+use crate::ik::yaw_deg;
+use crate::leg::{Legs, WorldPoses};
+use glam::DVec3;
+use mocap_io::Side;
+use serde::{Deserialize, Serialize};
+
+/// One foot plant. Metres, Y up, frames of the clip being cleaned.
+///
+/// `position` is the footprint convention: the point on the ground directly
+/// under the ankle, its `y` the ground height there. `heading_deg` is the yaw
+/// of the foot (ankle → toe), forward = `(sin h, 0, cos h)`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PlantConstraint {
+    pub foot: Side,
+    /// First planted frame.
+    pub first_frame: usize,
+    /// Last planted frame (inclusive).
+    pub last_frame: usize,
+    pub position: DVec3,
+    pub heading_deg: f64,
+}
+
+/// Why a list of constraints is not usable.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ConstraintError {
+    #[error("constraint {index}: frames {first}..={last} are outside the clip's {frames} frames")]
+    FramesOutOfRange {
+        index: usize,
+        first: usize,
+        last: usize,
+        frames: usize,
+    },
+    #[error("constraint {index}: first frame {first} is after last frame {last}")]
+    EmptyInterval {
+        index: usize,
+        first: usize,
+        last: usize,
+    },
+    #[error("constraint {index}: {what} is not finite")]
+    NonFinite { index: usize, what: &'static str },
+    #[error("constraints {first} and {second} plant the {foot:?} foot in overlapping frames")]
+    Overlap {
+        first: usize,
+        second: usize,
+        foot: Side,
+    },
+}
+
+impl PlantConstraint {
+    /// Number of planted frames.
+    pub fn len(&self) -> usize {
+        self.last_frame.saturating_sub(self.first_frame) + 1
+    }
+
+    /// Never true: a constraint holds at least one frame.
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+
+    /// True when `frame` is planted.
+    pub fn contains(&self, frame: usize) -> bool {
+        (self.first_frame..=self.last_frame).contains(&frame)
+    }
+
+    /// The constraint that keeps the foot where the clip has it over
+    /// `first..=last`: the rule of step-db's plants (mean ankle position and
+    /// mean ankle → toe direction over the middle half of the frames, at the
+    /// height of the lowest sole point over all of them). `poses` must hold
+    /// the legs' joints and End Sites ([`Legs::joints_used`],
+    /// [`Legs::sites_used`]); [`WorldPoses::compute`] holds everything.
+    pub fn holding(
+        poses: &WorldPoses,
+        legs: &Legs,
+        foot: Side,
+        first: usize,
+        last: usize,
+    ) -> Result<PlantConstraint, ConstraintError> {
+        let frames = poses.frames();
+        if first > last {
+            return Err(ConstraintError::EmptyInterval {
+                index: 0,
+                first,
+                last,
+            });
+        }
+        if last >= frames {
+            return Err(ConstraintError::FramesOutOfRange {
+                index: 0,
+                first,
+                last,
+                frames,
+            });
+        }
+        let leg = legs.side(foot);
+        let len = last - first + 1;
+        let a = first + len / 4;
+        let b = (first + (3 * len) / 4).max(a).min(last);
+        let mut ankle = DVec3::ZERO;
+        let mut dir = DVec3::ZERO;
+        for f in a..=b {
+            let an = poses.position(f, leg.ankle);
+            ankle += an;
+            let mut d = leg.toe_position(poses, f) - an;
+            d.y = 0.0;
+            dir += d.normalize_or_zero();
+        }
+        ankle /= (b - a + 1) as f64;
+        let ground = (first..=last)
+            .map(|f| leg.sole_height(poses, f))
+            .fold(f64::INFINITY, f64::min);
+        Ok(PlantConstraint {
+            foot,
+            first_frame: first,
+            last_frame: last,
+            position: DVec3::new(ankle.x, ground, ankle.z),
+            heading_deg: yaw_deg(dir).unwrap_or(0.0),
+        })
+    }
+}
+
+/// Checks every constraint against a clip of `frames` frames: frames in
+/// range, finite values, no two plants of the same foot overlapping.
+pub fn validate(constraints: &[PlantConstraint], frames: usize) -> Result<(), ConstraintError> {
+    for (index, c) in constraints.iter().enumerate() {
+        if c.first_frame > c.last_frame {
+            return Err(ConstraintError::EmptyInterval {
+                index,
+                first: c.first_frame,
+                last: c.last_frame,
+            });
+        }
+        if c.last_frame >= frames {
+            return Err(ConstraintError::FramesOutOfRange {
+                index,
+                first: c.first_frame,
+                last: c.last_frame,
+                frames,
+            });
+        }
+        if !c.position.is_finite() {
+            return Err(ConstraintError::NonFinite {
+                index,
+                what: "position",
+            });
+        }
+        if !c.heading_deg.is_finite() {
+            return Err(ConstraintError::NonFinite {
+                index,
+                what: "heading_deg",
+            });
+        }
+    }
+    for foot in [Side::Left, Side::Right] {
+        let mut own: Vec<(usize, &PlantConstraint)> = constraints
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| c.foot == foot)
+            .collect();
+        own.sort_by_key(|(_, c)| (c.first_frame, c.last_frame));
+        for pair in own.windows(2) {
+            let ((i, a), (j, b)) = (pair[0], pair[1]);
+            if b.first_frame <= a.last_frame {
+                return Err(ConstraintError::Overlap {
+                    first: i.min(j),
+                    second: i.max(j),
+                    foot,
+                });
+            }
+        }
+    }
+    Ok(())
+}

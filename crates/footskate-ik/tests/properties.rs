@@ -1,0 +1,554 @@
+//! Property tests of the two-bone IK and the footskate cleanup on random
+//! legs and random synthetic clips.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)] // test code
+
+use footskate_ik::metrics::{FootTracks, plant_drift};
+use footskate_ik::{
+    CleanupOptions, FootskateCleaner, JointTransform, KovarCleaner, Legs, PlantConstraint,
+    TwoBoneIkJob, leg::WorldPoses,
+};
+use glam::{DQuat, DVec3};
+use mocap_io::fk::ClipPositions;
+use mocap_io::{Channel, Clip, EndSite, Foot, FootJoints, Joint, Pose, Side, Skeleton, ToePoint};
+use proptest::prelude::*;
+
+const ROT: [Channel; 3] = [Channel::Zrotation, Channel::Xrotation, Channel::Yrotation];
+
+fn joint(name: &str, parent: Option<usize>, offset: DVec3, position_channels: bool) -> Joint {
+    let mut channels = Vec::new();
+    if position_channels {
+        channels.extend([Channel::Xposition, Channel::Yposition, Channel::Zposition]);
+    }
+    channels.extend(ROT);
+    Joint {
+        name: name.into(),
+        parent,
+        offset,
+        channels,
+    }
+}
+
+/// A skeleton: hips (root) → spine, and per side hip → knee → ankle → toe
+/// (+ End Site). Joint indices: 0 hips, 1 spine, 2–5 left, 6–9 right.
+fn biped(thigh: f64, shank: f64, all_positions: bool) -> (Skeleton, FootJoints) {
+    let mut joints = vec![
+        joint("Hips", None, DVec3::ZERO, true),
+        joint("Spine", Some(0), DVec3::new(0.0, 0.2, 0.0), all_positions),
+    ];
+    let mut sites = vec![EndSite {
+        parent: 1,
+        offset: DVec3::new(0.0, 0.3, 0.0),
+    }];
+    for (side, x) in [("Left", 0.1), ("Right", -0.1)] {
+        let base = joints.len();
+        joints.push(joint(
+            &format!("{side}UpLeg"),
+            Some(0),
+            DVec3::new(x, -0.05, 0.0),
+            all_positions,
+        ));
+        joints.push(joint(
+            &format!("{side}Leg"),
+            Some(base),
+            DVec3::new(0.0, -thigh, 0.0),
+            all_positions,
+        ));
+        joints.push(joint(
+            &format!("{side}Foot"),
+            Some(base + 1),
+            DVec3::new(0.0, -shank, 0.0),
+            all_positions,
+        ));
+        joints.push(joint(
+            &format!("{side}ToeBase"),
+            Some(base + 2),
+            DVec3::new(0.0, -0.07, 0.12),
+            all_positions,
+        ));
+        sites.push(EndSite {
+            parent: base + 3,
+            offset: DVec3::new(0.0, 0.0, 0.05),
+        });
+    }
+    let s = Skeleton::new(joints, sites).unwrap();
+    let feet = FootJoints {
+        left: Foot {
+            ankle: 4,
+            toe: ToePoint::Joint(5),
+        },
+        right: Foot {
+            ankle: 8,
+            toe: ToePoint::Joint(9),
+        },
+    };
+    (s, feet)
+}
+
+/// Random smooth "walking" motion: the root moves forward and bobs, legs
+/// swing, knees bend (never straight), feet pitch.
+#[derive(Debug, Clone)]
+struct Motion {
+    thigh: f64,
+    shank: f64,
+    speed: f64,
+    period: f64,
+    swing: f64,
+    knee: f64,
+    phase: f64,
+    frames: usize,
+}
+
+fn motion() -> impl Strategy<Value = Motion> {
+    (
+        0.3f64..0.55,
+        0.3f64..0.55,
+        0.0f64..1.5,
+        0.8f64..1.4,
+        0.1f64..0.5,
+        0.2f64..0.9,
+        0.0f64..std::f64::consts::TAU,
+        30usize..70,
+    )
+        .prop_map(
+            |(thigh, shank, speed, period, swing, knee, phase, frames)| Motion {
+                thigh,
+                shank,
+                speed,
+                period,
+                swing,
+                knee,
+                phase,
+                frames,
+            },
+        )
+}
+
+fn clip_of(m: &Motion, all_positions: bool) -> (Clip, FootJoints) {
+    let (s, feet) = biped(m.thigh, m.shank, all_positions);
+    let dt = 1.0 / 30.0;
+    let n = s.joint_count();
+    let mut translations = Vec::new();
+    let mut rotations = Vec::new();
+    let leg = m.thigh + m.shank;
+    for f in 0..m.frames {
+        let t = f as f64 * dt;
+        let w = std::f64::consts::TAU * t / m.period + m.phase;
+        for (j, jt) in s.joints().iter().enumerate() {
+            let mut tr = jt.offset;
+            let q;
+            match j {
+                0 => {
+                    tr = DVec3::new(
+                        0.02 * w.sin(),
+                        0.05 + 0.88 * leg + 0.02 * (2.0 * w).cos(),
+                        m.speed * t,
+                    );
+                    q = DQuat::from_rotation_y(0.1 * w.sin());
+                }
+                1 => q = DQuat::from_rotation_x(0.05 * w.cos()),
+                2 | 6 => {
+                    let sgn = if j == 2 { 1.0 } else { -1.0 };
+                    q = DQuat::from_rotation_x(-m.swing * (w.sin() * sgn) - 0.15)
+                        * DQuat::from_rotation_z(0.03 * sgn);
+                }
+                3 | 7 => {
+                    let sgn = if j == 3 { 1.0 } else { -1.0 };
+                    // Knees bend backwards (+X rotation swings the shank back).
+                    q = DQuat::from_rotation_x(0.1 + m.knee * (0.5 + 0.5 * (w * sgn + 1.0).sin()));
+                }
+                4 | 8 => q = DQuat::from_rotation_x(-0.2 * w.cos()) * DQuat::from_rotation_y(0.05),
+                _ => q = DQuat::from_rotation_x(0.1 * w.sin()),
+            }
+            translations.push(tr);
+            rotations.push(q);
+        }
+    }
+    let clip = Clip::from_poses(s, dt, m.frames, translations, rotations).unwrap();
+    assert_eq!(clip.skeleton().joint_count(), n);
+    (clip, feet)
+}
+
+/// Distances between every joint and its parent at every frame.
+fn bone_lengths(clip: &Clip) -> Vec<f64> {
+    let p = ClipPositions::compute(clip);
+    let s = clip.skeleton();
+    let mut out = Vec::new();
+    for f in 0..clip.frame_count() {
+        for (j, joint) in s.joints().iter().enumerate() {
+            if let Some(parent) = joint.parent {
+                out.push((p.joint(f, j) - p.joint(f, parent)).length());
+            }
+        }
+    }
+    out
+}
+
+fn max_position_difference(a: &Clip, b: &Clip) -> f64 {
+    let (pa, pb) = (ClipPositions::compute(a), ClipPositions::compute(b));
+    pa.positions
+        .iter()
+        .zip(&pb.positions)
+        .chain(pa.end_sites.iter().zip(&pb.end_sites))
+        .map(|(x, y)| (*x - *y).length())
+        .fold(0.0, f64::max)
+}
+
+fn random_rotation() -> impl Strategy<Value = DQuat> {
+    (-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0)
+        .prop_filter("non-zero", |(x, y, z, w)| {
+            x * x + y * y + z * z + w * w > 0.01
+        })
+        .prop_map(|(x, y, z, w)| DQuat::from_xyzw(x, y, z, w).normalize())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(2048))]
+
+    /// Random leg proportions, random pose, random reachable target: the
+    /// ankle lands on it, FK of the corrected local rotations agrees, the
+    /// bones keep their lengths and the knee stays on its hinge's side.
+    #[test]
+    fn ik_reaches_random_reachable_targets(
+        thigh in 0.1f64..1.0,
+        shank in 0.1f64..1.0,
+        hip_rotation in random_rotation(),
+        parent_rotation in random_rotation(),
+        // Straight, nearly straight (the blended bend normal) and bent knees.
+        bend in prop_oneof![Just(0.0), 0.0f64..0.03, 0.0f64..2.8],
+        twist in -1.0f64..1.0,
+        direction in (-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0)
+            .prop_filter("non-zero", |(x, y, z)| x * x + y * y + z * z > 0.01),
+        reach in 0.0f64..1.0,
+        soften in 0.8f64..1.0,
+    ) {
+        // Skeleton: root → hip → knee → ankle, the knee hinge about local X.
+        let s = Skeleton::new(
+            vec![
+                joint("root", None, DVec3::ZERO, true),
+                joint("hip", Some(0), DVec3::new(0.1, 0.0, 0.0), false),
+                joint("knee", Some(1), DVec3::new(0.0, -thigh, 0.0), false),
+                joint("ankle", Some(2), DVec3::new(0.0, -shank, 0.0), false),
+            ],
+            vec![EndSite { parent: 3, offset: DVec3::new(0.0, -0.05, 0.1) }],
+        ).unwrap();
+        let translations = vec![DVec3::new(0.3, 1.0, -0.2), s.joints()[1].offset, s.joints()[2].offset, s.joints()[3].offset];
+        let mut rotations = vec![
+            parent_rotation,
+            hip_rotation,
+            DQuat::from_rotation_x(bend) * DQuat::from_rotation_y(twist),
+            DQuat::IDENTITY,
+        ];
+        let mut pose = Pose::default();
+        mocap_io::fk::compute_local(&s, &translations, &rotations, &mut pose);
+        let (h, k, a) = (pose.positions[1], pose.positions[2], pose.positions[3]);
+        let chain = thigh + shank;
+        let shortest = (thigh - shank).abs();
+        // Reachable: between the shortest reach (plus a margin) and the
+        // softening distance.
+        let lo = shortest + 0.01 * chain;
+        let hi = soften * chain;
+        prop_assume!(hi > lo);
+        let d = lo + (hi - lo) * reach;
+        let dir = DVec3::new(direction.0, direction.1, direction.2).normalize();
+        let target = h + dir * d;
+        // The hinge in the knee's frame: twist about Y does not move X's
+        // perpendicularity to the shank, and the shank swings about X.
+        let hinge = (DQuat::from_rotation_y(twist).inverse() * DVec3::X).normalize();
+        let job = TwoBoneIkJob {
+            target,
+            mid_axis: hinge,
+            pole_vector: None,
+            soften,
+            weight: 1.0,
+            start: JointTransform { position: h, rotation: pose.rotations[1] },
+            mid: JointTransform { position: k, rotation: pose.rotations[2] },
+            end: a,
+        };
+        let out = job.run().unwrap();
+        prop_assert!(out.reached, "{out:?} from {job:?}");
+        prop_assert!(out.residual < 1e-9, "residual {}", out.residual);
+        rotations[1] *= out.start_correction;
+        rotations[2] *= out.mid_correction;
+        let mut after = Pose::default();
+        mocap_io::fk::compute_local(&s, &translations, &rotations, &mut after);
+        let fk_error = (after.positions[3] - target).length();
+        prop_assert!(fk_error < 1e-9, "FK after IK misses the target by {fk_error}");
+        prop_assert!(((after.positions[2] - after.positions[1]).length() - thigh).abs() < 1e-12);
+        prop_assert!(((after.positions[3] - after.positions[2]).length() - shank).abs() < 1e-12);
+        // The knee bends to its hinge's side.
+        let (u, v) = (after.positions[2] - after.positions[1], after.positions[3] - after.positions[2]);
+        prop_assert!(u.cross(v).dot(after.rotations[2] * hinge) >= -1e-12);
+    }
+
+    /// Unreachable targets never panic: the chain reaches as far as it can
+    /// and reports it.
+    #[test]
+    fn ik_reports_unreachable_targets(
+        thigh in 0.1f64..1.0,
+        shank in 0.1f64..1.0,
+        factor in 1.01f64..5.0,
+        direction in (-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0)
+            .prop_filter("non-zero", |(x, y, z)| x * x + y * y + z * z > 0.01),
+    ) {
+        let h = DVec3::new(0.0, 1.0, 0.0);
+        let k = h + DVec3::new(0.0, -thigh, 0.0);
+        let a = k + DQuat::from_rotation_x(0.3) * DVec3::new(0.0, -shank, 0.0);
+        let target = h + DVec3::new(direction.0, direction.1, direction.2).normalize() * (thigh + shank) * factor;
+        let job = TwoBoneIkJob {
+            target,
+            mid_axis: DVec3::X,
+            soften: 0.95,
+            start: JointTransform { position: h, rotation: DQuat::IDENTITY },
+            mid: JointTransform { position: k, rotation: DQuat::from_rotation_x(0.3) },
+            end: a,
+            ..TwoBoneIkJob::default()
+        };
+        let out = job.run().unwrap();
+        prop_assert!(!out.reached);
+        prop_assert!(out.residual > 0.0);
+        prop_assert!((out.end_position - h).length() <= (thigh + shank) * (1.0 + 1e-12));
+    }
+}
+
+fn constraint_near(
+    poses: &WorldPoses,
+    legs: &Legs,
+    foot: Side,
+    first: usize,
+    last: usize,
+    shift: (f64, f64),
+    turn: f64,
+) -> PlantConstraint {
+    let mut c = PlantConstraint::holding(poses, legs, foot, first, last).unwrap();
+    c.position += DVec3::new(shift.0, 0.0, shift.1);
+    c.heading_deg += turn;
+    c
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    /// Random clips and random plants near the feet: after cleanup every
+    /// planted ankle sits on its target, does not drift, and no bone changes
+    /// length; cleaning the result again changes nothing.
+    #[test]
+    fn cleanup_holds_random_plants(
+        m in motion(),
+        starts in (0.0f64..0.4, 0.5f64..0.8),
+        lengths in (0.1f64..0.3, 0.05f64..0.2),
+        shift in (-0.04f64..0.04, -0.04f64..0.04),
+        turn in -10.0f64..10.0,
+    ) {
+        let (clip, feet) = clip_of(&m, false);
+        let n = clip.frame_count();
+        let poses = WorldPoses::compute(&clip);
+        let legs = Legs::with_poses(clip.skeleton(), &feet, &poses).unwrap();
+        let span = |s: f64, l: f64| {
+            let first = (s * n as f64) as usize;
+            (first, (first + (l * n as f64) as usize).min(n - 1))
+        };
+        let (a0, a1) = span(starts.0, lengths.0);
+        let (b0, b1) = span(starts.1, lengths.1);
+        let constraints = vec![
+            constraint_near(&poses, &legs, Side::Left, a0, a1, shift, turn),
+            constraint_near(&poses, &legs, Side::Right, (a0 + a1) / 2, a1 + 3, (shift.1, shift.0), -turn),
+            constraint_near(&poses, &legs, Side::Left, b0.max(a1 + 2), b1.max(a1 + 2), (0.0, 0.0), 0.0),
+        ];
+        let cleaner = KovarCleaner::default();
+        let cleaned = cleaner.clean(&clip, &feet, &constraints).unwrap();
+        let tracks = FootTracks::from_clip(&cleaned.clip, &feet).unwrap();
+        for (c, r) in constraints.iter().zip(&cleaned.residuals) {
+            prop_assert_eq!(r.unreached_frames, 0, "{:?}", r);
+            prop_assert!(r.max_position_error_m < 1e-4, "{:?}", r);
+            prop_assert!(r.max_horizontal_error_m < 1e-4, "{:?}", r);
+            prop_assert!(r.max_heading_error_deg < 1e-6, "{:?}", r);
+            let drift = plant_drift(tracks.foot(c.foot), c.first_frame, c.last_frame).unwrap();
+            prop_assert!(drift.max < 1e-3, "drift {drift:?} mm/frame");
+        }
+        let (before, after) = (bone_lengths(&clip), bone_lengths(&cleaned.clip));
+        let worst = before.iter().zip(&after).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+        prop_assert!(worst < 1e-6, "a bone changed length by {worst} m");
+        // Idempotence: the result already satisfies the constraints.
+        let again = cleaner.clean(&cleaned.clip, &feet, &constraints).unwrap();
+        let change = max_position_difference(&cleaned.clip, &again.clip);
+        prop_assert!(change < 1e-6, "cleaning twice moved a joint by {change} m");
+    }
+
+    /// Constraints that already hold (each frame's own foot position and
+    /// heading) leave the clip unchanged.
+    #[test]
+    fn cleanup_keeps_a_clip_whose_constraints_hold(m in motion(), every in 2usize..6) {
+        let (clip, feet) = clip_of(&m, false);
+        let poses = WorldPoses::compute(&clip);
+        let legs = Legs::with_poses(clip.skeleton(), &feet, &poses).unwrap();
+        let constraints: Vec<PlantConstraint> = (0..clip.frame_count())
+            .step_by(every)
+            .flat_map(|f| [Side::Left, Side::Right].map(|side| PlantConstraint::holding(&poses, &legs, side, f, f).unwrap()))
+            .collect();
+        let cleaned = KovarCleaner::default().clean(&clip, &feet, &constraints).unwrap();
+        let change = max_position_difference(&clip, &cleaned.clip);
+        prop_assert!(change < 1e-6, "a joint moved by {change} m");
+        for f in 0..clip.frame_count() {
+            for (q0, q1) in clip.frame_rotations(f).iter().zip(cleaned.clip.frame_rotations(f)) {
+                prop_assert!(q0.dot(*q1).abs() > 1.0 - 1e-12);
+            }
+        }
+    }
+}
+
+#[test]
+fn bad_constraints_are_errors_not_panics() {
+    let m = Motion {
+        thigh: 0.45,
+        shank: 0.42,
+        speed: 1.0,
+        period: 1.0,
+        swing: 0.3,
+        knee: 0.5,
+        phase: 0.0,
+        frames: 40,
+    };
+    let (clip, feet) = clip_of(&m, false);
+    let ok = PlantConstraint {
+        foot: Side::Left,
+        first_frame: 3,
+        last_frame: 10,
+        position: DVec3::new(0.1, 0.0, 0.2),
+        heading_deg: 0.0,
+    };
+    let cleaner = KovarCleaner::default();
+    let out_of_range = PlantConstraint {
+        last_frame: 40,
+        ..ok
+    };
+    let e = cleaner
+        .clean(&clip, &feet, &[ok, out_of_range])
+        .unwrap_err();
+    assert!(e.to_string().contains("constraint 1"), "{e}");
+    let nan = PlantConstraint {
+        position: DVec3::new(f64::NAN, 0.0, 0.0),
+        ..ok
+    };
+    assert!(
+        cleaner
+            .clean(&clip, &feet, &[nan])
+            .unwrap_err()
+            .to_string()
+            .contains("not finite")
+    );
+    let reversed = PlantConstraint {
+        first_frame: 10,
+        last_frame: 3,
+        ..ok
+    };
+    assert!(cleaner.clean(&clip, &feet, &[reversed]).is_err());
+    let overlap = PlantConstraint {
+        first_frame: 8,
+        last_frame: 12,
+        ..ok
+    };
+    let e = cleaner.clean(&clip, &feet, &[ok, overlap]).unwrap_err();
+    assert!(e.to_string().contains("overlapping"), "{e}");
+    let bad_feet = FootJoints {
+        left: Foot {
+            ankle: 99,
+            toe: ToePoint::Joint(5),
+        },
+        ..feet
+    };
+    let e = cleaner.clean(&clip, &bad_feet, &[ok]).unwrap_err();
+    assert!(e.to_string().contains("99"), "{e}");
+    let bad_option = KovarCleaner::new(CleanupOptions {
+        soften: 1.5,
+        ..CleanupOptions::default()
+    });
+    assert!(bad_option.clean(&clip, &feet, &[ok]).is_err());
+    // An unreachable target (5 m away) is a residual, not an error.
+    let far = PlantConstraint {
+        position: DVec3::new(5.0, 0.0, 5.0),
+        ..ok
+    };
+    let (clip_no_root_motion, _) = {
+        // A root without position channels cannot be moved.
+        let s = clip.skeleton();
+        let mut joints = s.joints().to_vec();
+        joints[0].channels.retain(|c| c.is_rotation());
+        let s = Skeleton::new(joints, s.end_sites().to_vec()).unwrap();
+        let n = clip.frame_count();
+        let mut translations = Vec::new();
+        let mut rotations = Vec::new();
+        for f in 0..n {
+            let mut t = clip.frame_translations(f).to_vec();
+            t[0] = s.joints()[0].offset;
+            translations.extend(t);
+            rotations.extend_from_slice(clip.frame_rotations(f));
+        }
+        (
+            Clip::from_poses(s, clip.frame_time(), n, translations, rotations).unwrap(),
+            (),
+        )
+    };
+    let cleaned = cleaner.clean(&clip_no_root_motion, &feet, &[far]).unwrap();
+    assert_eq!(cleaned.residuals[0].unreached_frames, 8);
+    assert!(cleaned.residuals[0].max_horizontal_error_m > 4.0);
+    assert_eq!(cleaned.residuals[0].max_root_offset_m, 0.0);
+}
+
+#[test]
+fn length_change_is_off_by_default_and_bounded_when_on() {
+    let m = Motion {
+        thigh: 0.45,
+        shank: 0.42,
+        speed: 1.0,
+        period: 1.0,
+        swing: 0.3,
+        knee: 0.5,
+        phase: 0.0,
+        frames: 40,
+    };
+    // Two feet planted 2.2 m apart: more than two legs can span.
+    let (clip, feet) = clip_of(&m, true);
+    let poses = WorldPoses::compute(&clip);
+    let legs = Legs::with_poses(clip.skeleton(), &feet, &poses).unwrap();
+    let left = constraint_near(&poses, &legs, Side::Left, 10, 20, (0.0, 0.9), 0.0);
+    let right = constraint_near(&poses, &legs, Side::Right, 10, 20, (0.0, -0.9), 0.0);
+    let plain = KovarCleaner::default()
+        .clean(&clip, &feet, &[left, right])
+        .unwrap();
+    assert!(
+        plain
+            .residuals
+            .iter()
+            .all(|r| r.unreached_frames > 0 && r.max_length_change == 0.0)
+    );
+    let before = bone_lengths(&clip);
+    let worst = before
+        .iter()
+        .zip(bone_lengths(&plain.clip))
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-12);
+    let stretch = KovarCleaner::new(CleanupOptions {
+        max_length_change: 0.1,
+        ..CleanupOptions::default()
+    })
+    .clean(&clip, &feet, &[left, right])
+    .unwrap();
+    for r in &stretch.residuals {
+        assert!(
+            r.max_length_change > 0.0 && r.max_length_change <= 0.1 + 1e-12,
+            "{r:?}"
+        );
+        assert!(r.max_horizontal_error_m < plain.residuals[0].max_horizontal_error_m);
+    }
+    // Without position channels on the knees a per-frame length cannot be stored.
+    let (rigid, _) = clip_of(&m, false);
+    let e = KovarCleaner::new(CleanupOptions {
+        max_length_change: 0.1,
+        ..CleanupOptions::default()
+    })
+    .clean(&rigid, &feet, &[left])
+    .unwrap_err();
+    assert!(e.to_string().contains("position channels"), "{e}");
+}

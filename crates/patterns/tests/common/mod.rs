@@ -1,0 +1,156 @@
+//! Shared helpers of the patterns tests: the databases of the shared
+//! captures (built once per test binary), the real footprints of their
+//! clips, rigid transforms and synthetic footprints.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, dead_code)] // test code
+
+use mocap_io::{Clip, FootJoints, Side};
+use patterns::Patterns;
+use std::collections::BTreeMap;
+use std::sync::OnceLock;
+use step_db::build::{BuildOptions, build_database};
+use step_db::contact::VelocityHeightDetector;
+use step_db::db::StepDatabase;
+use step_db::footprint::Footprint;
+use step_db::steps::{ClipKinematics, Plant, StepRecord, clip_plants};
+
+/// The sets whose clips the tests use.
+pub const SETS: [&str; 2] = ["cmu-deepmimic", "bandai-namco"];
+
+/// One real clip: its plants and footprints (with touch-down times).
+pub struct RealClip {
+    pub set: &'static str,
+    pub path: String,
+    pub plants: Vec<Plant>,
+    pub footprints: Vec<Footprint>,
+}
+
+pub struct Data {
+    pub dbs: BTreeMap<&'static str, StepDatabase>,
+    pub patterns: BTreeMap<&'static str, Patterns>,
+    pub clips: Vec<RealClip>,
+}
+
+fn metres(dir: &std::path::Path, rel: &str) -> Clip {
+    let mut clip = mocap_io::bvh::read_file(dir.join(rel)).unwrap().clip;
+    let s = mocap_io::summary::summarize(&clip, &Default::default());
+    clip.scale_lengths(s.metres_per_unit).unwrap();
+    clip
+}
+
+/// The databases, patterns and clip footprints of [`SETS`], built once.
+pub fn data() -> &'static Data {
+    static DATA: OnceLock<Data> = OnceLock::new();
+    DATA.get_or_init(|| {
+        let dir = mocap_io::data::mocap_dir(None).unwrap_or_else(|e| panic!("{e}"));
+        let mut dbs = BTreeMap::new();
+        let mut patterns = BTreeMap::new();
+        let mut clips = Vec::new();
+        for set in SETS {
+            let db = build_database(&BuildOptions::new(&dir, set).unwrap())
+                .unwrap()
+                .0;
+            patterns.insert(set, Patterns::learn(&db).unwrap());
+            for src in &db.build.sources {
+                let clip = metres(&dir, &src.path);
+                let feet = FootJoints::detect(clip.skeleton()).unwrap();
+                let k = ClipKinematics::new(&clip, feet);
+                let (_, plants) = clip_plants(&clip, &k, &VelocityHeightDetector::default());
+                let footprints = plants
+                    .iter()
+                    .map(|p| p.to_footprint(clip.frame_time()))
+                    .collect();
+                clips.push(RealClip {
+                    set,
+                    path: src.path.clone(),
+                    plants,
+                    footprints,
+                });
+            }
+            dbs.insert(set, db);
+        }
+        Data {
+            dbs,
+            patterns,
+            clips,
+        }
+    })
+}
+
+/// The complete original database step that ends at plant `i` of `clip`.
+pub fn step_at<'a>(db: &'a StepDatabase, clip: &RealClip, i: usize) -> Option<&'a StepRecord> {
+    let plant = &clip.plants[i];
+    db.steps.iter().find(|s| {
+        !s.mirrored
+            && s.clip == clip.path
+            && s.is_complete()
+            && s.action == plant.foot
+            && s.p_end.start == plant.frames.start as i64 - s.frames.start as i64
+    })
+}
+
+/// A rigid motion of the ground plane (rotation about +Y by `angle_deg`,
+/// then translation), optionally after mirroring across x = 0.
+#[derive(Debug, Clone, Copy)]
+pub struct Rigid {
+    pub mirror: bool,
+    pub angle_deg: f64,
+    pub translation: [f64; 3],
+}
+
+impl Rigid {
+    pub fn apply(&self, f: &Footprint) -> Footprint {
+        let mut out = f.clone();
+        let [mut x, y, z] = f.position;
+        let mut h = f.heading_deg;
+        if self.mirror {
+            x = -x;
+            h = -h;
+            out.foot = f.foot.other();
+        }
+        // Rotating a heading h by a about +Y: forward (sin h, 0, cos h)
+        // becomes (sin(h + a), 0, cos(h + a)).
+        let (s, c) = self.angle_deg.to_radians().sin_cos();
+        let (rx, rz) = (c * x + s * z, -s * x + c * z);
+        out.position = [
+            rx + self.translation[0],
+            y + self.translation[1],
+            rz + self.translation[2],
+        ];
+        out.heading_deg = h + self.angle_deg;
+        out
+    }
+
+    pub fn apply_all(&self, f: &[Footprint]) -> Vec<Footprint> {
+        f.iter().map(|x| self.apply(x)).collect()
+    }
+}
+
+/// A footprint without hint or time.
+pub fn fp(foot: Side, x: f64, y: f64, z: f64, heading_deg: f64) -> Footprint {
+    Footprint {
+        foot,
+        position: [x, y, z],
+        heading_deg,
+        behaviour: None,
+        time: None,
+    }
+}
+
+/// A straight walk along +Z from the origin: `n` footprints alternating
+/// left and right (left first), `stride / 2` apart along the path and
+/// `width` apart across it, on the ground (y = `y0`).
+pub fn straight(n: usize, stride: f64, width: f64) -> Vec<Footprint> {
+    (0..n)
+        .map(|i| {
+            let foot = if i % 2 == 0 { Side::Left } else { Side::Right };
+            // Left foot on +X (a character facing +Z has its left at +X).
+            let x = if foot == Side::Left {
+                width / 2.0
+            } else {
+                -width / 2.0
+            };
+            fp(foot, x, 0.0, i as f64 * stride / 2.0, 0.0)
+        })
+        .collect()
+}
