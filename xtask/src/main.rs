@@ -7,8 +7,8 @@
 //!   `data/mocap-manifest.ron` from the capture folder's verified `labels.csv`.
 //! - `cargo xtask build-db [--mocap DIR] [--set NAME] [--out FILE]`: build the
 //!   step database of one set (default: every set of the committed manifest,
-//!   into `out/SET.stepdb`) with `step_db::build::build_and_save`, the same
-//!   function `stepwise build-db` calls.
+//!   into `out/SET.stepdb`) with `step_db::build::build_database` and
+//!   `composer::database::Database`, as `stepwise build-db` does.
 //! - `cargo xtask contacts-report [--mocap DIR]`: detected touch-downs and
 //!   airborne phases per clip beside the verified counts of labels.csv.
 
@@ -150,13 +150,20 @@ fn build_db(args: &[String]) -> Result<(), String> {
         }
         let mut opts = step_db::build::BuildOptions::new(&dir, &set).map_err(|e| e.to_string())?;
         opts.progress = true;
-        let (db, report) = step_db::build::build_and_save(&opts, &path)?;
+        let (db, report) = step_db::build::build_database(&opts).map_err(|e| e.to_string())?;
         for w in &report.warnings {
             eprintln!("warning: {w}");
         }
         println!("== {set}");
         print!("{}", report.table(&db));
-        println!("wrote {} ({} steps)", path.display(), db.steps.len());
+        // The same bundle `stepwise build-db` writes: steps + patterns + graphs.
+        let bundle = composer::database::Database::from_steps(db)?;
+        bundle.save(&path)?;
+        println!(
+            "wrote {} ({} steps)",
+            path.display(),
+            bundle.steps.steps.len()
+        );
     }
     Ok(())
 }

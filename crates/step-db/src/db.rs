@@ -191,8 +191,9 @@ impl StepDatabase {
         db.finish_load(path)
     }
 
-    /// Rebuilds derived data and checks the invariants a decoder cannot.
-    fn finish_load(mut self, path: &str) -> Result<StepDatabase, DbError> {
+    /// Rebuilds derived data and checks the invariants a decoder cannot;
+    /// call it on a database decoded by other means (e.g. inside a bundle).
+    pub fn finish_load(mut self, path: &str) -> Result<StepDatabase, DbError> {
         let invalid = |message: String| DbError::Invalid {
             path: path.into(),
             message,

@@ -81,11 +81,14 @@ struct Report {
 
 /// The patterns of a saved database, or of a set built in memory.
 fn patterns_of(args: &Args) -> Result<Patterns, String> {
-    let db = match &args.db {
-        Some(path) => StepDatabase::load(path).map_err(|e| e.to_string())?,
-        None => build_default(args.mocap.as_deref(), args.set.as_deref())?,
-    };
-    Patterns::learn(&db).map_err(|e| format!("database of `{}`: {e}", db.set))
+    match &args.db {
+        // The patterns saved with the database by `stepwise build-db`.
+        Some(path) => Ok(composer::database::Database::load(path)?.patterns),
+        None => {
+            let db = build_default(args.mocap.as_deref(), args.set.as_deref())?;
+            Patterns::learn(&db).map_err(|e| format!("database of `{}`: {e}", db.set))
+        }
+    }
 }
 
 /// Builds the database of `set` (default `cmu-deepmimic`) from the capture folder.

@@ -1,11 +1,11 @@
 //! `stepwise build-db`, `stepwise db-info` and `stepwise footprints`.
 
 use super::CliResult;
+use composer::database::Database;
 use mocap_io::FootJoints;
 use std::path::PathBuf;
-use step_db::build::{BuildOptions, build_and_save};
+use step_db::build::{BuildOptions, build_database};
 use step_db::contact::VelocityHeightDetector;
-use step_db::db::StepDatabase;
 use step_db::footprint::{Footprint, FootprintFile};
 use step_db::steps::{ClipKinematics, clip_plants};
 
@@ -40,12 +40,23 @@ pub fn build(args: BuildArgs) -> CliResult {
     if let Some(parent) = out.parent().filter(|p| !p.as_os_str().is_empty()) {
         std::fs::create_dir_all(parent).map_err(|e| format!("{}: {e}", parent.display()))?;
     }
-    let (db, report) = build_and_save(&opts, &out)?;
+    let (db, report) = build_database(&opts).map_err(|e| e.to_string())?;
     for w in &report.warnings {
         eprintln!("warning: {w}");
     }
     print!("{}", report.table(&db));
-    println!("wrote {} ({} steps)", out.display(), db.steps.len());
+    let bundle = Database::from_steps(db)?;
+    bundle.save(&out)?;
+    println!();
+    print!("{}", bundle.patterns.summary());
+    println!();
+    print!("{}", bundle.transitions.summary());
+    println!(
+        "wrote {} ({} steps) with its footprint patterns and {} transition graphs",
+        out.display(),
+        bundle.steps.steps.len(),
+        bundle.transitions.graphs.len()
+    );
     Ok(())
 }
 
@@ -56,7 +67,7 @@ pub struct InfoArgs {
 }
 
 pub fn info(args: InfoArgs) -> CliResult {
-    let db = StepDatabase::load(&args.db).map_err(|e| e.to_string())?;
+    let db = Database::load(&args.db)?;
     print!("{}", db.summary());
     Ok(())
 }

@@ -5,8 +5,6 @@
 use super::CliResult;
 use std::io::Write as _;
 use std::path::PathBuf;
-use step_db::db::StepDatabase;
-use transitions::TransitionGraphs;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -18,9 +16,8 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> CliResult {
-    let db = StepDatabase::load(&args.db).map_err(|e| e.to_string())?;
-    // Learned here until the database bundle stores the graphs.
-    let graphs = TransitionGraphs::learn(&db).map_err(|e| e.to_string())?;
+    // The graphs saved with the database by `stepwise build-db`.
+    let graphs = composer::database::Database::load(&args.db)?.transitions;
     let mut out = graphs.summary();
     if let Some(dir) = &args.plot {
         let files = transitions::plot::plot_all(&graphs, dir).map_err(|e| e.to_string())?;

@@ -9,9 +9,7 @@
 //! landing, with the thresholds).
 
 use super::CliResult;
-use patterns::Patterns;
 use std::path::PathBuf;
-use step_db::db::StepDatabase;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -23,8 +21,8 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> CliResult {
-    let db = StepDatabase::load(&args.db).map_err(|e| e.to_string())?;
-    let p = Patterns::learn(&db).map_err(|e| format!("{}: {e}", args.db.display()))?;
+    // The patterns saved with the database by `stepwise build-db`.
+    let p = composer::database::Database::load(&args.db)?.patterns;
     print!("{}", p.summary());
     if let Some(dir) = &args.plot {
         let files = patterns::plot::plot_all(&p, dir).map_err(|e| e.to_string())?;

@@ -1,0 +1,157 @@
+//! The database file: steps + footprint patterns + transition graphs.
+//!
+//! The patterns (Section 4.1) and the transition graphs (Section 4.2) are
+//! learned from the step database during the build and saved with it, so
+//! every later command reads the same models. The layering keeps step-db
+//! free of the stages above it, so the bundle is defined here:
+//!
+//! - **Binary** (`.stepdb`): magic `STEPWBN\0`, the bundle's format version
+//!   (`u32`, little-endian), then postcard of [`Database`] (the step
+//!   database's motion arrays stay byte blobs inside).
+//! - **RON** (`.ron`): the same fields as text, led by
+//!   `kind: "stepwise database"`.
+//!
+//! [`Database::load`] also reads a bare step database (`StepDatabase::save`)
+//! and learns the two models on the spot, saying so in `learned_on_load`.
+
+use patterns::Patterns;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+use step_db::db::StepDatabase;
+use transitions::TransitionGraphs;
+
+/// Version of the bundle layout; bump when [`Database`] changes.
+pub const FORMAT_VERSION: u32 = 1;
+const MAGIC: &[u8; 8] = b"STEPWBN\0";
+const KIND: &str = "stepwise database";
+
+/// Everything the composer needs for one skeleton set.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Database {
+    /// Always `"stepwise database"` (tells a bundle from a bare step database).
+    pub kind: String,
+    pub format_version: u32,
+    pub steps: StepDatabase,
+    pub patterns: Patterns,
+    pub transitions: TransitionGraphs,
+    /// True when the models were learned while loading a bare step database.
+    #[serde(skip)]
+    pub learned_on_load: bool,
+}
+
+#[derive(Deserialize)]
+struct Header {
+    kind: String,
+    format_version: u32,
+}
+
+impl Database {
+    /// Learns the patterns and transition graphs of a step database.
+    pub fn from_steps(steps: StepDatabase) -> Result<Database, String> {
+        let patterns = Patterns::learn(&steps)
+            .map_err(|e| format!("footprint patterns of `{}`: {e}", steps.set))?;
+        let transitions = TransitionGraphs::learn(&steps)
+            .map_err(|e| format!("transition graphs of `{}`: {e}", steps.set))?;
+        Ok(Database {
+            kind: KIND.into(),
+            format_version: FORMAT_VERSION,
+            steps,
+            patterns,
+            transitions,
+            learned_on_load: false,
+        })
+    }
+
+    /// Saves atomically: RON for `.ron`, binary otherwise.
+    pub fn save(&self, path: &Path) -> Result<(), String> {
+        let shown = path.display();
+        let bytes = if is_ron(path) {
+            let config = ron::ser::PrettyConfig::new()
+                .depth_limit(5)
+                .struct_names(false)
+                .separate_tuple_members(false);
+            let mut t = ron::ser::to_string_pretty(self, config)
+                .map_err(|e| format!("{shown}: cannot encode: {e}"))?;
+            t.push('\n');
+            t.into_bytes()
+        } else {
+            let mut out = MAGIC.to_vec();
+            out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+            let body =
+                postcard::to_stdvec(self).map_err(|e| format!("{shown}: cannot encode: {e}"))?;
+            out.extend_from_slice(&body);
+            out
+        };
+        mocap_io::atomic::write_atomic(path, &bytes).map_err(|e| format!("{shown}: {e}"))
+    }
+
+    /// Loads a bundle, or a bare step database (learning the models).
+    pub fn load(path: &Path) -> Result<Database, String> {
+        let shown = path.display().to_string();
+        let bytes = std::fs::read(path).map_err(|e| format!("{shown}: {e}"))?;
+        let rebuild = |found: u32| {
+            format!(
+                "{shown}: written by database bundle version {found}; this stepwise reads version {FORMAT_VERSION}. Rebuild it with `stepwise build-db`"
+            )
+        };
+        let db = if let Some(rest) = bytes.strip_prefix(MAGIC.as_slice()) {
+            let (version, body) = rest
+                .split_at_checked(4)
+                .ok_or_else(|| format!("{shown}: the file ends inside its header"))?;
+            let found = u32::from_le_bytes([version[0], version[1], version[2], version[3]]);
+            if found != FORMAT_VERSION {
+                return Err(rebuild(found));
+            }
+            let (db, tail): (Database, &[u8]) = postcard::take_from_bytes(body)
+                .map_err(|e| format!("{shown}: cannot decode: {e}"))?;
+            if !tail.is_empty() {
+                return Err(format!(
+                    "{shown}: {} bytes after the end of the database",
+                    tail.len()
+                ));
+            }
+            db
+        } else if is_ron(path)
+            && let Ok(text) = std::str::from_utf8(&bytes)
+            && let Ok(h) = ron::from_str::<Header>(text)
+            && h.kind == KIND
+        {
+            if h.format_version != FORMAT_VERSION {
+                return Err(rebuild(h.format_version));
+            }
+            ron::from_str::<Database>(text).map_err(|e| format!("{shown}: cannot decode: {e}"))?
+        } else {
+            // A bare step database.
+            let steps = StepDatabase::load(path).map_err(|e| e.to_string())?;
+            let mut db = Database::from_steps(steps)?;
+            db.learned_on_load = true;
+            return Ok(db);
+        };
+        let steps = db.steps.finish_load(&shown).map_err(|e| e.to_string())?;
+        db.transitions
+            .validate()
+            .map_err(|e| format!("{shown}: transition graphs: {e}"))?;
+        Ok(Database { steps, ..db })
+    }
+
+    /// Steps, patterns and transitions, as text.
+    pub fn summary(&self) -> String {
+        let mut o = self.steps.summary();
+        o.push('\n');
+        o.push_str(&self.patterns.summary());
+        o.push('\n');
+        o.push_str(&self.transitions.summary());
+        if self.learned_on_load {
+            o.push_str(
+                "\n(patterns and transitions learned while loading: the file holds only steps)\n",
+            );
+        }
+        o
+    }
+}
+
+fn is_ron(path: &Path) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("ron"))
+}

@@ -1,0 +1,42 @@
+//! The database bundle: steps with the patterns and transition graphs
+//! learned in the same build.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)] // test code
+
+use composer::database::Database;
+use patterns::Patterns;
+use step_db::build::{BuildOptions, build_database};
+use transitions::TransitionGraphs;
+
+#[test]
+fn bundle_holds_the_learned_models_and_round_trips() {
+    let dir = mocap_io::data::mocap_dir(None).unwrap();
+    let (steps, _) = build_database(&BuildOptions::new(&dir, "cmu-deepmimic").unwrap()).unwrap();
+    let bundle = Database::from_steps(steps.clone()).unwrap();
+    assert_eq!(bundle.patterns, Patterns::learn(&steps).unwrap());
+    assert_eq!(bundle.transitions, TransitionGraphs::learn(&steps).unwrap());
+    let tmp = tempfile::tempdir().unwrap();
+    for name in ["db.stepdb", "db.ron"] {
+        let path = tmp.path().join(name);
+        bundle.save(&path).unwrap();
+        let back = Database::load(&path).unwrap();
+        assert!(!back.learned_on_load, "{name}");
+        assert_eq!(back, bundle, "{name}");
+    }
+    // A bare step database still loads; the models are learned on the spot.
+    let bare = tmp.path().join("steps.stepdb");
+    steps.save(&bare).unwrap();
+    let back = Database::load(&bare).unwrap();
+    assert!(back.learned_on_load);
+    assert_eq!(back.patterns, bundle.patterns);
+    // Another bundle version: a clear message to rebuild.
+    let path = tmp.path().join("db.stepdb");
+    let mut bytes = std::fs::read(&path).unwrap();
+    bytes[8..12].copy_from_slice(&99u32.to_le_bytes());
+    std::fs::write(&path, &bytes).unwrap();
+    let e = Database::load(&path).unwrap_err();
+    assert!(e.contains("version 99") && e.contains("build-db"), "{e}");
+    // Truncated: an error, not a panic.
+    std::fs::write(&path, &bytes[..bytes.len() / 2]).unwrap();
+    assert!(Database::load(&path).is_err());
+}
