@@ -394,16 +394,7 @@ pub fn yaw_deg(v: DVec3) -> Option<f64> {
     (horizontal > 1e-9 * v.length().max(1e-300)).then(|| v.x.atan2(v.z).to_degrees())
 }
 
-/// Wraps an angle in degrees to (−180, 180].
-pub fn wrap_deg(a: f64) -> f64 {
-    let mut a = a % 360.0;
-    if a > 180.0 {
-        a -= 360.0;
-    } else if a <= -180.0 {
-        a += 360.0;
-    }
-    a
-}
+pub use mocap_io::angles::wrap_deg;
 
 /// Pitch of a foot's ankle → toe vector in radians: positive when the toe
 /// is below the ankle. `None` for a zero vector.

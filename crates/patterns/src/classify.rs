@@ -103,16 +103,7 @@ fn same_foot_before(f: &[Footprint], i: usize) -> Option<usize> {
     (0..i).rev().find(|&j| f[j].foot == f[i].foot)
 }
 
-/// Wraps an angle to (−180, 180] degrees.
-pub fn wrap(a: f64) -> f64 {
-    let mut a = a % 360.0;
-    if a > 180.0 {
-        a -= 360.0;
-    } else if a <= -180.0 {
-        a += 360.0;
-    }
-    a
-}
+pub use mocap_io::angles::wrap_deg as wrap;
 
 /// The stride of the step ending at `i`, if it has a start.
 pub fn stride(f: &[Footprint], i: usize) -> Option<f64> {
