@@ -1,0 +1,262 @@
+//! Leave-one-clip-out evaluation on real steps: for each clip, the
+//! candidates are the other clips' steps (the clip's mirrored twins are
+//! held out with it), and every complete step of the clip is a target
+//! (its support plant, start and end plants, label). The blended step's
+//! landing is measured by forward kinematics of its clip over its landing
+//! contact ([`crate::measure_landing`]) against the target `p_end`.
+
+use crate::candidates::CandidateSet;
+use crate::solver::{BlendJob, BlendOptions, BlendSolver};
+use crate::synth::measure_landing;
+use crate::target::TargetStep;
+use std::collections::{BTreeMap, BTreeSet};
+use step_db::db::StepDatabase;
+use step_db::steps::{StepLabel, wrap_deg};
+
+/// The outcome of one held-out target.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Case {
+    pub clip: String,
+    /// Step id in the database.
+    pub step: usize,
+    pub label: StepLabel,
+    pub mirrored: bool,
+    /// Steps (motions, twins included) in the database the step was blended from.
+    pub motions: usize,
+    pub outcome: Result<Measured, String>,
+}
+
+/// What was measured for one target.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Measured {
+    /// Horizontal distance of the blended landing ankle from the target, m.
+    pub ankle_m: f64,
+    /// |heading error|, degrees.
+    pub heading_deg: f64,
+    pub enclosed: bool,
+    /// Solver-independent: the target ankle is inside the convex hull of
+    /// the pool's landing ankles and the target toe point inside the hull
+    /// of their toes (see [`covered`]).
+    pub covered: bool,
+    /// The held-out step's own motion: its touch-down ankle against its
+    /// `p_end` (the data's own offset between landing and plant).
+    pub data_ankle_m: f64,
+    pub data_heading_deg: f64,
+    /// Examples with non-zero weight.
+    pub examples: usize,
+}
+
+/// Mean, median and maximum of some values.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stats {
+    pub n: usize,
+    pub mean: f64,
+    pub median: f64,
+    pub max: f64,
+}
+
+impl Stats {
+    /// `None` for no values.
+    pub fn of(values: impl IntoIterator<Item = f64>) -> Option<Stats> {
+        let mut v: Vec<f64> = values.into_iter().collect();
+        if v.is_empty() {
+            return None;
+        }
+        v.sort_by(f64::total_cmp);
+        let n = v.len();
+        let median = if n % 2 == 1 {
+            v[n / 2]
+        } else {
+            0.5 * (v[n / 2 - 1] + v[n / 2])
+        };
+        Some(Stats {
+            n,
+            mean: v.iter().sum::<f64>() / n as f64,
+            median,
+            max: v[n - 1],
+        })
+    }
+}
+
+/// All cases of one evaluation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Report {
+    pub solver: String,
+    pub set: String,
+    pub cases: Vec<Case>,
+}
+
+impl Report {
+    fn measured(&self) -> impl Iterator<Item = &Measured> {
+        self.cases.iter().filter_map(|c| c.outcome.as_ref().ok())
+    }
+
+    /// Ankle errors (m) of the blended steps.
+    pub fn ankle(&self) -> Option<Stats> {
+        Stats::of(self.measured().map(|m| m.ankle_m))
+    }
+
+    /// |Heading errors| (degrees) of the blended steps.
+    pub fn heading(&self) -> Option<Stats> {
+        Stats::of(self.measured().map(|m| m.heading_deg))
+    }
+
+    /// The held-out steps' own touch-down offsets (m, degrees).
+    pub fn data(&self) -> (Option<Stats>, Option<Stats>) {
+        (
+            Stats::of(self.measured().map(|m| m.data_ankle_m)),
+            Stats::of(self.measured().map(|m| m.data_heading_deg)),
+        )
+    }
+
+    /// Targets whose blend was enclosed.
+    pub fn enclosed(&self) -> usize {
+        self.measured().filter(|m| m.enclosed).count()
+    }
+
+    /// Ankle and heading errors over the covered targets only.
+    pub fn covered(&self) -> (Option<Stats>, Option<Stats>) {
+        let c = || self.measured().filter(|m| m.covered);
+        (
+            Stats::of(c().map(|m| m.ankle_m)),
+            Stats::of(c().map(|m| m.heading_deg)),
+        )
+    }
+
+    /// Targets that could not be blended, with the reasons.
+    pub fn failures(&self) -> Vec<(&Case, &str)> {
+        self.cases
+            .iter()
+            .filter_map(|c| c.outcome.as_ref().err().map(|e| (c, e.as_str())))
+            .collect()
+    }
+
+    /// Range of database sizes used.
+    pub fn motions(&self) -> (usize, usize) {
+        let it = self.cases.iter().map(|c| c.motions);
+        (it.clone().min().unwrap_or(0), it.max().unwrap_or(0))
+    }
+}
+
+/// Settings of an evaluation.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct EvalOptions {
+    pub blend: BlendOptions,
+    /// Cap on the database per held-out round: this many steps (twins
+    /// included) taken evenly from the other clips' original steps, each
+    /// with its twin. `None` = all of them.
+    pub motions: Option<usize>,
+}
+
+/// The steps (ids) of a database kept when at most `cap` motions may be
+/// used from those passing `allowed`: evenly spaced originals (by id),
+/// each with its mirrored twin.
+pub fn even_subset(
+    db: &StepDatabase,
+    allowed: impl Fn(&step_db::steps::StepRecord) -> bool,
+    cap: Option<usize>,
+) -> BTreeSet<usize> {
+    let originals: Vec<usize> = db
+        .steps
+        .iter()
+        .filter(|s| !s.mirrored && allowed(s))
+        .map(|s| s.id)
+        .collect();
+    let take = cap.map_or(originals.len(), |c| (c / 2).min(originals.len()));
+    let mut out = BTreeSet::new();
+    for i in 0..take {
+        let id = originals[i * originals.len() / take.max(1)];
+        out.insert(id);
+        if let Some(s) = db.steps.get(id) {
+            out.insert(s.twin);
+        }
+    }
+    out
+}
+
+/// True when the target's ankle point is inside the convex hull of the
+/// landing ankles of the candidates it may blend, and its toe point (the
+/// footprint plus the pool's mean foot length along its heading) inside the
+/// hull of their toes: the targets an interpolating solver can reach.
+pub fn covered(target: &TargetStep, set: &CandidateSet, labels: crate::LabelMatch) -> bool {
+    let local = target.local();
+    let Ok(pool) = set.pool(local.behaviour, local.action, labels) else {
+        return false;
+    };
+    let (mut ankles, mut toes, mut length) = (Vec::new(), Vec::new(), 0.0);
+    for i in pool.members() {
+        let c = pool.candidate(i);
+        ankles.push(c.params.ankle_xz());
+        toes.push(c.params.toe_xz());
+        length += c.params.foot_length();
+    }
+    let length = length / ankles.len().max(1) as f64;
+    let a = glam::DVec2::new(local.end.x, local.end.z);
+    let h = local.end_heading_deg.to_radians();
+    let t = a + glam::DVec2::new(h.sin(), h.cos()) * length;
+    crate::geometry::encloses(&ankles, a) && crate::geometry::encloses(&toes, t)
+}
+
+/// Leave-one-clip-out over a database. `full` must be the candidate set of
+/// `db` (it is filtered per round, reusing its features).
+pub fn leave_one_clip_out(
+    db: &StepDatabase,
+    full: &CandidateSet,
+    solver: &dyn BlendSolver,
+    options: EvalOptions,
+) -> Report {
+    let clips: BTreeSet<&str> = db.steps.iter().map(|s| s.clip.as_str()).collect();
+    let own: BTreeMap<usize, &crate::candidates::Candidate> =
+        full.candidates().iter().map(|c| (c.step.id, c)).collect();
+    let mut cases = Vec::new();
+    for clip in clips {
+        let keep = even_subset(db, |s| s.clip != clip, options.motions);
+        let set = full.filtered(|s| keep.contains(&s.id));
+        for s in db.steps.iter().filter(|s| s.clip == clip) {
+            let Some(target) = TargetStep::from_record(s) else {
+                continue;
+            };
+            let mut job = BlendJob::new(target, &set);
+            job.options = options.blend;
+            let covered = covered(&target, &set, options.blend.labels);
+            let outcome = job.run(solver).map_err(|e| e.to_string()).map(|r| {
+                let landing = measure_landing(set.rig(), &r.step);
+                let dx = landing.ankle - s.p_end.position;
+                let (data_ankle_m, data_heading_deg) = own.get(&s.id).map_or((0.0, 0.0), |c| {
+                    let d = c.params.ankle - s.p_end.position;
+                    (
+                        d.x.hypot(d.z),
+                        wrap_deg(c.params.heading_deg - s.p_end.heading_deg).abs(),
+                    )
+                });
+                Measured {
+                    ankle_m: dx.x.hypot(dx.z),
+                    heading_deg: wrap_deg(landing.heading_deg - s.p_end.heading_deg).abs(),
+                    enclosed: r.selection.enclosed,
+                    covered,
+                    data_ankle_m,
+                    data_heading_deg,
+                    examples: r
+                        .selection
+                        .examples
+                        .iter()
+                        .filter(|e| e.weight != 0.0)
+                        .count(),
+                }
+            });
+            cases.push(Case {
+                clip: clip.to_owned(),
+                step: s.id,
+                label: s.label,
+                mirrored: s.mirrored,
+                motions: keep.len(),
+                outcome,
+            });
+        }
+    }
+    Report {
+        solver: solver.name().to_owned(),
+        set: db.set.clone(),
+        cases,
+    }
+}
