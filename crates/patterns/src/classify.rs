@@ -18,7 +18,9 @@
 //! 5. the global patterns: the stride's area. In `A_walk ∩ A_run` the step is
 //!    a long walking step if the next `lookahead` steps all stay in the
 //!    overlap (or below), and running if any of them is in the running-only
-//!    area or beyond; the same rule between running and jumping;
+//!    area or beyond, or — with footprint times — is faster than the learned
+//!    walk/run split (a timed step in the overlap is decided by its own
+//!    speed); the same rule between running and jumping;
 //! 6. modifiers of walking and running: a height change of at least the
 //!    stair threshold makes a stair step; travel 60–120° from the foot's
 //!    heading a side step (beyond 120°, walking backward); a heading change of
@@ -105,6 +107,29 @@ fn same_foot_before(f: &[Footprint], i: usize) -> Option<usize> {
 
 pub use mocap_io::angles::wrap_deg as wrap;
 
+/// The speed of the step ending at `i` from footprint times (m/s): its
+/// stride over the time since its start's touch-down, or else half a cycle
+/// from the support's touch-down. A foot's first footprint is where the
+/// motion begins, not a touch-down, so it never times a step.
+fn step_speed(f: &[Footprint], i: usize) -> Option<f64> {
+    let start = same_foot_before(f, i)?;
+    if i == 0 || f[i - 1].foot == f[i].foot {
+        return None;
+    }
+    let sup = &f[i - 1];
+    let start_is_touchdown = same_foot_before(f, start).is_some();
+    let sup_is_touchdown = same_foot_before(f, i - 1).is_some();
+    match (f[start].time, sup.time, f[i].time) {
+        (Some(a), _, Some(b)) if b > a && start_is_touchdown => {
+            Some(plane_distance(&f[start], &f[i]) / (b - a))
+        }
+        (_, Some(a), Some(b)) if b > a && sup_is_touchdown => {
+            Some(plane_distance(sup, &f[i]) / (b - a))
+        }
+        _ => None,
+    }
+}
+
 /// The stride of the step ending at `i`, if it has a start.
 pub fn stride(f: &[Footprint], i: usize) -> Option<f64> {
     let j = same_foot_before(f, i)?;
@@ -148,6 +173,14 @@ impl BehaviourClassifier for PaperClassifier {
         // Areas of every step, for the look-ahead (linear overall: each step
         // looks at a bounded number of following ones).
         let areas: Vec<Option<Area>> = (0..n).map(|i| Self::area_at(f, i, patterns)).collect();
+        let speeds: Vec<Option<f64>> = (0..n).map(|i| step_speed(f, i)).collect();
+        let split = patterns.speed.walk_run_split;
+        // A following step needs running: its stride is past walking, or its
+        // speed (when timed) is above the walk/run split.
+        let runs_at = |k: usize| {
+            areas[k].is_some_and(|a| !matches!(a, Area::WalkOnly | Area::WalkRun))
+                || matches!((speeds[k], split, areas[k]), (Some(v), Some(t), Some(Area::WalkRun)) if v > t)
+        };
         for i in 0..n {
             let c = |label, confidence, reason: String| Classification {
                 label,
@@ -301,18 +334,7 @@ impl BehaviourClassifier for PaperClassifier {
             // Global patterns with look-ahead; with footprint times, the
             // learned speed split decides between walking and running.
             let ahead = || areas.iter().skip(i + 1).take(self.lookahead).flatten();
-            // The start's time is a touch-down only if it is not the first
-            // footprint of its foot (that one is where the motion begins).
-            let start_is_touchdown = same_foot_before(f, start).is_some();
-            let sup_is_touchdown = same_foot_before(f, i - 1).is_some();
-            let speed = match (f[start].time, sup.time, f[i].time) {
-                (Some(a), _, Some(b)) if b > a && start_is_touchdown => Some(d / (b - a)),
-                // Otherwise half a cycle: from the support's touch-down.
-                (_, Some(a), Some(b)) if b > a && sup_is_touchdown => {
-                    Some(plane_distance(sup, &f[i]) / (b - a))
-                }
-                _ => None,
-            };
+            let speed = speeds[i];
             let by_speed = match (speed, patterns.speed.walk_run_split) {
                 (Some(v), Some(split)) if area == Area::WalkRun => Some((v, split)),
                 _ => None,
@@ -330,7 +352,7 @@ impl BehaviourClassifier for PaperClassifier {
                 match area {
                     Area::WalkOnly => (false, 0.9, format!("stride {d:.2} m in the walking area")),
                     Area::WalkRun => {
-                        if ahead().any(|a| !matches!(a, Area::WalkOnly | Area::WalkRun)) {
+                        if (i + 1..n.min(i + 1 + self.lookahead)).any(runs_at) {
                             (
                                 true,
                                 0.75,

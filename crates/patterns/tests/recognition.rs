@@ -126,9 +126,9 @@ fn leave_one_clip_out_recognition() {
     }
     assert!(total > 300, "only {total} steps compared");
     // The issue's targets are 95 % (walk / run / jump) and 90 % (jump feet);
-    // measured today: 91.4 % and 85.7 % (see the issue notes). These floors
+    // measured today: 92.5 % and 85.7 % (see the issue notes). These floors
     // guard what the rules reach now, so a change that makes recognition
     // worse fails here.
-    assert!(acc >= 0.91, "accuracy {acc}");
+    assert!(acc >= 0.92, "accuracy {acc}");
     assert!(cfg >= 0.85, "jump configuration accuracy {cfg}");
 }
