@@ -336,34 +336,10 @@ impl<'a> Plan<'a> {
                 *c = false;
             }
         }
-        let intervals = |v: &[bool]| {
-            let mut out = Vec::new();
-            let mut start = None;
-            for (f, &c) in v.iter().enumerate() {
-                match (c, start) {
-                    (true, None) => start = Some(f),
-                    (false, Some(s)) => {
-                        out.push(Interval {
-                            start: s,
-                            end: f - 1,
-                        });
-                        start = None;
-                    }
-                    _ => {}
-                }
-            }
-            if let Some(s) = start {
-                out.push(Interval {
-                    start: s,
-                    end: v.len() - 1,
-                });
-            }
-            out
-        };
         let contacts = FootContacts {
             frames: self.frames,
-            left: intervals(&left),
-            right: intervals(&right),
+            left: Interval::runs(&left),
+            right: Interval::runs(&right),
         };
         let flights = contacts.flights();
         let clip = Clip::from_poses(

@@ -56,6 +56,32 @@ impl Interval {
         (self.start..=self.end).contains(&frame)
     }
 
+    /// The maximal runs of `true` in `on`, in order.
+    pub fn runs(on: &[bool]) -> Vec<Interval> {
+        let mut out = Vec::new();
+        let mut start = None;
+        for (f, &v) in on.iter().enumerate() {
+            match (v, start) {
+                (true, None) => start = Some(f),
+                (false, Some(s)) => {
+                    out.push(Interval {
+                        start: s,
+                        end: f - 1,
+                    });
+                    start = None;
+                }
+                _ => {}
+            }
+        }
+        if let Some(s) = start {
+            out.push(Interval {
+                start: s,
+                end: on.len() - 1,
+            });
+        }
+        out
+    }
+
     /// Shifts both ends by `-by`.
     pub fn shifted_back(&self, by: usize) -> Interval {
         Interval {
@@ -177,25 +203,13 @@ impl FootContacts {
     /// Airborne phases: maximal frame ranges in which neither foot is in
     /// contact, excluding ranges that touch the clip's ends.
     pub fn flights(&self) -> Vec<Interval> {
-        let mut out = Vec::new();
-        let mut start = None;
-        for f in 0..self.frames {
-            let air = !self.in_contact(Side::Left, f) && !self.in_contact(Side::Right, f);
-            match (air, start) {
-                (true, None) => start = Some(f),
-                (false, Some(s)) => {
-                    if s > 0 {
-                        out.push(Interval {
-                            start: s,
-                            end: f - 1,
-                        });
-                    }
-                    start = None;
-                }
-                _ => {}
-            }
-        }
-        out
+        let air: Vec<bool> = (0..self.frames)
+            .map(|f| !self.in_contact(Side::Left, f) && !self.in_contact(Side::Right, f))
+            .collect();
+        Interval::runs(&air)
+            .into_iter()
+            .filter(|i| i.start > 0 && i.end + 1 < self.frames)
+            .collect()
     }
 
     /// The same contacts with left and right exchanged (for mirrored clips).
@@ -397,7 +411,7 @@ impl ContactDetector for VelocityHeightDetector {
                 };
                 on[f] = state;
             }
-            let mut intervals = to_intervals(&on);
+            let mut intervals = Interval::runs(&on);
             // Fill short gaps.
             let mut merged: Vec<Interval> = Vec::new();
             for i in intervals.drain(..) {
@@ -418,31 +432,6 @@ impl ContactDetector for VelocityHeightDetector {
             right,
         }
     }
-}
-
-fn to_intervals(on: &[bool]) -> Vec<Interval> {
-    let mut out = Vec::new();
-    let mut start = None;
-    for (f, &v) in on.iter().enumerate() {
-        match (v, start) {
-            (true, None) => start = Some(f),
-            (false, Some(s)) => {
-                out.push(Interval {
-                    start: s,
-                    end: f - 1,
-                });
-                start = None;
-            }
-            _ => {}
-        }
-    }
-    if let Some(s) = start {
-        out.push(Interval {
-            start: s,
-            end: on.len() - 1,
-        });
-    }
-    out
 }
 
 #[cfg(test)]
