@@ -15,18 +15,6 @@ use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// Clips whose largest introduced jump at plant boundaries exceeds their own
-/// 99th percentile of per-frame joint motion, and why. For them the test
-/// holds the jump to 1.25 × that percentile, so that it cannot grow unseen.
-///
-/// - `cmu-hahne/01_01.bvh`: its right foot pivots about 134° during the
-///   plant of frames 833–1147 (a turn on the spot), which is held at the
-///   plant's mean heading; the next plant of that foot starts 23 frames
-///   (0.19 s at 120 fps) later, so the foot has to turn back about 140°
-///   within them. Measured: 27.5 mm/frame at the toe joint against a
-///   percentile of 23.2 mm/frame.
-const KNOWN_OVER_P99: &[&str] = &["cmu-hahne/01_01.bvh"];
-
 fn mocap() -> PathBuf {
     mocap_io::data::mocap_dir(None).unwrap_or_else(|e| panic!("{e}"))
 }
@@ -209,11 +197,7 @@ fn every_shared_clip_keeps_its_planted_feet_still() {
                 m.skating_before, m.skating_after
             ));
         }
-        let limit = if KNOWN_OVER_P99.contains(&rel.as_str()) {
-            1.25 * m.p99
-        } else {
-            m.p99
-        };
+        let limit = m.p99;
         if m.jump > limit {
             failures.push(format!(
                 "{rel}: jump at plant boundaries {:.1} mm/frame > {:.1}",

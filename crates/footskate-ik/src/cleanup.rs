@@ -10,7 +10,12 @@
 //!    ground_source + position.y`, with `ground_source` the lowest sole point
 //!    of that foot over the plant. Heel strike and toe-off keep their vertical
 //!    motion; only horizontal sliding is removed. The foot is turned about
-//!    the vertical to the constraint's heading.
+//!    the vertical to the constraint's heading — or, with
+//!    `pivot_tolerance_deg = Some(t)`, held there while the source foot
+//!    stays within ±t of it and turned with the source beyond: a foot that
+//!    pivots on the spot during its plant (cmu-hahne/01_01 turns one foot
+//!    134° in one plant) keeps pivoting instead of snapping back by the
+//!    whole turn in the few frames after the plant.
 //! 2. **Toe-off.** With the ankle pinned, a heel that rises pulls the toe
 //!    (pinned to the ground by its height) back toward the ankle. The foot's
 //!    pitch is therefore allowed to rise only as fast as keeps that toe
@@ -88,6 +93,14 @@ pub struct CleanupOptions {
     /// the rest of the heel lift happens after the plant. `None`: the foot
     /// keeps the source's pitch.
     pub toe_slide_m_s: Option<f64>,
+    /// Pivots (degrees). `None`: the foot is held at the constraint's
+    /// heading for the whole plant. `Some(t)`: the foot is held there while
+    /// the source foot's heading stays within ±t of it and follows the
+    /// source's turn beyond (a dead zone), so a foot that turns on the spot
+    /// during its plant keeps turning, offset by at most t, instead of
+    /// turning back all at once after the plant.
+    #[serde(default)]
+    pub pivot_tolerance_deg: Option<f64>,
 }
 
 impl Default for CleanupOptions {
@@ -99,6 +112,7 @@ impl Default for CleanupOptions {
             root_smoothing_s: 0.25,
             max_length_change: 0.0,
             toe_slide_m_s: Some(0.4),
+            pivot_tolerance_deg: None,
         }
     }
 }
@@ -215,6 +229,14 @@ impl CleanupOptions {
         )?;
         if let Some(v) = self.toe_slide_m_s {
             check("toe_slide_m_s", v, v > 0.0, "> 0")?;
+        }
+        if let Some(t) = self.pivot_tolerance_deg {
+            check(
+                "pivot_tolerance_deg",
+                t,
+                (0.0..=180.0).contains(&t),
+                "in [0, 180]",
+            )?;
         }
         Ok(())
     }
@@ -583,9 +605,16 @@ impl KovarCleaner {
                     c.position.z,
                 );
                 plan.lift[f] = lift;
+                let heading = match (self.options.pivot_tolerance_deg, yaw_deg(toe)) {
+                    (Some(t), Some(source)) => {
+                        let d = wrap_deg(source - c.heading_deg);
+                        c.heading_deg + (d - d.clamp(-t, t))
+                    }
+                    _ => c.heading_deg,
+                };
                 if let (Some(yaw), Some(both)) = (
-                    foot_correction(toe, c.heading_deg, None),
-                    foot_correction(toe, c.heading_deg, Some(pitch)),
+                    foot_correction(toe, heading, None),
+                    foot_correction(toe, heading, Some(pitch)),
                 ) {
                     plan.yaw[f] = yaw;
                     plan.pitch[f] = (yaw.inverse() * both).normalize();

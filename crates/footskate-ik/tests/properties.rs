@@ -552,3 +552,59 @@ fn length_change_is_off_by_default_and_bounded_when_on() {
     .unwrap_err();
     assert!(e.to_string().contains("position channels"), "{e}");
 }
+
+/// `pivot_tolerance_deg`: a plant whose footprint is turned 50° from the
+/// foot is held at the footprint's heading exactly by default and with a
+/// 60° tolerance, and follows the foot to within 30° with a 30° one; the
+/// ankle stays on its target in every case.
+#[test]
+fn pivot_tolerance_holds_small_turns_and_follows_large_ones() {
+    let m = Motion {
+        thigh: 0.45,
+        shank: 0.42,
+        speed: 0.0,
+        period: 1.0,
+        swing: 0.3,
+        knee: 0.5,
+        phase: 0.0,
+        frames: 40,
+    };
+    let (clip, feet) = clip_of(&m, false);
+    let poses = WorldPoses::compute(&clip);
+    let legs = Legs::with_poses(clip.skeleton(), &feet, &poses).unwrap();
+    let held = constraint_near(&poses, &legs, Side::Left, 10, 25, (0.0, 0.0), 0.0);
+    let turned = constraint_near(&poses, &legs, Side::Left, 10, 25, (0.0, 0.0), 50.0);
+    let heading_error = |tolerance: Option<f64>| {
+        let r = KovarCleaner::new(CleanupOptions {
+            pivot_tolerance_deg: tolerance,
+            ..CleanupOptions::default()
+        })
+        .clean(&clip, &feet, &[turned])
+        .unwrap()
+        .residuals[0];
+        assert!(r.max_horizontal_error_m < 1e-9, "{r:?}");
+        r.max_heading_error_deg
+    };
+    assert!(heading_error(None) < 1e-6);
+    assert!(heading_error(Some(60.0)) < 1e-6);
+    // The source foot's own heading wanders a little over the plant (the
+    // synthetic root sways), so the followed part is 20° ± that wander.
+    let toe = |f: usize| legs.left.toe_position(&poses, f) - poses.position(f, legs.left.ankle);
+    let wander = (10..=25)
+        .filter_map(|f| footskate_ik::ik::yaw_deg(toe(f)))
+        .map(|y| mocap_io::angles::wrap_deg(y - held.heading_deg).abs())
+        .fold(0.0, f64::max);
+    assert!(wander < 10.0, "the synthetic foot turns {wander}°");
+    let followed = heading_error(Some(30.0));
+    assert!(
+        (followed - 20.0).abs() <= wander + 1e-6,
+        "followed {followed}° (wander {wander}°)"
+    );
+    let bad = KovarCleaner::new(CleanupOptions {
+        pivot_tolerance_deg: Some(-1.0),
+        ..CleanupOptions::default()
+    })
+    .clean(&clip, &feet, &[held])
+    .unwrap_err();
+    assert!(bad.to_string().contains("pivot_tolerance_deg"), "{bad}");
+}

@@ -20,6 +20,19 @@
 //! The plant gives the frames; the footprint gives position and heading. A
 //! footprint that matches no plant is an error naming its index; plants no
 //! footprint matched are not constrained.
+//!
+//! Pivots: a capture's foot may turn on the spot while it is planted (a
+//! turn-around). Holding it at one heading for the whole plant makes it
+//! snap back by the whole turn in the frames after the plant; so by
+//! default a foot is held at its footprint's heading while the capture's
+//! foot stays within `--pivot-tolerance` (60°) of it and follows the turn
+//! beyond (footskate-ik's `pivot_tolerance_deg`). Chosen by measurement on
+//! the 64 shared clips: at 60° only cmu-hahne/01_01 (whose right foot
+//! turns 134° in one plant; its largest introduced jump at plant
+//! boundaries falls from 26.9 to 21.2 mm/frame, under its 99th percentile
+//! of 23.2) and three other clips change, each still skating less than the
+//! raw clip; at 45° or less more walking plants follow their foot's roll
+//! and skate more. `--hold-heading` holds every plant exactly.
 
 use super::{CliResult, SkeletonArgs, load};
 use footskate_ik::metrics::{
@@ -42,6 +55,8 @@ use step_db::steps::{ClipKinematics, Plant, plants};
 const MATCH_TIME_S: f64 = 0.25;
 /// A footprint without a time matches a plant at most this far away (m).
 const MATCH_DISTANCE_M: f64 = 0.5;
+/// Default of `--pivot-tolerance` (degrees).
+const PIVOT_TOLERANCE_DEG: f64 = 60.0;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -65,6 +80,15 @@ pub struct Args {
     /// and ankles). Default 0: bone lengths never change.
     #[arg(long, value_name = "FRACTION", default_value_t = 0.0)]
     max_length_change: f64,
+    /// A planted foot is held at its footprint's heading while the capture's
+    /// foot stays within this many degrees of it, and follows the capture's
+    /// turn beyond (a turn on the spot stays a turn, offset by at most this).
+    #[arg(long, value_name = "DEGREES", default_value_t = PIVOT_TOLERANCE_DEG)]
+    pivot_tolerance: f64,
+    /// Hold every planted foot at its footprint's heading exactly, however
+    /// far the capture's foot turns during the plant.
+    #[arg(long, conflicts_with = "pivot_tolerance")]
+    hold_heading: bool,
     #[command(flatten)]
     skeleton: SkeletonArgs,
 }
@@ -307,6 +331,7 @@ pub fn run(args: Args) -> CliResult {
 
     let options = CleanupOptions {
         max_length_change: args.max_length_change,
+        pivot_tolerance_deg: (!args.hold_heading).then_some(args.pivot_tolerance),
         ..CleanupOptions::default()
     };
     let cleaned = KovarCleaner::new(options)
