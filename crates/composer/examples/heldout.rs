@@ -6,14 +6,15 @@
 //! Columns: footprints, planted-ankle placement mean/max (mm), heading mean/
 //! max (°), drift (mm/frame), skating ratio of the output and of the real
 //! clip, the largest joint acceleration near a join (mm/frame²), that over
-//! the set's real 99th percentile, the real clip's own around its touch-
-//! downs, and ours over it. Environment: `HELDOUT_WHERE=1` prints which
+//! the set's real 99th percentile of each frame's largest joint
+//! acceleration (`eval::real_frame_accel_p99`), the real clip's own around
+//! its touch-downs, and ours over it. Environment: `HELDOUT_WHERE=1` prints which
 //! joint and frame; `HELDOUT_DUMP=DIR` writes each composed clip and report;
 //! `HELDOUT_HALF_LIFE=S` overrides the join half-life (seconds).
 #![allow(clippy::unwrap_used, clippy::expect_used)] // a measuring script
 
 use composer::compose::ComposeOptions;
-use composer::eval::{held_out, real_accel_p99};
+use composer::eval::{held_out, real_accel_p99, real_frame_accel_p99};
 use std::collections::BTreeSet;
 
 fn main() {
@@ -43,14 +44,16 @@ fn main() {
             .collect::<BTreeSet<_>>()
             .into_iter()
             .collect();
-        let p99 = real_accel_p99(&dir, &clips).unwrap();
+        let p99 = real_frame_accel_p99(&dir, &clips).unwrap();
+        let p99_joints = real_accel_p99(&dir, &clips).unwrap();
         println!(
-            "== {set}: {} clips, real joint acceleration p99 {:.2} mm/frame²",
+            "== {set}: {} clips, real clips' p99 of each frame's largest joint acceleration {:.2} mm/frame² (of every joint and frame: {:.2})",
             clips.len(),
-            p99 * 1000.0
+            p99 * 1000.0,
+            p99_joints * 1000.0
         );
         println!(
-            "{:<44} {:>3} {:>7} {:>7} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6}  behaviours",
+            "{:<44} {:>3} {:>7} {:>7} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6}  behaviours",
             "clip",
             "fp",
             "mean mm",
@@ -61,9 +64,12 @@ fn main() {
             "skate",
             "real",
             "join",
-            "×p99"
+            "×p99",
+            "TD",
+            "×TD"
         );
         let (mut sum_mean, mut n, mut worst_ratio, mut worst_max) = (0.0, 0, 0.0_f64, 0.0_f64);
+        let (mut joined, mut smooth, mut skate_ok) = (0, 0, 0);
         for clip in &clips {
             match held_out(&dir, &db, clip, &options) {
                 Ok(h) => {
@@ -108,13 +114,18 @@ fn main() {
                     sum_mean += h.mean_error_m;
                     n += 1;
                     worst_ratio = worst_ratio.max(ratio);
+                    if h.join_accel > 0.0 {
+                        joined += 1;
+                        smooth += usize::from(ratio <= 1.2);
+                    }
+                    skate_ok += usize::from(h.skating <= h.skating_real);
                     worst_max = worst_max.max(h.max_error_m);
                 }
                 Err(e) => println!("{clip:<44} failed: {e}"),
             }
         }
         println!(
-            "{set}: {n}/{} clips composed; mean placement error {:.3} mm, worst max {:.3} mm, worst join acceleration {:.2}× p99",
+            "{set}: {n}/{} clips composed; mean placement error {:.3} mm, worst max {:.3} mm, worst join acceleration {:.2}× p99; joins ≤ 1.2× p99 on {smooth} of {joined} clips with a join; skating ≤ real on {skate_ok} of {n}",
             clips.len(),
             sum_mean / n.max(1) as f64 * 1000.0,
             worst_max * 1000.0,

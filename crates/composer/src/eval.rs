@@ -14,7 +14,10 @@
 //! - smoothness at step joins: the largest per-frame joint acceleration
 //!   `|p(f+1) − 2p(f) + p(f−1)|` (m per frame²) over the frames within two
 //!   frames of a join, against the 99th percentile of the same quantity
-//!   over every frame and joint of the set's real clips.
+//!   (each frame's largest joint acceleration) over every frame of the
+//!   set's real clips ([`real_frame_accel_p99`]); [`real_accel_p99`] is the
+//!   99th percentile over every frame *and joint*, a stricter yardstick
+//!   that compares a maximum over joints with single joints.
 
 use crate::compose::{ComposeJob, ComposeOptions, Composer, Report};
 use crate::database::Database;
@@ -242,8 +245,26 @@ pub fn held_out(
     })
 }
 
-/// The 99th percentile of per-frame joint accelerations over the real
-/// clips `clips` (relative paths) of a set.
+/// The 99th percentile of each frame's largest joint acceleration over the
+/// real clips `clips` (relative paths) of a set: the quantity the join
+/// measure takes at every frame near a join.
+pub fn real_frame_accel_p99(mocap_dir: &std::path::Path, clips: &[String]) -> Result<f64, String> {
+    let mut all = Vec::new();
+    for rel in clips {
+        let clip = read_metres(&mocap_dir.join(rel))?;
+        let p = ClipPositions::compute(&clip);
+        let joints = clip.skeleton().joint_count().max(1);
+        all.extend(
+            accelerations(&p, joints)
+                .chunks(joints)
+                .map(|frame| frame.iter().copied().fold(0.0, f64::max)),
+        );
+    }
+    Ok(quantile(&mut all, 0.99))
+}
+
+/// The 99th percentile of per-frame joint accelerations (every frame and
+/// joint) over the real clips `clips` (relative paths) of a set.
 pub fn real_accel_p99(mocap_dir: &std::path::Path, clips: &[String]) -> Result<f64, String> {
     let mut all = Vec::new();
     for rel in clips {
