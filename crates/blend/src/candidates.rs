@@ -200,9 +200,14 @@ impl Rig {
                 joints: n,
                 translations: Vec::with_capacity(frames * n),
                 rotations: Vec::with_capacity(frames * n),
+                action_sole: Vec::with_capacity(frames),
             };
+            let mut pose = Pose::for_skeleton(&self.skeleton);
             for f in 0..frames {
                 self.canonical_pose(&c.step, f, &mut t, &mut r);
+                compute_local(&self.skeleton, &t, &r, &mut pose);
+                let (ankle, toe) = self.foot_points(&pose, c.step.action);
+                m.action_sole.push(ankle.y.min(toe.y));
                 m.translations.extend_from_slice(&t);
                 m.rotations.extend_from_slice(&r);
             }
@@ -278,6 +283,10 @@ pub struct CanonicalMotion {
     pub joints: usize,
     pub translations: Vec<DVec3>,
     pub rotations: Vec<DQuat>,
+    /// Per frame, the height of the action foot's lowest point (ankle or
+    /// toe, support frame): what the blended step's swing clearance is
+    /// compared with ([`crate::BlendedStep::action_sole_height`]).
+    pub action_sole: Vec<f64>,
 }
 
 impl CanonicalMotion {

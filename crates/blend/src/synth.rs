@@ -57,6 +57,13 @@ pub struct BlendedStep {
     /// The joint carrying the support-frame motion and its parent's
     /// position ([`Rig::carrier`], [`Rig::carrier_base`]).
     pub carrier: (usize, DVec3),
+    /// Per frame, the weighted mean over the examples (same weights, same
+    /// time normalisation) of the height of the action foot's lowest point
+    /// (ankle or toe, support frame): the clearance a blend of *positions*
+    /// would give. Blending joint rotations lowers the swing foot where the
+    /// examples' knee and hip bends are out of phase; comparing the
+    /// blended foot with this shows by how much.
+    pub action_sole_height: Vec<f64>,
 }
 
 impl BlendedStep {
@@ -305,12 +312,22 @@ impl<'a> Plan<'a> {
         let mut left = vec![false; self.frames];
         let mut right = vec![false; self.frames];
         let total: f64 = self.examples.iter().map(|e| e.1.abs()).sum();
+        let mut action_sole = vec![0.0; self.frames];
         for f in 0..self.frames {
             let (t, r) = (
                 &mut translations[f * n..(f + 1) * n],
                 &mut rotations[f * n..(f + 1) * n],
             );
             self.pose(f, &mut scratch, t, r);
+            // The examples' action-foot clearance at the same times.
+            for (i, (c, w)) in self.examples.iter().enumerate() {
+                let sole = &self.rig.canonical_motion(c).action_sole;
+                let x = scratch.times[i];
+                let f0 = (x.floor().max(0.0) as usize).min(sole.len() - 1);
+                let f1 = (f0 + 1).min(sole.len() - 1);
+                let b = (x - f0 as f64).clamp(0.0, 1.0);
+                action_sole[f] += w * (sole[f0] + b * (sole[f1] - sole[f0]));
+            }
             // Contacts by weighted vote at the matching example frames.
             let (mut vl, mut vr) = (0.0, 0.0);
             for (i, (c, w)) in self.examples.iter().enumerate() {
@@ -358,6 +375,7 @@ impl<'a> Plan<'a> {
             liftoff: self.liftoff,
             touchdown: self.touchdown,
             carrier: (self.rig.carrier(), self.rig.carrier_base()),
+            action_sole_height: action_sole,
         })
     }
 }

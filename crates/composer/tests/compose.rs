@@ -895,3 +895,88 @@ fn composed_bandai_motion_is_on_the_root_only() {
         }
     }
 }
+
+/// Swing clearance: blended walking steps of the straight and curved
+/// example paths, lifted by `compose::clearance::lift_swing`, keep every
+/// frame outside the swing, are never lowered, and in the middle of the
+/// swing (fade = 1) put the foot's lowest point exactly at the examples'
+/// clearance wherever the blend was lower. At least one step needs a lift
+/// of more than 1 mm (blends of rotations do lower the swing).
+#[test]
+fn swing_clearance_raises_low_swings_to_the_examples_clearance() {
+    let Some(s) = shared() else { return };
+    let composer = &s.composer;
+    let rig = composer.candidates.rig();
+    let (mut largest, mut checked): (f64, usize) = (0.0, 0);
+    for name in ["straight-walk.json", "curved-walk.json"] {
+        let f = example(name).footprints;
+        for k in 2..f.len() {
+            let bf = |x: &Footprint| blend::Footprint::new(x.position(), x.heading_deg);
+            let target = blend::TargetStep {
+                action: f[k].foot,
+                support: bf(&f[k - 1]),
+                start: bf(&f[k - 2]),
+                end: bf(&f[k]),
+                behaviour: step_db::steps::StepLabel::Walk,
+            };
+            let job = blend::BlendJob::new(target, &composer.candidates);
+            let step = job.run(&blend::MousasSolver::default()).unwrap().step;
+            let Some((lifted, most)) =
+                composer::compose::clearance::lift_swing(&step, &rig.feet).unwrap()
+            else {
+                continue;
+            };
+            largest = largest.max(most);
+            let (before, after) = (
+                ClipPositions::compute(&step.clip),
+                ClipPositions::compute(&lifted),
+            );
+            let foot = rig.feet.side(step.action);
+            let sole = |p: &ClipPositions, fr: usize| {
+                let toe = match foot.toe {
+                    mocap_io::ToePoint::Joint(j) => p.joint(fr, j),
+                    mocap_io::ToePoint::EndSite(e) => p.end_site(fr, e),
+                };
+                p.joint(fr, foot.ankle).y.min(toe.y)
+            };
+            let fade = (composer::compose::clearance::FADE_S / step.clip.frame_time()).max(1.0);
+            for fr in 0..step.clip.frame_count() {
+                let moved = (after.joint(fr, foot.ankle) - before.joint(fr, foot.ankle)).length();
+                if fr < step.liftoff || fr >= step.touchdown {
+                    assert!(
+                        moved < 1e-12,
+                        "{name} step {k}: frame {fr} outside the swing moved {moved} m"
+                    );
+                    continue;
+                }
+                let rise = after.joint(fr, foot.ankle).y - before.joint(fr, foot.ankle).y;
+                assert!(
+                    rise > -1e-9,
+                    "{name} step {k}: frame {fr} lowered by {rise} m"
+                );
+                let from_plant = (fr - step.liftoff).min(step.touchdown - fr) as f64;
+                let (was, wanted) = (sole(&before, fr), step.action_sole_height[fr]);
+                if from_plant >= fade && wanted > was {
+                    let now = sole(&after, fr);
+                    checked += 1;
+                    assert!(
+                        (now - wanted).abs() < 1e-6,
+                        "{name} step {k}: frame {fr} sole {now} m, examples' {wanted} m"
+                    );
+                }
+            }
+        }
+    }
+    assert!(
+        largest > 1e-3,
+        "no blended step needed more than {largest} m of lift"
+    );
+    assert!(
+        checked > 10,
+        "only {checked} lifted mid-swing frames checked"
+    );
+    eprintln!(
+        "largest lift {:.1} mm, {checked} mid-swing frames at the examples' clearance",
+        largest * 1e3
+    );
+}

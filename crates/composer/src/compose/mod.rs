@@ -22,7 +22,13 @@
 //!    flight has one duration).
 //! 5. **Blending** (`blend`, Sections 3.2–3.3): each step's examples are
 //!    extracted and blended so the foot lands on its footprint; the clip is
-//!    placed in the world by its support footprint.
+//!    placed in the world by its support footprint. Where blending the
+//!    examples' joint rotations swings the foot lower than the examples'
+//!    own feet go (their weighted mean clearance), the swinging foot is
+//!    raised to it by leg IK ([`clearance`]; measured leave-one-clip-out:
+//!    cmu-deepmimic clips composed with a skating ratio no higher than the
+//!    real clip's rose from 20 to 25 of 39, bandai-namco stayed at 23 of
+//!    24; `ComposeOptions::swing_clearance` turns it off).
 //! 6. **Stairs.** When the database has no step of the stair behaviour a
 //!    step asks for, or a walking or running step changes height by the
 //!    database's stair threshold or more (0.10 m on the shared data), a
@@ -47,6 +53,7 @@
 //! is planted in and the placement error measured by forward kinematics of
 //! the output.
 
+pub mod clearance;
 pub mod plan;
 pub mod portable;
 pub mod report;
@@ -119,6 +126,9 @@ pub struct ComposeOptions {
     /// the stair threshold of the database's patterns, 0.10 m on the
     /// shared data; smaller changes are left to the footskate stage).
     pub stair_min_m: Option<f64>,
+    /// Raise each blended step's swinging foot to the clearance of its
+    /// examples ([`clearance`]); off: the blend's own swing.
+    pub swing_clearance: bool,
 }
 
 impl Default for ComposeOptions {
@@ -136,6 +146,7 @@ impl Default for ComposeOptions {
             time_scale: (0.8, 1.25),
             stair_min_m: None,
             plant_speed_m_s: 1.2,
+            swing_clearance: true,
         }
     }
 }
@@ -445,7 +456,25 @@ impl ComposeJob<'_> {
                     source: first_error.unwrap_or(BlendError::EmptyCandidates),
                 });
             };
-            let b = &result.step;
+            let lifted;
+            let b = match self.options.swing_clearance {
+                true => match clearance::lift_swing(&result.step, &rig.feet).map_err(|m| {
+                    ComposeError::Stage {
+                        stage: "swing clearance",
+                        message: format!("step to footprint {}: {m}", s.end),
+                    }
+                })? {
+                    Some((clip, _)) => {
+                        lifted = blend::BlendedStep {
+                            clip,
+                            ..result.step.clone()
+                        };
+                        &lifted
+                    }
+                    None => &result.step,
+                },
+                false => &result.step,
+            };
             let mut clip = b.to_world(&target.support);
             let frames = clip.frame_count();
             let contact: Vec<[bool; 2]> = (0..frames)
