@@ -2,26 +2,41 @@
 //!
 //! The step that ends at footprint `i` has the action foot `f_i.foot`; its
 //! start `p_start` is the previous footprint of the same foot and its
-//! support `p_sup` the footprint before it. [`PaperClassifier`] applies, in
-//! order:
+//! support `p_sup` the footprint before it. A foot's first footprint is where
+//! the motion begins, not a touch-down: its time never times anything.
+//! [`PaperClassifier`] applies, in order:
 //!
 //! 1. a `behaviour` hint on the footprint;
 //! 2. the first footprint of each foot: the initial stance (`stand`);
-//! 3. the same foot twice in a row: a hop;
-//! 4. the local two-feet pattern (θ against the support's lateral axis
+//! 3. with times, a **two-feet landing**: `f_i` and `f_{i+1}` (the other foot)
+//!    touch down within `simultaneous_s` — the step database's own rule for
+//!    one two-feet event, whatever the feet's spacing (the spatial pattern
+//!    of step 5 is learned from a handful of jumps and misses wide landings).
+//!    Take-off with both feet when the two footprints before are a two-feet
+//!    stance (side by side, or touched down together), else from the foot
+//!    down last: a two-feet or one-foot jump at any distance;
+//! 4. the same foot twice in a row: a hop — unless, with times, the gap is
+//!    longer than any hop of the database (`hop_max_s`): then the other
+//!    foot's footprint is missing and the step goes to the global patterns;
+//! 5. the local two-feet pattern (θ against the support's lateral axis
 //!    within `θ_thres`, feet closer than `d_max`): take-off with both feet
 //!    when `p_start` stands beside `p_sup`, landing with both feet when the
 //!    next footprint stands beside `f_i`. Both and both: a two-feet jump at
 //!    any distance; one of them with a stride beyond walking: the one-foot
-//!    jump patterns; the second foot of a two-feet landing gets its jump's
-//!    label;
-//! 5. the global patterns: the stride's area. In `A_walk ∩ A_run` the step is
+//!    jump patterns; the second foot of a two-feet landing (side by side, or
+//!    touched down together) gets its jump's label;
+//! 6. the global patterns: the stride's area. In `A_walk ∩ A_run` the step is
 //!    a long walking step if the next `lookahead` steps all stay in the
 //!    overlap (or below), and running if any of them is in the running-only
 //!    area or beyond, or — with footprint times — is faster than the learned
-//!    walk/run split (a timed step in the overlap is decided by its own
-//!    speed); the same rule between running and jumping;
-//! 6. modifiers of walking and running: a height change of at least the
+//!    walk/run split. A timed step is decided by its own speed wherever both
+//!    families have examples (from the shortest running stride to the
+//!    longest walking one; the overlap starts at running's 5th percentile
+//!    only for the look-ahead, which has no speed to tell a short run from a
+//!    walk); the same look-ahead between running and jumping. Beyond every
+//!    limit the step is unreachable: a leap when the database has jumps,
+//!    else a run (nothing can be labelled a behaviour the database lacks);
+//! 7. modifiers of walking and running: a height change of at least the
 //!    stair threshold makes a stair step; travel 60–120° from the foot's
 //!    heading a side step (beyond 120°, walking backward); a heading change of
 //!    at least `turn_deg` a turn.
@@ -130,6 +145,26 @@ fn step_speed(f: &[Footprint], i: usize) -> Option<f64> {
     }
 }
 
+/// True when footprint `i` is a timed touch-down: it has a time and is not
+/// its foot's first footprint (where the motion begins).
+fn timed_touchdown(f: &[Footprint], i: usize) -> bool {
+    f[i].time.is_some() && same_foot_before(f, i).is_some()
+}
+
+/// True when footprints `i` and `j` are the two feet touching down together:
+/// both timed touch-downs within `simultaneous_s` — the step database's own
+/// definition of a two-feet landing (one event), whatever the feet's layout.
+fn simultaneous_pair(f: &[Footprint], i: usize, j: usize, patterns: &Patterns) -> bool {
+    j < f.len()
+        && f[i].foot != f[j].foot
+        && timed_touchdown(f, i)
+        && timed_touchdown(f, j)
+        && f[i]
+            .time
+            .zip(f[j].time)
+            .is_some_and(|(a, b)| (a - b).abs() <= patterns.simultaneous_s + 1e-9)
+}
+
 /// The stride of the step ending at `i`, if it has a start.
 pub fn stride(f: &[Footprint], i: usize) -> Option<f64> {
     let j = same_foot_before(f, i)?;
@@ -175,11 +210,24 @@ impl BehaviourClassifier for PaperClassifier {
         let areas: Vec<Option<Area>> = (0..n).map(|i| Self::area_at(f, i, patterns)).collect();
         let speeds: Vec<Option<f64>> = (0..n).map(|i| step_speed(f, i)).collect();
         let split = patterns.speed.walk_run_split;
+        // A timed step is decided by its speed wherever both families have
+        // examples: from the shortest running stride up to the longest
+        // walking one (the look-ahead's overlap starts at running's 5th
+        // percentile only because, without speed, a few short decelerating
+        // runs would swallow walking).
+        let run_min = patterns.global.run.as_ref().map(|r| r.min);
+        let speed_decides = |k: usize| {
+            matches!(areas[k], Some(Area::WalkRun))
+                || (matches!(areas[k], Some(Area::WalkOnly))
+                    && run_min
+                        .zip(stride(f, k))
+                        .is_some_and(|(lo, d)| d >= lo - crate::learn::LIMIT_TOLERANCE_M))
+        };
         // A following step needs running: its stride is past walking, or its
-        // speed (when timed) is above the walk/run split.
+        // speed (when timed and decisive) is above the walk/run split.
         let runs_at = |k: usize| {
             areas[k].is_some_and(|a| !matches!(a, Area::WalkOnly | Area::WalkRun))
-                || matches!((speeds[k], split, areas[k]), (Some(v), Some(t), Some(Area::WalkRun)) if v > t)
+                || (speed_decides(k) && matches!((speeds[k], split), (Some(v), Some(t)) if v > t))
         };
         for i in 0..n {
             let c = |label, confidence, reason: String| Classification {
@@ -204,6 +252,51 @@ impl BehaviourClassifier for PaperClassifier {
                 continue;
             };
             let sup = &f[i - 1];
+            // A timed two-feet landing: this footprint and the next touch
+            // down together. The take-off is with both feet when the last
+            // footprints before the landing are a two-feet stance (side by
+            // side, or touched down together), else from the foot that was
+            // down last; the partner gets the same label below.
+            if i + 1 < n && simultaneous_pair(f, i, i + 1, patterns) {
+                let both_before = i >= 2
+                    && f[i - 2].foot != sup.foot
+                    && (Self::beside(patterns, sup, &f[i - 2])
+                        || simultaneous_pair(f, i - 2, i - 1, patterns));
+                let takeoff = if both_before {
+                    Feet::Both
+                } else {
+                    Feet::One(sup.foot)
+                };
+                let label = if both_before {
+                    StepLabel::JumpTwoFeet
+                } else {
+                    StepLabel::JumpOneFoot
+                };
+                let unreachable = areas[i] == Some(Area::Beyond);
+                let mut r = c(
+                    label,
+                    if unreachable { 0.0 } else { 0.9 },
+                    format!(
+                        "both feet touch down within {:.3} s (a two-feet landing), {} take-off",
+                        patterns.simultaneous_s,
+                        if both_before { "two-feet" } else { "one-foot" }
+                    ),
+                );
+                r.takeoff = Some(takeoff);
+                r.landing = Some(Feet::Both);
+                r.unreachable = unreachable;
+                out.push(r);
+                continue;
+            }
+            // The same foot twice in a row, timed, with a longer gap than any
+            // hop of the database: not a hop but a step whose other-foot
+            // footprint is missing (an ordinary step by the global patterns).
+            let missing_other = sup.foot == f[i].foot
+                && timed_touchdown(f, i - 1)
+                && match (patterns.speed.hop_max_s, sup.time, f[i].time) {
+                    (Some(max), Some(a), Some(b)) => b - a > max + 1e-9,
+                    _ => false,
+                };
             // The same foot twice in a row: a hop, unless both pairs around it
             // stand side by side (a two-feet jump whose feet land in the other
             // order than they left).
@@ -231,7 +324,7 @@ impl BehaviourClassifier for PaperClassifier {
                 out.push(r);
                 continue;
             }
-            if sup.foot == f[i].foot {
+            if sup.foot == f[i].foot && !missing_other {
                 let mut r = c(
                     StepLabel::Hop,
                     0.9,
@@ -247,7 +340,8 @@ impl BehaviourClassifier for PaperClassifier {
             if let Some(prev) = out.last()
                 && prev.landing == Some(Feet::Both)
                 && prev.label.is_jump()
-                && Self::beside(patterns, &f[i], &f[i - 1])
+                && (Self::beside(patterns, &f[i], &f[i - 1])
+                    || simultaneous_pair(f, i - 1, i, patterns))
                 && f[i]
                     .time
                     .zip(f[i - 1].time)
@@ -280,9 +374,13 @@ impl BehaviourClassifier for PaperClassifier {
                 area,
                 Area::RunOnly | Area::RunJump | Area::JumpOnly | Area::Beyond
             );
-            let jumpish = matches!(area, Area::JumpOnly | Area::Beyond);
+            // Without jump examples nothing is a leap: a stride beyond every
+            // limit is an unreachable run (the correction shortens it).
+            let jumpish =
+                patterns.global.has_jumps() && matches!(area, Area::JumpOnly | Area::Beyond);
             let side = |s: Side| Feet::One(s);
             let jump = match (takeoff_both, landing_both) {
+                _ if missing_other => None,
                 (true, true) => Some((
                     StepLabel::JumpTwoFeet,
                     Feet::Both,
@@ -336,7 +434,7 @@ impl BehaviourClassifier for PaperClassifier {
             let ahead = || areas.iter().skip(i + 1).take(self.lookahead).flatten();
             let speed = speeds[i];
             let by_speed = match (speed, patterns.speed.walk_run_split) {
-                (Some(v), Some(split)) if area == Area::WalkRun => Some((v, split)),
+                (Some(v), Some(split)) if speed_decides(i) => Some((v, split)),
                 _ => None,
             };
             let (running, confidence, why) = if let Some((v, split)) = by_speed {
@@ -432,7 +530,15 @@ impl BehaviourClassifier for PaperClassifier {
                 }
                 _ => {}
             }
-            out.push(c(label, confidence, why));
+            let mut r = c(label, confidence, why);
+            if area == Area::Beyond {
+                r.unreachable = true;
+                r.reason.push_str(&format!(
+                    "; beyond the longest stride {:.2} m",
+                    patterns.global.jump_max()
+                ));
+            }
+            out.push(r);
         }
         Ok(out)
     }

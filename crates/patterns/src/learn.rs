@@ -13,10 +13,17 @@
 //!   longest example of all is the limit of what the database can reach
 //!   (correction, Section 6.1).
 //! - **Speed patterns**: the same steps' speed (stride over the time between
-//!   the two stances) and the speed that best splits walking from running
-//!   examples. Footprints carry an optional `time`; when every footprint has
-//!   one, recognition uses the speed in the walk/run overlap instead of the
-//!   look-ahead, which cannot tell a decelerating run from a long walk. As the
+//!   the two touch-downs of the action foot) and the speed that best splits
+//!   walking from running examples (candidate splits between distinct
+//!   speeds only: mirrored twins repeat every value). A step that starts at
+//!   its foot's first plant in the clip has no speed: that plant is where
+//!   the capture begins, not a touch-down (the same rule as for footprints;
+//!   counting them made walks look up to 60 % faster and moved the split
+//!   above some running speeds). Also the longest time between the two
+//!   touch-downs of a hop (`hop_max_s`). Footprints carry an optional
+//!   `time`; when they have one, recognition uses the speed where walking
+//!   and running strides overlap instead of the look-ahead, which cannot
+//!   tell a decelerating run from a long walk. As the
 //!   paper says, a stride beyond the walking maximum is at least running and
 //!   one beyond the running maximum is a jump. The jump family here is the
 //!   jumps that *travel* by distance (one-foot take-offs: leaps and running
@@ -37,13 +44,15 @@
 //!   fallback upper limit (see [`DEFAULT_STAIR_LIMIT_M`]).
 
 use glam::DVec3;
+use mocap_io::Side;
 use mocap_io::fk::Pose;
 use serde::{Deserialize, Serialize};
+use std::collections::HashMap;
 use step_db::db::StepDatabase;
 use step_db::steps::{Feet, StepLabel, StepRecord};
 
 /// Version of the stored patterns; bump when the fields change.
-pub const PATTERNS_VERSION: u32 = 1;
+pub const PATTERNS_VERSION: u32 = 2;
 
 /// Upper limit of a step's height change when the database has no stair
 /// steps: 0.30 m, above the 0.18–0.20 m maximum riser of building codes and
@@ -272,6 +281,12 @@ pub struct SpeedPatterns {
     /// The speed (m/s) that misclassifies the fewest walking and running
     /// examples; `None` without both families.
     pub walk_run_split: Option<f64>,
+    /// The longest time between the two touch-downs of a hop example
+    /// (seconds); `None` without timed hops. The same foot twice in a row
+    /// with a longer gap is not a hop but a step whose other-foot footprint
+    /// is missing.
+    #[serde(default)]
+    pub hop_max_s: Option<f64>,
 }
 
 fn best_split(walk: &[f64], run: &[f64]) -> Option<f64> {
@@ -280,6 +295,10 @@ fn best_split(walk: &[f64], run: &[f64]) -> Option<f64> {
     }
     let mut cands: Vec<f64> = walk.iter().chain(run).copied().collect();
     cands.sort_by(f64::total_cmp);
+    // Mirrored twins repeat every speed (up to rounding): a split between
+    // two such values would fall on an example and make its side depend on
+    // the last bits of a footprint's coordinates.
+    cands.dedup_by(|a, b| (*a - *b).abs() <= 1e-9 * b.abs().max(1.0));
     let mut best = (usize::MAX, 0.0);
     for w in cands.windows(2) {
         let t = (w[0] + w[1]) / 2.0;
@@ -381,6 +400,27 @@ fn support_landing(db: &StepDatabase, step: &StepRecord, pose: &mut Pose) -> Opt
     Some(p)
 }
 
+/// The first contact frame of each foot in each clip (and mirrored copy),
+/// over every plant the steps of the database name.
+fn first_plants(db: &StepDatabase) -> HashMap<(&str, bool, Side), i64> {
+    let mut first: HashMap<(&str, bool, Side), i64> = HashMap::new();
+    for s in &db.steps {
+        let base = s.frames.start as i64;
+        let mut see = |side: Side, frame: i64| {
+            let e = first
+                .entry((s.clip.as_str(), s.mirrored, side))
+                .or_insert(frame);
+            *e = (*e).min(frame);
+        };
+        see(s.action, base + s.p_end.start);
+        if let Some(p) = &s.p_start {
+            see(s.action, base + p.start);
+        }
+        see(s.support, s.p_sup.frames.start as i64);
+    }
+    first
+}
+
 impl Patterns {
     /// Learns the patterns from a database (deterministic).
     pub fn learn(db: &StepDatabase) -> Result<Patterns, LearnError> {
@@ -423,22 +463,36 @@ impl Patterns {
             run,
             jump,
         };
+        // A foot's first plant in its clip is where the capture begins, not
+        // a touch-down: a step that starts there has no cycle time (the
+        // classifier's rule for footprints, `classify::step_speed`).
+        let first_plant = first_plants(db);
+        let timed = |s: &StepRecord| -> Option<f64> {
+            let start = s.p_start.as_ref()?;
+            let abs = s.frames.start as i64 + start.start;
+            let first = first_plant.get(&(s.clip.as_str(), s.mirrored, s.action))?;
+            (abs > *first).then_some(())?;
+            let t = (s.p_end.start - start.start) as f64 * s.motion.frame_time;
+            (t > 0.0).then_some(t)
+        };
         let speeds = |f: Family| -> Vec<f64> {
             steps
                 .iter()
                 .filter(|s| Family::of(s.label) == Some(f))
-                .filter_map(|s| {
-                    let start = s.p_start.as_ref()?;
-                    let t = (s.p_end.start - start.start) as f64 * s.motion.frame_time;
-                    (t > 0.0).then(|| s.stride.map(|d| d / t)).flatten()
-                })
+                .filter_map(|s| Some(s.stride? / timed(s)?))
                 .collect()
         };
         let (ws, rs) = (speeds(Family::Walk), speeds(Family::Run));
+        let hop_max_s = steps
+            .iter()
+            .filter(|s| s.label == StepLabel::Hop)
+            .filter_map(|s| timed(s))
+            .reduce(f64::max);
         let speed = SpeedPatterns {
             walk_run_split: best_split(&ws, &rs),
             walk: DistanceRange::from(ws),
             run: DistanceRange::from(rs),
+            hop_max_s,
         };
         // Local patterns.
         let mut pose = Pose::for_skeleton(&db.skeleton);
@@ -598,6 +652,12 @@ impl Patterns {
             let _ = writeln!(
                 o,
                 "  walk/run speed split       {t:.2} m/s (used when footprints have times)"
+            );
+        }
+        if let Some(t) = self.speed.hop_max_s {
+            let _ = writeln!(
+                o,
+                "  hop                       at most {t:.2} s between touch-downs"
             );
         }
         let _ = writeln!(

@@ -4,9 +4,11 @@
 //!
 //! - [`learn`]: [`Patterns`] learned from a step database: global stride
 //!   ranges per behaviour family and their overlaps (Figure 4), the local
-//!   two-feet pattern of jumps (Figures 5–6), height limits.
+//!   two-feet pattern of jumps (Figures 5–6), walk/run speeds and hop
+//!   timing, height limits.
 //! - [`classify`]: the [`BehaviourClassifier`] trait and the paper's rules
-//!   ([`PaperClassifier`]) with look-ahead continuity (Section 5).
+//!   ([`PaperClassifier`]) with look-ahead continuity (Section 5); with
+//!   footprint times also speed and simultaneous two-feet landings.
 //! - [`correct`]: repair of footprints the database cannot reach (Section
 //!   6.1, Eqs. 4–5), every change reported; a strict mode refuses instead.
 //! - [`plot`]: Figure 4 (stride distributions and overlaps) and the jump

@@ -38,6 +38,7 @@ fn leave_one_clip_out_recognition() {
     let (mut right, mut total) = (0usize, 0usize);
     let (mut cfg_right, mut cfg_total) = (0usize, 0usize);
     let mut misses = Vec::new();
+    let mut per_set: BTreeMap<&str, (usize, usize, usize, usize)> = BTreeMap::new();
     let mut dbs = BTreeMap::new();
     for set in ["cmu-deepmimic", "bandai-namco", "cmu-hahne"] {
         dbs.insert(
@@ -58,7 +59,6 @@ fn leave_one_clip_out_recognition() {
             } else {
                 Patterns::learn_from(db, |s| &s.clip != rel).unwrap()
             };
-            let _ = set;
             let clip = metres(&dir, rel);
             let feet = FootJoints::detect(clip.skeleton()).unwrap();
             let k = ClipKinematics::new(&clip, feet);
@@ -84,8 +84,11 @@ fn leave_one_clip_out_recognition() {
                 let got = family_name(labels[i].label);
                 *confusion.entry((truth, got)).or_default() += 1;
                 total += 1;
+                let tally = per_set.entry(*set).or_default();
+                tally.1 += 1;
                 if truth == got {
                     right += 1;
+                    tally.0 += 1;
                 } else {
                     misses.push(format!(
                         "{rel} footprint {i}: data {} → {} ({})",
@@ -98,8 +101,11 @@ fn leave_one_clip_out_recognition() {
                         == Some(matches!(step.takeoff, Feet::Both))
                         && labels[i].landing.map(|f| matches!(f, Feet::Both))
                             == Some(matches!(step.landing, Feet::Both));
+                    let tally = per_set.entry(*set).or_default();
+                    tally.3 += 1;
                     if ok {
                         cfg_right += 1;
+                        tally.2 += 1;
                     } else {
                         misses.push(format!(
                             "{rel} footprint {i}: jump feet data {:?}→{:?}, got {:?}→{:?}",
@@ -121,14 +127,18 @@ fn leave_one_clip_out_recognition() {
         100.0 * acc,
         100.0 * cfg
     );
+    for (set, (r, t, cr, ct)) in &per_set {
+        eprintln!("  {set}: {r}/{t} steps, jump feet {cr}/{ct}");
+    }
     for m in &misses {
         eprintln!("  {m}");
     }
     assert!(total > 300, "only {total} steps compared");
     // The issue's targets are 95 % (walk / run / jump) and 90 % (jump feet);
-    // measured today: 92.5 % and 85.7 % (see the issue notes). These floors
-    // guard what the rules reach now, so a change that makes recognition
-    // worse fails here.
-    assert!(acc >= 0.92, "accuracy {acc}");
-    assert!(cfg >= 0.85, "jump configuration accuracy {cfg}");
+    // measured today: 345/359 = 96.1 % and 41/42 = 97.6 % (before the timed
+    // two-feet landing, hop-gap and speed rules: 92.5 % and 85.7 %). These
+    // floors, slightly below, guard what the rules reach now (and stay above
+    // the targets), so a change that makes recognition worse fails here.
+    assert!(acc >= 0.955, "accuracy {acc}");
+    assert!(cfg >= 0.95, "jump configuration accuracy {cfg}");
 }
