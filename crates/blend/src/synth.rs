@@ -170,6 +170,11 @@ impl<'a> Plan<'a> {
             out_keys.push(f);
             prev = f;
         }
+        // At least two frames: with negative weights the mean times can
+        // collapse, and a one-frame step has no frame to join the next from.
+        if out_keys[nk - 1] < 1 {
+            out_keys[nk - 1] = 1;
+        }
         let frames = out_keys[nk - 1] + 1;
         Some(Plan {
             rig,

@@ -10,7 +10,8 @@
 //! acceleration (`eval::real_frame_accel_p99`), the real clip's own around
 //! its touch-downs, and ours over it. Environment: `HELDOUT_WHERE=1` prints which
 //! joint and frame; `HELDOUT_DUMP=DIR` writes each composed clip and report;
-//! `HELDOUT_HALF_LIFE=S` overrides the join half-life (seconds).
+//! `HELDOUT_HALF_LIFE=S` overrides the join half-life (seconds);
+//! `HELDOUT_SOLVER=NAME` blends with another solver (`blend::SOLVER_NAMES`).
 #![allow(clippy::unwrap_used, clippy::expect_used)] // a measuring script
 
 use composer::compose::ComposeOptions;
@@ -31,6 +32,9 @@ fn main() {
         cleanup: !no_cleanup,
         ..ComposeOptions::default()
     };
+    if let Ok(name) = std::env::var("HELDOUT_SOLVER") {
+        options.solver = name;
+    }
     if let Ok(h) = std::env::var("HELDOUT_HALF_LIFE") {
         options.step_half_life_s = h.parse().expect("HELDOUT_HALF_LIFE in seconds");
     }
