@@ -125,6 +125,16 @@ fn composed(dir: &Path, set: &str, example: &str) -> Option<(PathBuf, PathBuf, C
     Some((bvh, glb, clip))
 }
 
+/// The bone names in Blender's report.
+fn bone_names(report: &Value) -> Vec<&str> {
+    report["bones"]
+        .as_array()
+        .expect("bones")
+        .iter()
+        .map(|b| b.as_str().expect("a bone name"))
+        .collect()
+}
+
 /// Sampled frames: first, a third, two thirds, last.
 fn sample_frames(clip: &Clip) -> Vec<usize> {
     let n = clip.frame_count();
@@ -191,12 +201,7 @@ fn check_in_blender(bvh: &Path, glb: &Path, clip: &Clip, what: &str) {
 
     // BVH: one bone per joint in file order, frames 1..=n at the file's rate.
     let r = blender_report(bvh, &times);
-    let bones: Vec<&str> = r["bones"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|b| b.as_str().unwrap())
-        .collect();
+    let bones = bone_names(&r);
     assert_eq!(bones, names, "BVH: Blender's bones");
     let range = r["frame_range"].as_array().unwrap();
     assert_eq!(range[0].as_f64(), Some(1.0), "BVH: {r}");
@@ -216,12 +221,7 @@ fn check_in_blender(bvh: &Path, glb: &Path, clip: &Clip, what: &str) {
     // GLB: the joints (plus one `_end` leaf per End Site), animated over the
     // clip's duration at Blender's scene rate.
     let r = blender_report(glb, &times);
-    let bones: Vec<&str> = r["bones"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|b| b.as_str().unwrap())
-        .collect();
+    let bones = bone_names(&r);
     let end_leaves: Vec<&str> = bones
         .iter()
         .copied()
