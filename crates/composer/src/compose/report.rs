@@ -147,7 +147,10 @@ pub struct StepReport {
     pub blended_as: String,
     pub adapted: bool,
     pub solver: String,
-    /// The blend polygon enclosed the target (else the closest blend).
+    /// The blend reproduced the target by interpolating its examples
+    /// (`blend::Selection::enclosed`: inside the polygons, ankle and toe
+    /// met with no negative weight); false: the closest blend the solver
+    /// found (possibly with negative weights), the rest closed by cleanup.
     pub enclosed: bool,
     pub examples: usize,
     /// Landing error of the blended step before cleanup.
