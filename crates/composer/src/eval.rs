@@ -21,7 +21,7 @@
 
 use crate::compose::{ComposeJob, ComposeOptions, Composer, Report};
 use crate::database::Database;
-use footskate_ik::metrics::{FootTracks, SkatingSettings, foot_skating};
+use footskate_ik::metrics::{FootTracks, SkatingSettings, foot_skating, percentile};
 use mocap_io::Clip;
 use mocap_io::fk::ClipPositions;
 use step_db::contact::VelocityHeightDetector;
@@ -86,16 +86,6 @@ pub fn accelerations(p: &ClipPositions, joints: usize) -> Vec<f64> {
         }
     }
     out
-}
-
-/// The `q` quantile of `values` (0 for none).
-pub fn quantile(values: &mut [f64], q: f64) -> f64 {
-    if values.is_empty() {
-        return 0.0;
-    }
-    values.sort_by(f64::total_cmp);
-    let i = ((values.len() - 1) as f64 * q.clamp(0.0, 1.0)).round() as usize;
-    values[i]
 }
 
 /// The outcome of one held-out clip.
@@ -260,7 +250,7 @@ pub fn real_frame_accel_p99(mocap_dir: &std::path::Path, clips: &[String]) -> Re
                 .map(|frame| frame.iter().copied().fold(0.0, f64::max)),
         );
     }
-    Ok(quantile(&mut all, 0.99))
+    Ok(percentile(&all, 0.99))
 }
 
 /// The 99th percentile of per-frame joint accelerations (every frame and
@@ -272,5 +262,5 @@ pub fn real_accel_p99(mocap_dir: &std::path::Path, clips: &[String]) -> Result<f
         let p = ClipPositions::compute(&clip);
         all.extend(accelerations(&p, clip.skeleton().joint_count()));
     }
-    Ok(quantile(&mut all, 0.99))
+    Ok(percentile(&all, 0.99))
 }

@@ -143,7 +143,9 @@ fn horizontal(v: DVec3) -> f64 {
     v.x.hypot(v.z)
 }
 
-fn percentile(values: &[f64], p: f64) -> f64 {
+/// The `p` quantile (0..=1) of `values`: the sorted value at index
+/// `round((n − 1) · p)`, no interpolation (0 for no values).
+pub fn percentile(values: &[f64], p: f64) -> f64 {
     let mut sorted = values.to_vec();
     sorted.sort_by(f64::total_cmp);
     if sorted.is_empty() {

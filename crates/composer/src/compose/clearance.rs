@@ -12,6 +12,7 @@
 //! over [`FADE_S`] at lift-off and touch-down so the plants on both sides
 //! are untouched. Feet are only ever raised, never lowered.
 
+use super::smoothstep;
 use blend::BlendedStep;
 use footskate_ik::ik::corrected_local_rotation;
 use footskate_ik::leg::WorldPoses;
@@ -22,11 +23,6 @@ use mocap_io::{Clip, FootJoints};
 /// Seconds over which the lift fades in after lift-off and out before
 /// touch-down.
 pub const FADE_S: f64 = 0.1;
-
-fn smoothstep(x: f64) -> f64 {
-    let x = x.clamp(0.0, 1.0);
-    x * x * (3.0 - 2.0 * x)
-}
 
 /// The step's clip with the action foot raised, during its swing, to the
 /// examples' clearance (see the module docs); `None` when nothing needs to
