@@ -81,9 +81,11 @@ fn blender_report(file: &Path, times: &[f64]) -> Value {
     report
 }
 
-fn stepwise(args: &[&std::ffi::OsStr]) {
+/// Runs `stepwise` in `cwd` (its database cache, `out/cache/`, goes there).
+fn stepwise(args: &[&std::ffi::OsStr], cwd: &Path) {
     let out = Command::new(env!("CARGO_BIN_EXE_stepwise"))
         .args(args)
+        .current_dir(cwd)
         .output()
         .expect("run stepwise");
     assert!(
@@ -110,16 +112,19 @@ fn composed(dir: &Path, set: &str, example: &str) -> Option<(PathBuf, PathBuf, C
         dir.join(format!("{stem}.glb")),
     );
     for out in [&bvh, &glb] {
-        stepwise(&[
-            "compose".as_ref(),
-            input.as_os_str(),
-            "--mocap".as_ref(),
-            mocap.as_os_str(),
-            "--set".as_ref(),
-            set.as_ref(),
-            "--out".as_ref(),
-            out.as_os_str(),
-        ]);
+        stepwise(
+            &[
+                "compose".as_ref(),
+                input.as_os_str(),
+                "--mocap".as_ref(),
+                mocap.as_os_str(),
+                "--set".as_ref(),
+                set.as_ref(),
+                "--out".as_ref(),
+                out.as_os_str(),
+            ],
+            dir,
+        );
     }
     let clip = mocap_io::bvh::read_file(&bvh).unwrap().clip;
     Some((bvh, glb, clip))
