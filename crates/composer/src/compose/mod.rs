@@ -43,7 +43,9 @@
 //!    inertialization at every touch-down.
 //! 8. **Footskate cleanup** (`footskate_ik::KovarCleaner`, Kovar et al.
 //!    2002): every output frame in which a foot stands on a footprint is a
-//!    plant constraint at that footprint.
+//!    plant constraint at that footprint; corrections fade over 0.5 s, so
+//!    a foot's correction carries from one footprint to its next
+//!    (`ComposeOptions::footskate`).
 //!
 //! 9. **Output** ([`portable`](mod@portable)): the motion carried by the root, constant
 //!    position channels of other joints dropped, so three.js reads the
@@ -129,6 +131,16 @@ pub struct ComposeOptions {
     /// Raise each blended step's swinging foot to the clearance of its
     /// examples ([`clearance`]); off: the blend's own swing.
     pub swing_clearance: bool,
+    /// Settings of the footskate stage. As footskate-ik's defaults except
+    /// `blend_s` = 0.5 s (there 0.25 s): between two plants of a foot less
+    /// than 1 s apart — every stride of a composed path — the ankle's
+    /// correction is carried from one footprint to the next instead of
+    /// returning to the blend mid-swing and coming back before the next
+    /// touch-down. Measured leave-one-clip-out (`examples/heldout.rs`, 59
+    /// clips with a join, 63 in all): blend_s 0.15 / 0.25 / 0.35 / 0.5 /
+    /// 0.75 s gave joins ≤ 1.2× p99 on 42 / 44 / 44 / 46 / 46 clips and
+    /// skating no worse than the real clip on 43 / 48 / 51 / 52 / 53.
+    pub footskate: footskate_ik::CleanupOptions,
 }
 
 impl Default for ComposeOptions {
@@ -147,6 +159,10 @@ impl Default for ComposeOptions {
             stair_min_m: None,
             plant_speed_m_s: 1.2,
             swing_clearance: true,
+            footskate: footskate_ik::CleanupOptions {
+                blend_s: 0.5,
+                ..footskate_ik::CleanupOptions::default()
+            },
         }
     }
 }
@@ -183,6 +199,9 @@ impl ComposeOptions {
         {
             return Err(bad(format!("stair_min_m = {h} must be ≥ 0")));
         }
+        self.footskate
+            .validate()
+            .map_err(|e| bad(format!("footskate: {e}")))?;
         solver_by_name(&self.solver).map_err(|e| bad(e.to_string()))?;
         Ok(())
     }
@@ -751,7 +770,7 @@ impl ComposeJob<'_> {
         let t = Instant::now();
         let clip = if self.options.cleanup {
             let list: Vec<PlantConstraint> = constraints.iter().map(|(_, c)| *c).collect();
-            KovarCleaner::default()
+            KovarCleaner::new(self.options.footskate)
                 .clean(&stitched.clip, &feet, &list)
                 .map_err(|e| ComposeError::Stage {
                     stage: "footskate cleanup",
