@@ -28,7 +28,8 @@
 //!    raised to it by leg IK ([`clearance`]; measured leave-one-clip-out:
 //!    cmu-deepmimic clips composed with a skating ratio no higher than the
 //!    real clip's rose from 20 to 25 of 39, bandai-namco stayed at 23 of
-//!    24; `ComposeOptions::swing_clearance` turns it off).
+//!    24, both with 0.25 s cleanup fades; `ComposeOptions::swing_clearance`
+//!    turns it off).
 //! 6. **Stairs.** When the database has no step of the stair behaviour a
 //!    step asks for, or a walking or running step changes height by the
 //!    database's stair threshold or more (0.10 m on the shared data), a
