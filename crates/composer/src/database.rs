@@ -20,8 +20,10 @@ use std::path::Path;
 use step_db::db::StepDatabase;
 use transitions::TransitionGraphs;
 
-/// Version of the bundle layout; bump when [`Database`] changes.
-pub const FORMAT_VERSION: u32 = 1;
+/// Version of the bundle layout; bump when [`Database`] changes, including
+/// the patterns or transition graphs inside it (2: the patterns gained the
+/// hop gap and a new speed learning, `patterns::learn::PATTERNS_VERSION` 2).
+pub const FORMAT_VERSION: u32 = 2;
 const MAGIC: &[u8; 8] = b"STEPWBN\0";
 const KIND: &str = "stepwise database";
 
@@ -179,9 +181,11 @@ pub fn fingerprint(mocap_dir: &Path, set: &str) -> Result<String, String> {
     }
     let manifest = step_db::manifest::DataManifest::shared().map_err(|e| e.to_string())?;
     let mut s = format!(
-        "stepwise {} bundle {FORMAT_VERSION} steps {} set {set}\nmanifest {}\n",
+        "stepwise {} bundle {FORMAT_VERSION} steps {} patterns {} transitions {} set {set}\nmanifest {}\n",
         env!("CARGO_PKG_VERSION"),
         step_db::db::FORMAT_VERSION,
+        patterns::learn::PATTERNS_VERSION,
+        transitions::learned::FORMAT_VERSION,
         manifest.clips.len()
     );
     for c in &manifest.clips {

@@ -1,7 +1,9 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)] // test code: a failed unwrap is a failed test
 
-//! Composed animation opens in Blender: `stepwise compose examples/mixed.json`
-//! written as BVH and as GLB is imported by Blender's own importers
+//! Composed animation opens in Blender: `stepwise compose` of
+//! `examples/mixed.json` on cmu-deepmimic (13 joints, no toes) and of
+//! `examples/walk-run-walk.json` on bandai-namco (22 joints with toes),
+//! written as BVH and as GLB, is imported by Blender's own importers
 //! (headless, `scripts/blender/check.py`), and what Blender reads — bone
 //! names, frame range and rate, and every bone's world position at a few
 //! times across the clip — matches `mocap_io`'s forward kinematics of the
@@ -28,9 +30,16 @@ const TOLERANCE_M: f64 = 1e-3;
 
 /// True when `blender` runs; otherwise a notice (or a panic under CI).
 fn blender_available() -> bool {
-    let missing = match Command::new("blender").arg("--version").output() {
+    // Its glTF importer needs numpy in Blender's Python.
+    let missing = match Command::new("blender")
+        .args(["-b", "--factory-startup", "--python-exit-code", "1"])
+        .args(["--python-expr", "import numpy"])
+        .output()
+    {
         Err(e) => Some(format!("`blender` cannot be run ({e})")),
-        Ok(out) if !out.status.success() => Some("`blender --version` failed".to_string()),
+        Ok(out) if !out.status.success() => {
+            Some("Blender runs but its Python cannot import numpy".to_string())
+        }
         Ok(_) => None,
     };
     match missing {

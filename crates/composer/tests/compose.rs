@@ -980,3 +980,36 @@ fn swing_clearance_raises_low_swings_to_the_examples_clearance() {
         largest * 1e3
     );
 }
+
+/// `ComposeOptions::swing_clearance` is applied by the composition (and
+/// `false` turns it off): the straight walk's feet swing higher with it.
+#[test]
+fn the_composition_applies_swing_clearance() {
+    let Some(s) = shared() else { return };
+    let f = example("straight-walk.json").footprints;
+    let with = compose(&f, &s.composer);
+    let without = compose_with(
+        &f,
+        &s.composer,
+        ComposeOptions {
+            swing_clearance: false,
+            ..ComposeOptions::default()
+        },
+    );
+    assert_eq!(with.clip.frame_count(), without.clip.frame_count());
+    let (a, b) = (
+        ClipPositions::compute(&with.clip),
+        ClipPositions::compute(&without.clip),
+    );
+    let mut higher: f64 = 0.0;
+    for fr in 0..with.clip.frame_count() {
+        for side in [Side::Left, Side::Right] {
+            let rise = ankle(&a, &s.composer, fr, side).y - ankle(&b, &s.composer, fr, side).y;
+            higher = higher.max(rise);
+        }
+    }
+    assert!(
+        higher > 1e-3,
+        "the feet swing at most {higher} m higher with clearance"
+    );
+}

@@ -579,6 +579,7 @@ impl KovarCleaner {
             let slide = self.options.toe_slide_m_s.map(|v| v * clip.frame_time());
             // (horizontal ankle → toe distance, pitch) of the previous frame.
             let mut previous: Option<(f64, f64)> = None;
+            let mut pivot_heading = c.heading_deg;
             for f in c.first_frame..=c.last_frame {
                 let a = poses.position(f, leg.ankle);
                 let toe = leg.toe_position(poses, f) - a;
@@ -605,13 +606,17 @@ impl KovarCleaner {
                     c.position.z,
                 );
                 plan.lift[f] = lift;
+                // (A toe straight above or below the ankle has no heading:
+                // the previous frame's is kept.)
                 let heading = match (self.options.pivot_tolerance_deg, yaw_deg(toe)) {
                     (Some(t), Some(source)) => {
                         let d = wrap_deg(source - c.heading_deg);
                         c.heading_deg + (d - d.clamp(-t, t))
                     }
-                    _ => c.heading_deg,
+                    (Some(_), None) => pivot_heading,
+                    (None, _) => c.heading_deg,
                 };
+                pivot_heading = heading;
                 if let (Some(yaw), Some(both)) = (
                     foot_correction(toe, heading, None),
                     foot_correction(toe, heading, Some(pitch)),

@@ -35,7 +35,7 @@
 //!    only for the look-ahead, which has no speed to tell a short run from a
 //!    walk); the same look-ahead between running and jumping. Beyond every
 //!    limit the step is unreachable: a leap when the database has jumps,
-//!    else a run (nothing can be labelled a behaviour the database lacks);
+//!    else a run (no leap from a database without jumps);
 //! 7. modifiers of walking and running: a height change of at least the
 //!    stair threshold makes a stair step; travel 60–120° from the foot's
 //!    heading a side step (beyond 120°, walking backward); a heading change of

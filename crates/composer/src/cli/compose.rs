@@ -48,6 +48,11 @@ pub struct Args {
     /// Skip the footskate stage (the blended, stitched steps as they are).
     #[arg(long)]
     no_cleanup: bool,
+    /// Keep each blended step's own swing (no lift of a swinging foot that
+    /// the blend carries lower than its examples do); with `--no-cleanup`
+    /// the output is the blend stage's result alone.
+    #[arg(long)]
+    no_swing_clearance: bool,
     /// Blend solver: mousas2014 (the paper's, default), mousas2014-as-printed, step-space-idw or step-space-shepard.
     #[arg(long, default_value = "mousas2014")]
     solver: String,
@@ -231,6 +236,7 @@ pub fn run(args: Args) -> CliResult {
             CorrectionMode::Correct
         },
         cleanup: !args.no_cleanup,
+        swing_clearance: !args.no_swing_clearance,
         solver: args.solver.clone(),
         ..ComposeOptions::default()
     };

@@ -421,6 +421,7 @@ impl ComposeJob<'_> {
             .stair_min_m
             .unwrap_or(db.patterns.height.stair_threshold);
         let mut timed: Vec<Timed> = Vec::with_capacity(steps.len());
+        let mut notes: Vec<String> = Vec::new();
         let mut step_reports: Vec<StepReport> = Vec::with_capacity(steps.len());
         for s in &steps {
             let support = &f[s.support];
@@ -470,31 +471,25 @@ impl ComposeJob<'_> {
                     }
                 }
             }
-            let Some(result) = result else {
+            let Some(mut result) = result else {
                 return Err(ComposeError::Blend {
                     index: s.end,
                     source: first_error.unwrap_or(BlendError::EmptyCandidates),
                 });
             };
-            let lifted;
-            let b = match self.options.swing_clearance {
-                true => match clearance::lift_swing(&result.step, &rig.feet).map_err(|m| {
-                    ComposeError::Stage {
-                        stage: "swing clearance",
-                        message: format!("step to footprint {}: {m}", s.end),
-                    }
-                })? {
-                    Some((clip, _)) => {
-                        lifted = blend::BlendedStep {
-                            clip,
-                            ..result.step.clone()
-                        };
-                        &lifted
-                    }
-                    None => &result.step,
-                },
-                false => &result.step,
-            };
+            // Swing clearance is a refinement: a step it cannot lift keeps
+            // the blend's own swing, with a note.
+            if self.options.swing_clearance {
+                match clearance::lift_swing(&result.step, &rig.feet) {
+                    Ok(Some((clip, _))) => result.step.clip = clip,
+                    Ok(None) => {}
+                    Err(m) => notes.push(format!(
+                        "step to footprint {}: swing clearance skipped ({m}); the blend's own swing is kept",
+                        s.end
+                    )),
+                }
+            }
+            let b = &result.step;
             let mut clip = b.to_world(&target.support);
             let frames = clip.frame_count();
             let contact: Vec<[bool; 2]> = (0..frames)
@@ -833,7 +828,7 @@ impl ComposeJob<'_> {
             footprints,
             corrections: corrected.corrections.clone(),
             steps: step_reports,
-            notes: speed_note.into_iter().collect(),
+            notes: speed_note.into_iter().chain(notes).collect(),
             timings_ms: timings
                 .into_iter()
                 .map(|(k, v)| (k.to_owned(), v))

@@ -9,10 +9,12 @@
 //!
 //! - `start` = the previous footprint of foot `a` (where it lifts off);
 //! - `support` = the latest earlier footprint of the other foot, except for
-//!   a hop (footprint `k − 1` is also of foot `a` and `k` is not the first
-//!   of a two-feet landing), whose support is `start` itself: step-db's
-//!   rule that the support of a flight is the foot that left the ground
-//!   last.
+//!   a hop (footprint `k − 1` is also of foot `a`, `k` is not the first of
+//!   a two-feet landing and recognition labels the step a flight), whose
+//!   support is `start` itself: step-db's rule that the support of a
+//!   flight is the foot that left the ground last. The same foot twice
+//!   recognised as walking or running (a timed gap longer than any hop of
+//!   the database) is supported by the other foot's latest footprint.
 
 use crate::compose::ComposeError;
 use mocap_io::Side;
@@ -90,8 +92,11 @@ pub fn plan_steps(
         let also =
             (both(k) && k + 1 < f.len() && f[k + 1].foot != action && both(k + 1)).then_some(k + 1);
         // The same foot twice is a hop, unless it is the first foot of a
-        // two-feet landing (a two-feet take-off lists both feet before it).
-        let support = if f[k - 1].foot == action && also.is_none() {
+        // two-feet landing (a two-feet take-off lists both feet before it),
+        // or recognition says it is no flight (with times, a gap longer than
+        // any hop of the database: the other foot stayed where it was and
+        // supports the step).
+        let support = if f[k - 1].foot == action && also.is_none() && label.is_jump() {
             start
         } else {
             other
@@ -160,6 +165,25 @@ mod tests {
         );
         assert_eq!((s[3].end, s[3].start, s[3].support), (6, 5, 5));
         assert!(s[3].is_hop());
+    }
+
+    #[test]
+    fn the_same_foot_twice_without_a_flight_is_supported_by_the_other_foot() {
+        use Side::{Left as L, Right as R};
+        let f = vec![
+            fp(L, 0.1, 0.0),
+            fp(R, -0.1, 0.0),
+            fp(L, 0.1, 0.6),
+            fp(L, 0.1, 1.2),
+        ];
+        let mut c = vec![class(StepLabel::Walk, None); 4];
+        let s = plan_steps(&f, &c).unwrap_or_default();
+        assert_eq!((s[1].end, s[1].start, s[1].support), (3, 2, 1));
+        assert!(!s[1].is_hop());
+        c[3] = class(StepLabel::Hop, None);
+        let s = plan_steps(&f, &c).unwrap_or_default();
+        assert_eq!((s[1].end, s[1].start, s[1].support), (3, 2, 2));
+        assert!(s[1].is_hop());
     }
 
     #[test]
