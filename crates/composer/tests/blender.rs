@@ -17,7 +17,7 @@
 
 mod common;
 
-use common::{in_ci, text, workspace_root};
+use common::{in_ci, stepwise_in as stepwise, text, workspace_root};
 use glam::DVec3;
 use mocap_io::Clip;
 use mocap_io::fk::ClipPositions;
@@ -88,20 +88,6 @@ fn blender_report(file: &Path, times: &[f64]) -> Value {
         report["error"].as_str().unwrap_or("(no message)")
     );
     report
-}
-
-/// Runs `stepwise` in `cwd` (its database cache, `out/cache/`, goes there).
-fn stepwise(args: &[&std::ffi::OsStr], cwd: &Path) {
-    let out = Command::new(env!("CARGO_BIN_EXE_stepwise"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("run stepwise");
-    assert!(
-        out.status.success(),
-        "stepwise {args:?} failed: {}",
-        text(&out.stderr)
-    );
 }
 
 /// `examples/EXAMPLE` composed on the database of `set` to `dir/EXAMPLE.bvh`

@@ -17,7 +17,7 @@
 mod common;
 
 use base64::Engine as _;
-use common::{in_ci, text, workspace_root};
+use common::{in_ci, stepwise_in as stepwise, text, workspace_root};
 use glam::{DMat4, DQuat, DVec3};
 use mocap_io::Clip;
 use mocap_io::fk::ClipPositions;
@@ -94,20 +94,6 @@ fn validate(file: &Path) -> Option<Value> {
         report["codes"]
     );
     Some(report)
-}
-
-fn stepwise(args: &[&std::ffi::OsStr], cwd: &Path) -> String {
-    let out = Command::new(env!("CARGO_BIN_EXE_stepwise"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("run stepwise");
-    assert!(
-        out.status.success(),
-        "stepwise {args:?} failed:\n{}",
-        text(&out.stderr)
-    );
-    text(&out.stderr)
 }
 
 /// The world position of every node on every frame, computed from the

@@ -22,6 +22,23 @@ pub fn text(b: &[u8]) -> String {
     String::from_utf8_lossy(b).into_owned()
 }
 
+/// Runs this crate's `stepwise` binary with `args` in `cwd` (where its
+/// database cache, `out/cache/`, goes); panics with its stderr unless it
+/// succeeds; returns its stderr.
+pub fn stepwise_in(args: &[&std::ffi::OsStr], cwd: &Path) -> String {
+    let out = Command::new(env!("CARGO_BIN_EXE_stepwise"))
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("run stepwise");
+    assert!(
+        out.status.success(),
+        "stepwise {args:?} failed:\n{}",
+        text(&out.stderr)
+    );
+    text(&out.stderr)
+}
+
 pub fn in_ci() -> bool {
     std::env::var_os("CI").is_some()
 }
