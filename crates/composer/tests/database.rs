@@ -62,7 +62,15 @@ fn damaged_bytes_are_clear_errors() {
             false,
             "x: written by database bundle version 99",
         ),
-        (b"STEPWBN\0\x01\0\0\0\xff\xff", false, "x: cannot decode"),
+        // A bundle of the current version (composer::database::FORMAT_VERSION
+        // = 2) with a damaged body; one of version 1 (before the patterns
+        // gained the hop gap) is refused with the rebuild message.
+        (b"STEPWBN\0\x02\0\0\0\xff\xff", false, "x: cannot decode"),
+        (
+            b"STEPWBN\0\x01\0\0\0\xff\xff",
+            false,
+            "x: written by database bundle version 1",
+        ),
         (
             b"STEPWDB\0\x01\0\0\0",
             false,
@@ -78,6 +86,11 @@ fn damaged_bytes_are_clear_errors() {
         (b"\xff\xfe(", true, "x: cannot decode: not UTF-8 text"),
         (b"(format_version: 2, set: ", true, "x: cannot decode"),
     ];
+    assert_eq!(
+        composer::database::FORMAT_VERSION,
+        2,
+        "update the cases above"
+    );
     for &(bytes, ron, want) in cases {
         let e = Database::from_bytes(bytes, "x", ron).unwrap_err();
         assert!(e.starts_with(want), "{bytes:?}: {e}");
