@@ -116,6 +116,14 @@ pub(crate) struct Plan<'a> {
     support: Side,
 }
 
+/// The frames around fractional frame `x` of a `frames`-frame motion and
+/// the fraction between them (both the last frame at or past the end).
+fn bracket(x: f64, frames: usize) -> (usize, usize, f64) {
+    let f0 = (x.floor().max(0.0) as usize).min(frames - 1);
+    let f1 = (f0 + 1).min(frames - 1);
+    (f0, f1, (x - f0 as f64).clamp(0.0, 1.0))
+}
+
 fn nlerp(a: DQuat, b: DQuat, t: f64) -> DQuat {
     let b = if a.dot(b) < 0.0 { -b } else { b };
     let q = a * (1.0 - t) + b * t;
@@ -217,10 +225,7 @@ impl<'a> Plan<'a> {
     /// the scratch pose `ta`, `ra`.
     fn sample(&self, i: usize, x: f64, sc: &mut Scratch) {
         let m = self.rig.canonical_motion(self.examples[i].0);
-        let frames = self.examples[i].0.keys.frames;
-        let f0 = (x.floor().max(0.0) as usize).min(frames - 1);
-        let f1 = (f0 + 1).min(frames - 1);
-        let b = (x - f0 as f64).clamp(0.0, 1.0);
+        let (f0, f1, b) = bracket(x, self.examples[i].0.keys.frames);
         let (t0, r0) = (m.translations(f0), m.rotations(f0));
         if f1 != f0 && b > 0.0 {
             let (t1, r1) = (m.translations(f1), m.rotations(f1));
@@ -327,10 +332,7 @@ impl<'a> Plan<'a> {
             // The examples' action-foot clearance at the same times.
             for (i, (c, w)) in self.examples.iter().enumerate() {
                 let sole = &self.rig.canonical_motion(c).action_sole;
-                let x = scratch.times[i];
-                let f0 = (x.floor().max(0.0) as usize).min(sole.len() - 1);
-                let f1 = (f0 + 1).min(sole.len() - 1);
-                let b = (x - f0 as f64).clamp(0.0, 1.0);
+                let (f0, f1, b) = bracket(scratch.times[i], sole.len());
                 action_sole[f] += w * (sole[f0] + b * (sole[f1] - sole[f0]));
             }
             // Contacts by weighted vote at the matching example frames.

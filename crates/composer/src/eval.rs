@@ -239,28 +239,36 @@ pub fn held_out(
 /// real clips `clips` (relative paths) of a set: the quantity the join
 /// measure takes at every frame near a join.
 pub fn real_frame_accel_p99(mocap_dir: &std::path::Path, clips: &[String]) -> Result<f64, String> {
-    let mut all = Vec::new();
-    for rel in clips {
-        let clip = read_metres(&mocap_dir.join(rel))?;
-        let p = ClipPositions::compute(&clip);
-        let joints = clip.skeleton().joint_count().max(1);
-        all.extend(
-            accelerations(&p, joints)
-                .chunks(joints)
-                .map(|frame| frame.iter().copied().fold(0.0, f64::max)),
-        );
-    }
-    Ok(percentile(&all, 0.99))
+    real_accel_quantile(mocap_dir, clips, true)
 }
 
 /// The 99th percentile of per-frame joint accelerations (every frame and
 /// joint) over the real clips `clips` (relative paths) of a set.
 pub fn real_accel_p99(mocap_dir: &std::path::Path, clips: &[String]) -> Result<f64, String> {
+    real_accel_quantile(mocap_dir, clips, false)
+}
+
+/// The 99th percentile of the real clips' joint accelerations: of each
+/// frame's largest (`per_frame`) or of every joint and frame.
+fn real_accel_quantile(
+    mocap_dir: &std::path::Path,
+    clips: &[String],
+    per_frame: bool,
+) -> Result<f64, String> {
     let mut all = Vec::new();
     for rel in clips {
         let clip = read_metres(&mocap_dir.join(rel))?;
         let p = ClipPositions::compute(&clip);
-        all.extend(accelerations(&p, clip.skeleton().joint_count()));
+        let joints = clip.skeleton().joint_count().max(1);
+        let a = accelerations(&p, joints);
+        if per_frame {
+            all.extend(
+                a.chunks(joints)
+                    .map(|frame| frame.iter().copied().fold(0.0, f64::max)),
+            );
+        } else {
+            all.extend(a);
+        }
     }
     Ok(percentile(&all, 0.99))
 }
