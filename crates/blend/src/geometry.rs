@@ -134,9 +134,16 @@ pub fn mean_value_weights(points: &[DVec2], p: DVec2) -> Option<Vec<f64>> {
                 w[j] = r[i] / s;
                 return Some(w);
             }
-            return None;
+            if cross < 0.0 {
+                return None;
+            }
+            // α just below π (p inside, very near that edge, as in a thin
+            // triangle): 1 + cos α cancels, so take the same tangent as
+            // (1 − cos α) / sin α, which is well conditioned there.
+            t[k] = (r[i] * r[j] - d[i].dot(d[j])) / cross;
+        } else {
+            t[k] = cross / denom;
         }
-        t[k] = cross / denom;
         if i == j {
             t[k] = 0.0;
         }
