@@ -4,14 +4,18 @@
 //! (default sets: cmu-deepmimic bandai-namco).
 //!
 //! Columns: footprints, planted-ankle placement mean/max (mm), heading mean/
-//! max (°), drift (mm/frame), skating ratio of the output and of the real
-//! clip, the largest joint acceleration near a join (mm/frame²), that over
+//! max (°), drift (mm/frame), skating ratio of the output, of the real
+//! clip, and of the real clip over the span the output shows (`span`: from
+//! the first step's lift-off when the output begins in motion to the last
+//! touch-down when it ends in motion), the largest joint acceleration near a join (mm/frame²), that over
 //! the set's real 99th percentile of each frame's largest joint
 //! acceleration (`eval::real_frame_accel_p99`), the real clip's own around
 //! its touch-downs, and ours over it. Environment: `HELDOUT_WHERE=1` prints which
 //! joint and frame; `HELDOUT_DUMP=DIR` writes each composed clip and report;
 //! `HELDOUT_HALF_LIFE=S` overrides the join half-life (seconds);
-//! `HELDOUT_SOLVER=NAME` blends with another solver (`blend::SOLVER_NAMES`).
+//! `HELDOUT_SOLVER=NAME` blends with another solver (`blend::SOLVER_NAMES`);
+//! `HELDOUT_CLIPS=A,B` evaluates only the clips whose path contains `A` or `B`
+//! (the p99 is still over the whole set).
 #![allow(clippy::unwrap_used, clippy::expect_used)] // a measuring script
 
 use composer::compose::ComposeOptions;
@@ -57,7 +61,7 @@ fn main() {
             p99_joints * 1000.0
         );
         println!(
-            "{:<44} {:>3} {:>7} {:>7} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6}  behaviours",
+            "{:<44} {:>3} {:>7} {:>7} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6}  behaviours",
             "clip",
             "fp",
             "mean mm",
@@ -67,19 +71,26 @@ fn main() {
             "drift",
             "skate",
             "real",
+            "span",
             "join",
             "×p99",
             "TD",
             "×TD"
         );
         let (mut sum_mean, mut n, mut worst_ratio, mut worst_max) = (0.0, 0, 0.0_f64, 0.0_f64);
-        let (mut joined, mut smooth, mut skate_ok) = (0, 0, 0);
+        let (mut joined, mut smooth, mut skate_ok, mut skate_span_ok) = (0, 0, 0, 0);
+        let only = std::env::var("HELDOUT_CLIPS").ok();
         for clip in &clips {
+            if let Some(only) = &only
+                && !only.split(',').any(|o| clip.contains(o))
+            {
+                continue;
+            }
             match held_out(&dir, &db, clip, &options) {
                 Ok(h) => {
                     let ratio = h.join_accel / p99;
                     println!(
-                        "{:<44} {:>3} {:>7.3} {:>7.3} {:>6.2} {:>6.2} {:>6.3} {:>6.3} {:>6.3} {:>6.1} {:>6.2} {:>6.1} {:>6.2}  {}",
+                        "{:<44} {:>3} {:>7.3} {:>7.3} {:>6.2} {:>6.2} {:>6.3} {:>6.3} {:>6.3} {:>6.3} {:>6.1} {:>6.2} {:>6.1} {:>6.2}  {}",
                         h.clip,
                         h.footprints,
                         h.mean_error_m * 1000.0,
@@ -89,6 +100,7 @@ fn main() {
                         h.mean_drift_mm,
                         h.skating,
                         h.skating_real,
+                        h.skating_real_span,
                         h.join_accel * 1000.0,
                         ratio,
                         h.real_join_accel * 1000.0,
@@ -123,13 +135,14 @@ fn main() {
                         smooth += usize::from(ratio <= 1.2);
                     }
                     skate_ok += usize::from(h.skating <= h.skating_real);
+                    skate_span_ok += usize::from(h.skating <= h.skating_real_span);
                     worst_max = worst_max.max(h.max_error_m);
                 }
                 Err(e) => println!("{clip:<44} failed: {e}"),
             }
         }
         println!(
-            "{set}: {n}/{} clips composed; mean placement error {:.3} mm, worst max {:.3} mm, worst join acceleration {:.2}× p99; joins ≤ 1.2× p99 on {smooth} of {joined} clips with a join; skating ≤ real on {skate_ok} of {n}",
+            "{set}: {n}/{} clips composed; mean placement error {:.3} mm, worst max {:.3} mm, worst join acceleration {:.2}× p99; joins ≤ 1.2× p99 on {smooth} of {joined} clips with a join; skating ≤ real on {skate_ok} of {n} (≤ the real clip over the same span: {skate_span_ok})",
             clips.len(),
             sum_mean / n.max(1) as f64 * 1000.0,
             worst_max * 1000.0,

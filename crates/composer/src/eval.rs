@@ -21,13 +21,13 @@
 
 use crate::compose::{ComposeJob, ComposeOptions, Composer, Report};
 use crate::database::Database;
-use footskate_ik::metrics::{FootTracks, SkatingSettings, foot_skating, percentile};
+use footskate_ik::metrics::{FootTrack, FootTracks, SkatingSettings, foot_skating, percentile};
 use mocap_io::Clip;
 use mocap_io::fk::ClipPositions;
 use step_db::contact::VelocityHeightDetector;
 use step_db::db::StepDatabase;
 use step_db::footprint::Footprint;
-use step_db::steps::{ClipKinematics, clip_plants};
+use step_db::steps::{ClipKinematics, Plant, clip_plants};
 
 /// The database without the steps of `clip` (ids and twin links renumbered).
 pub fn without_clip(db: &StepDatabase, clip: &str) -> StepDatabase {
@@ -67,12 +67,29 @@ pub fn read_metres(path: &std::path::Path) -> Result<Clip, String> {
 
 /// The footprints of a real clip: one per plant of either foot, in time order.
 pub fn footprints_of(clip: &Clip, feet: mocap_io::FootJoints) -> Vec<Footprint> {
-    let k = ClipKinematics::new(clip, feet);
-    let (_, plants) = clip_plants(clip, &k, &VelocityHeightDetector::default());
-    plants
+    plants_of(clip, feet)
         .iter()
         .map(|p| p.to_footprint(clip.frame_time()))
         .collect()
+}
+
+/// The plants of a real clip, in time order ([`footprints_of`]'s sources).
+fn plants_of(clip: &Clip, feet: mocap_io::FootJoints) -> Vec<Plant> {
+    let k = ClipKinematics::new(clip, feet);
+    clip_plants(clip, &k, &VelocityHeightDetector::default()).1
+}
+
+/// `tracks` cut to the frames `first..=last`.
+fn window(tracks: &FootTracks, first: usize, last: usize) -> FootTracks {
+    let cut = |t: &FootTrack| FootTrack {
+        ankle: t.ankle[first..=last].to_vec(),
+        toe: t.toe[first..=last].to_vec(),
+    };
+    FootTracks {
+        frame_time: tracks.frame_time,
+        left: cut(&tracks.left),
+        right: cut(&tracks.right),
+    }
 }
 
 /// Per-frame joint accelerations `|p(f+1) − 2p(f) + p(f−1)|` of every
@@ -103,6 +120,10 @@ pub struct HeldOut {
     pub max_drift_mm: f64,
     pub skating: f64,
     pub skating_real: f64,
+    /// The real clip's skating over the frames of the motion the output
+    /// shows (from the first step's lift-off when the output begins in
+    /// motion, to the last touch-down when it ends in motion).
+    pub skating_real_span: f64,
     /// Largest joint acceleration near a join (m/frame²).
     pub join_accel: f64,
     /// The same on the real clip, around its own touch-downs.
@@ -125,7 +146,11 @@ pub fn held_out(
 ) -> Result<HeldOut, String> {
     let real = read_metres(&mocap_dir.join(clip_rel))?;
     let feet = db.feet;
-    let footprints = footprints_of(&real, feet);
+    let plants = plants_of(&real, feet);
+    let footprints: Vec<Footprint> = plants
+        .iter()
+        .map(|p| p.to_footprint(real.frame_time()))
+        .collect();
     let rest = without_clip(db, clip_rel);
     let bundle = Database::from_steps(rest)?;
     let composer = Composer::new(bundle).map_err(|e| e.to_string())?;
@@ -164,11 +189,26 @@ pub fn held_out(
         &settings,
     )
     .ratio;
-    let skating_real = foot_skating(
-        &FootTracks::from_clip(&real, &feet).map_err(|e| e.to_string())?,
-        &settings,
-    )
-    .ratio;
+    let real_tracks = FootTracks::from_clip(&real, &feet).map_err(|e| e.to_string())?;
+    let skating_real = foot_skating(&real_tracks, &settings).ratio;
+    // The real clip over the motion the output shows: a path that begins
+    // in motion begins with its first step's lift-off (the end of the
+    // plant it leaves), one that ends in motion ends with its last
+    // touch-down; standing starts and ends have their real counterparts.
+    let real_last = real.frame_count().saturating_sub(1);
+    let span_first = match r.steps.first() {
+        Some(s) if r.start == "in motion" => plants.get(s.start).map_or(0, |p| p.frames.end),
+        _ => 0,
+    };
+    let span_last = match plants.last() {
+        Some(p) if r.end == "in motion" => p.frames.start.min(real_last),
+        _ => real_last,
+    };
+    let skating_real_span = if span_first < span_last {
+        foot_skating(&window(&real_tracks, span_first, span_last), &settings).ratio
+    } else {
+        skating_real
+    };
     let positions = ClipPositions::compute(&c.clip);
     let joints = c.clip.skeleton().joint_count();
     let frames = c.clip.frame_count();
@@ -226,6 +266,7 @@ pub fn held_out(
         max_drift_mm: max(&|f| f.drift_mm_per_frame.map_or(0.0, |d| d.mean)),
         skating,
         skating_real,
+        skating_real_span,
         join_accel,
         join_where,
         real_join_accel,

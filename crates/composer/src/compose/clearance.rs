@@ -21,8 +21,10 @@ use glam::{DQuat, DVec3};
 use mocap_io::{Clip, FootJoints};
 
 /// Seconds over which the lift fades in after lift-off and out before
-/// touch-down.
-pub const FADE_S: f64 = 0.1;
+/// touch-down. Measured leave-one-clip-out (63 clips): 0.05 s against
+/// 0.1 s keeps the skating passes (52) and mean skating 0.327 → 0.324,
+/// joins ≤ 1.2× p99 46 → 47 of 59 (49_04's largest join 1.53 → 1.01×).
+pub const FADE_S: f64 = 0.05;
 
 /// The step's clip with the action foot raised, during its swing, to the
 /// examples' clearance (see the module docs); `None` when nothing needs to
