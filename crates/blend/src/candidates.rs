@@ -269,6 +269,12 @@ pub struct Keys {
     pub frame_time: f64,
     /// First frame with the action foot in the air.
     pub liftoff: usize,
+    /// First frame of the support foot's contact when the step starts with
+    /// that foot in the air (in the flight before it, as running steps
+    /// do), else `None`. A key of the time warp (at `liftoff` when `None`),
+    /// so the examples' support landings are aligned and the blended
+    /// support foot lands once, where theirs do.
+    pub support_touchdown: Option<usize>,
     /// First frame with the support foot in the air, when it leaves the
     /// ground before the action foot lands (a flight), else `None`.
     pub support_liftoff: Option<usize>,
@@ -443,6 +449,13 @@ fn features(
     } else {
         None
     };
+    let support_touchdown = if step.support != step.action {
+        let s = rel(step.p_sup.frames.start, step.frames.start);
+        let hi = support_liftoff.unwrap_or(touchdown) as i64;
+        (s > 0 && s >= liftoff as i64 && s <= hi).then_some(s as usize)
+    } else {
+        None
+    };
     // Forward kinematics over the landing frames.
     let (mut ankle, mut toe) = (DVec3::ZERO, DVec3::ZERO);
     for f in touchdown..=last {
@@ -468,6 +481,7 @@ fn features(
             frames: m.frames,
             frame_time: m.frame_time,
             liftoff,
+            support_touchdown,
             support_liftoff,
             touchdown,
         },

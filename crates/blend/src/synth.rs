@@ -2,9 +2,17 @@
 //! of the root trajectory and joint rotations, contacts of the result.
 //!
 //! **Time normalisation.** Every example's timeline is cut at its contact
-//! events ([`crate::candidates::Keys`]): start, action-foot lift-off, support-foot lift-off
-//! (only when every blended example has a flight that it starts, in the same
-//! order), action-foot touch-down, last frame. The output's key times are the
+//! events ([`crate::candidates::Keys`]): start, action-foot lift-off,
+//! support-foot touch-down (for a step that starts with the support foot in
+//! the air, as running steps do; the lift-off time otherwise), support-foot
+//! lift-off (only when every blended example has a flight that it starts,
+//! in the same order), action-foot touch-down, last frame. Without the
+//! support's touch-down among the keys, running examples whose support
+//! lands at different points of their flight were blended out of step:
+//! the blended support foot stood for a frame or two instead of its
+//! stance, and held-out compositions had knee jumps of up to 5× the real
+//! clips' p99 acceleration (measured: 127_21 4.2× → 1.8×, 127_22
+//! 5.2× → 2.4×). The output's key times are the
 //! weighted mean of the examples' (seconds, then rounded to whole output
 //! frames); an output frame maps linearly into each example's matching
 //! segment, so plants and flights line up, and the output's touch-down frame
@@ -144,7 +152,11 @@ impl<'a> Plan<'a> {
             .all(|(c, _)| c.keys.support_liftoff.is_some());
         let keys_of = |c: &Candidate| -> Vec<f64> {
             let k = &c.keys;
-            let mut v = vec![0.0, k.liftoff as f64];
+            let mut v = vec![
+                0.0,
+                k.liftoff as f64,
+                k.support_touchdown.unwrap_or(k.liftoff) as f64,
+            ];
             if use_support {
                 v.push(k.support_liftoff.unwrap_or(k.liftoff) as f64);
             }

@@ -8,11 +8,9 @@ use composer::compose::ComposeOptions;
 use composer::eval::held_out;
 use step_db::build::{BuildOptions, build_database};
 
-/// 20 cmu-deepmimic clips (walks, side steps, runs, turns, the walk → run
-/// clip 127_04, leaps, one- and two-feet jumps, hops) and 4 bandai-namco
-/// clips. Left out: cmu-deepmimic/127_27, whose footprints recognition
-/// reads as a hop followed by a run (it is a one-foot take-off with a
-/// two-feet landing; issue 4), so one plant is held where the foot is not.
+/// 21 cmu-deepmimic clips (walks, side steps, runs, turns, the walk → run
+/// clip 127_04, leaps, one- and two-feet jumps, hops, 127_27's one-foot
+/// take-off with a two-feet landing) and 4 bandai-namco clips.
 const CLIPS: &[&str] = &[
     "cmu-deepmimic/02_02.bvh",
     "cmu-deepmimic/06_09.bvh",
@@ -28,6 +26,7 @@ const CLIPS: &[&str] = &[
     "cmu-deepmimic/127_21.bvh",
     "cmu-deepmimic/127_22.bvh",
     "cmu-deepmimic/127_25.bvh",
+    "cmu-deepmimic/127_27.bvh",
     "cmu-deepmimic/127_28.bvh",
     "cmu-deepmimic/13_11.bvh",
     "cmu-deepmimic/13_19.bvh",
