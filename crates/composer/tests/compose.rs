@@ -1013,3 +1013,49 @@ fn the_composition_applies_swing_clearance() {
         "the feet swing at most {higher} m higher with clearance"
     );
 }
+
+#[test]
+fn plants_are_released_early_by_at_most_their_limit() {
+    let Some(s) = shared() else { return };
+    let f = example("mixed.json").footprints;
+    let held = compose_with(
+        &f,
+        &s.composer,
+        ComposeOptions {
+            plant_trim_max_share: 0.0,
+            ..ComposeOptions::default()
+        },
+    );
+    let options = ComposeOptions::default();
+    let share = options.plant_trim_max_share;
+    let trimmed = compose_with(&f, &s.composer, options);
+    assert_eq!(held.clip.frame_count(), trimmed.clip.frame_count());
+    let mut shortened = 0;
+    for (h, t) in held
+        .report
+        .footprints
+        .iter()
+        .zip(&trimmed.report.footprints)
+    {
+        let (Some([h0, h1]), Some([t0, t1])) = (h.planted_frames, t.planted_frames) else {
+            assert_eq!(h.planted_frames, t.planted_frames, "footprint {}", h.index);
+            continue;
+        };
+        let len = h1 - h0 + 1;
+        assert_eq!(t0, h0, "footprint {}: the plant starts elsewhere", h.index);
+        assert!(
+            t1 <= h1 && h1 - t1 <= (len as f64 * share).floor() as usize,
+            "footprint {}: contact {h0}..={h1}, held {t0}..={t1}",
+            h.index
+        );
+        shortened += usize::from(t1 < h1);
+    }
+    // The roll onto the toe is released on the mixed path's walking steps.
+    assert!(shortened > 0, "no plant was released early");
+    let bad = ComposeOptions {
+        plant_trim_max_share: 1.5,
+        ..ComposeOptions::default()
+    };
+    let err = bad.validate().unwrap_err().to_string();
+    assert!(err.contains("plant_trim_max_share"), "{err}");
+}

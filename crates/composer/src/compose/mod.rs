@@ -125,6 +125,18 @@ pub struct ComposeOptions {
     /// ground (more skating than the real clips), no trimming holds a
     /// travelling ankle and jerks it free at toe-off.
     pub plant_speed_m_s: f64,
+    /// At most this share of a plant's frames is released early by
+    /// `plant_speed_m_s` (the roll onto the toe comes at the end of a
+    /// stance). Without a limit, a blended support foot that slides
+    /// through its whole stance (examples out of step) lost all but one
+    /// frame of its plant and was never held: measured leave-one-clip-out
+    /// with the limit at 1/3 against none, clips with a one-frame plant
+    /// inside the path 9 → 4 (the landings of one-foot jumps, and 49_02's
+    /// hops, blended from other jumps), skating ≤ real 47 → 50 of 63
+    /// clips, mean skating 0.331 → 0.322, joins ≤ 1.2× p99 47 of 59
+    /// either way; keeping at least 1/2, or never trimming: 49 and 49
+    /// clips (joins 47 and 46).
+    pub plant_trim_max_share: f64,
     /// Height change (m) from which a non-stair step is adapted (`None`:
     /// the stair threshold of the database's patterns, 0.10 m on the
     /// shared data; smaller changes are left to the footskate stage).
@@ -159,6 +171,7 @@ impl Default for ComposeOptions {
             time_scale: (0.8, 1.25),
             stair_min_m: None,
             plant_speed_m_s: 1.2,
+            plant_trim_max_share: 1.0 / 3.0,
             swing_clearance: true,
             footskate: footskate_ik::CleanupOptions {
                 blend_s: 0.5,
@@ -187,6 +200,12 @@ impl ComposeOptions {
         if !((0.25..=1.0).contains(&lo) && (1.0..=4.0).contains(&hi)) {
             return Err(bad(format!(
                 "time_scale = ({lo}, {hi}) must satisfy 0.25 ≤ lo ≤ 1 ≤ hi ≤ 4"
+            )));
+        }
+        if !(0.0..=1.0).contains(&self.plant_trim_max_share) {
+            return Err(bad(format!(
+                "plant_trim_max_share = {} must be in 0..=1",
+                self.plant_trim_max_share
             )));
         }
         if !(self.plant_speed_m_s.is_finite() && self.plant_speed_m_s > 0.0) {
@@ -745,9 +764,9 @@ impl ComposeJob<'_> {
         // contact goes on, the ankle already travels) pinning the ankle
         // would hold it back and release it with a jerk. So each plant ends
         // at the last frame in which the stitched motion's ankle moves
-        // horizontally slower than `plant_speed_m_s` (trimming the start
-        // too, where the heel strikes, was measured: smoother joins but
-        // more skating).
+        // horizontally slower than `plant_speed_m_s`, releasing at most
+        // `plant_trim_max_share` of it (trimming the start too, where the
+        // heel strikes, was measured: smoother joins but more skating).
         let raw_positions = mocap_io::fk::ClipPositions::compute(&stitched.clip);
         let dt = stitched.clip.frame_time();
         let vmax = self.options.plant_speed_m_s;
@@ -759,7 +778,10 @@ impl ComposeJob<'_> {
             let speed = |f: usize| {
                 horizontal(raw_positions.joint(f + 1, ankle) - raw_positions.joint(f, ankle)) / dt
             };
-            while c.last_frame > c.first_frame && speed(c.last_frame - 1) > vmax {
+            let len = c.last_frame - c.first_frame + 1;
+            let trim = (len as f64 * self.options.plant_trim_max_share).floor() as usize;
+            let floor = c.last_frame - trim.min(len - 1);
+            while c.last_frame > floor && speed(c.last_frame - 1) > vmax {
                 c.last_frame -= 1;
             }
         }
