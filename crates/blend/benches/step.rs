@@ -4,11 +4,12 @@
 //! solvers; and extraction alone with the k-d tree and with a linear scan,
 //! up to 10,000 motions.
 //!
-//! Databases: bandai-namco (442 real motions, twins included); 200 = 100
-//! evenly spaced original steps and their twins. Beyond 442 there is no
-//! real capture of one skeleton: the 600-, 2,500- and 10,000-motion sets
-//! add copies of the real steps with the whole motion shifted by up to
-//! ±5 cm in the support frame (so their landings differ), for timing only.
+//! Databases (`blend::eval::padded_steps`): bandai-namco (442 real
+//! motions, twins included); 200 = 100 evenly spaced original steps and
+//! their twins. Beyond 442 there is no real capture of one skeleton: the
+//! 600-, 2,500- and 10,000-motion sets add copies of the real steps (each
+//! with its twin) with the whole motion shifted by up to ±5 cm in the
+//! support frame (so their landings differ), for timing only.
 //! Targets: the real complete steps' own footprints moved by (+2, −1) cm
 //! and +3°, cycled.
 
@@ -25,7 +26,6 @@ use std::sync::Arc;
 use std::time::Duration;
 use step_db::build::{BuildOptions, build_database};
 use step_db::db::StepDatabase;
-use step_db::steps::StepRecord;
 
 fn database() -> StepDatabase {
     let dir = mocap_io::data::mocap_dir(None).expect("the shared captures (../shared/mocap)");
@@ -34,47 +34,10 @@ fn database() -> StepDatabase {
         .0
 }
 
-/// `n` motions: the real ones (or an even subset), then shifted copies.
-fn steps(db: &StepDatabase, n: usize) -> Vec<Arc<StepRecord>> {
-    if n <= db.steps.len() {
-        let keep = blend::eval::even_subset(db, |_| true, Some(n));
-        return db
-            .steps
-            .iter()
-            .filter(|s| keep.contains(&s.id))
-            .map(|s| Arc::new(s.clone()))
-            .collect();
-    }
-    let mut out: Vec<Arc<StepRecord>> = db.steps.iter().map(|s| Arc::new(s.clone())).collect();
-    let mut k = 0usize;
-    while out.len() < n {
-        let src = &db.steps[k % db.steps.len()];
-        let copy = 1 + k / db.steps.len();
-        // A deterministic shift per copy, up to ±5 cm.
-        let a = (k as f64 * 2.399_963).sin();
-        let b = (k as f64 * 1.618_034).cos();
-        let shift = DVec3::new(0.05 * a, 0.0, 0.05 * b);
-        let mut s = src.clone();
-        s.id = out.len();
-        s.clip = format!("{}#copy{copy}", src.clip);
-        for t in &mut s.motion.root_translation {
-            *t += shift;
-        }
-        s.p_end.position += shift;
-        s.p_end.toe += shift;
-        if let Some(p) = &mut s.p_start {
-            p.position += shift;
-            p.toe += shift;
-        }
-        out.push(Arc::new(s));
-        k += 1;
-    }
-    out
-}
-
 fn set(db: &StepDatabase, n: usize, index: IndexKind) -> CandidateSet {
     let options = CandidateOptions { index };
-    CandidateSet::from_steps(Rig::of(db), steps(db, n), options).unwrap()
+    let steps = blend::eval::padded_steps(db, n).into_iter().map(Arc::new);
+    CandidateSet::from_steps(Rig::of(db), steps, options).unwrap()
 }
 
 fn targets(db: &StepDatabase) -> Vec<TargetStep> {

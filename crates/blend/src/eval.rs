@@ -9,9 +9,10 @@ use crate::candidates::CandidateSet;
 use crate::solver::{BlendJob, BlendOptions, BlendSolver};
 use crate::synth::measure_landing;
 use crate::target::TargetStep;
+use glam::DVec3;
 use std::collections::{BTreeMap, BTreeSet};
 use step_db::db::StepDatabase;
-use step_db::steps::{StepLabel, wrap_deg};
+use step_db::steps::{StepLabel, StepRecord, wrap_deg};
 
 /// The outcome of one held-out target.
 #[derive(Debug, Clone, PartialEq)]
@@ -170,6 +171,76 @@ pub fn even_subset(
         if let Some(s) = db.steps.get(id) {
             out.insert(s.twin);
         }
+    }
+    out
+}
+
+/// A database of `n` motions for **timing only** (rounded down to an even
+/// number: every motion comes with its mirrored twin). Up to the real size
+/// it is an even subset of the real steps, as [`even_subset`] picks them;
+/// beyond it, the real steps and then **copies that are not real motion**:
+/// each real original again, with its whole motion (root translation,
+/// `p_start`, `p_end`) shifted by a deterministic offset of up to ±5 cm in
+/// its support frame so that the copies' landings differ from the real
+/// ones, and its twin copied with the mirrored offset. No captured skeleton
+/// has more than 442 motions; this is how benchmarks measure 600 or
+/// 10,000. Never evaluate accuracy on it.
+///
+/// The result is laid out as a built database is: originals first (the
+/// real ones, then the copies), then their twins in the same order; `id`
+/// is the index and `twin` links each pair both ways, so it can replace
+/// `db.steps` (`StepDatabase { steps, ..db.clone() }`). A copy's `clip` is
+/// its source's with `#copyK` appended (K = 1, 2, … per round through the
+/// originals); its other fields are the source's. `db` must be laid out as
+/// [`step_db::build::build_database`] makes it (every original step with a
+/// mirrored twin).
+pub fn padded_steps(db: &StepDatabase, n: usize) -> Vec<StepRecord> {
+    let originals: Vec<&StepRecord> = db.steps.iter().filter(|s| !s.mirrored).collect();
+    let o = originals.len();
+    let pairs = if o == 0 { 0 } else { n / 2 };
+    let copy = |s: &StepRecord, round: usize, shift: DVec3| {
+        let mut c = s.clone();
+        if round > 0 {
+            c.clip = format!("{}#copy{round}", s.clip);
+            for t in &mut c.motion.root_translation {
+                *t += shift;
+            }
+            c.p_end.position += shift;
+            c.p_end.toe += shift;
+            if let Some(p) = &mut c.p_start {
+                p.position += shift;
+                p.toe += shift;
+            }
+        }
+        c
+    };
+    let mut out = Vec::with_capacity(2 * pairs);
+    let mut twins = Vec::with_capacity(pairs);
+    for i in 0..pairs {
+        let (src, round, shift) = if pairs <= o {
+            (originals[i * o / pairs], 0, DVec3::ZERO)
+        } else if i < o {
+            (originals[i], 0, DVec3::ZERO)
+        } else {
+            // A deterministic shift per copy, up to ±5 cm.
+            let k = i - o;
+            let a = (k as f64 * 2.399_963).sin();
+            let b = (k as f64 * 1.618_034).cos();
+            (
+                originals[k % o],
+                1 + k / o,
+                DVec3::new(0.05 * a, 0.0, 0.05 * b),
+            )
+        };
+        let twin = db.steps.get(src.twin).unwrap_or(src);
+        out.push(copy(src, round, shift));
+        // The support frame's x is lateral: the mirror negates it.
+        twins.push(copy(twin, round, DVec3::new(-shift.x, shift.y, shift.z)));
+    }
+    out.extend(twins);
+    for (i, s) in out.iter_mut().enumerate() {
+        s.id = i;
+        s.twin = if i < pairs { i + pairs } else { i - pairs };
     }
     out
 }

@@ -390,3 +390,35 @@ fn the_index_answers_like_a_linear_scan() {
     assert_eq!(a.selection, b.selection);
     let _ = Side::Left;
 }
+
+#[test]
+fn padded_databases_are_laid_out_like_built_ones() {
+    let (db, _) = db("bandai-namco");
+    let real = db.steps.len();
+    for n in [200, real, 600, 2 * real + 3] {
+        let steps = blend::eval::padded_steps(db, n);
+        assert_eq!(steps.len(), n / 2 * 2, "{n}");
+        let half = steps.len() / 2;
+        for (i, s) in steps.iter().enumerate() {
+            assert_eq!(s.id, i);
+            assert_eq!(s.mirrored, i >= half, "{n}: originals first");
+            assert_eq!(steps[s.twin].twin, i, "{n}: twin link is not mutual");
+            assert_ne!(s.twin, i);
+            assert_eq!(steps[s.twin].clip, s.clip);
+        }
+        if n == real {
+            // The real database itself (its own layout).
+            assert_eq!(steps, db.steps);
+        }
+        if n > real {
+            assert!(steps[real / 2].clip.ends_with("#copy1"));
+            let d = steps[real / 2].p_end.position - db.steps[0].p_end.position;
+            assert!(d.length() > 0.0 && d.length() <= 0.05 * 2f64.sqrt() + 1e-12);
+        }
+        let padded = StepDatabase {
+            steps,
+            ..db.clone()
+        };
+        padded.finish_load("padded").unwrap();
+    }
+}

@@ -10,20 +10,28 @@
 //! ending standing, strides well inside the database's walking-only area
 //! (`support::walking_path`), and the bundled `examples/mixed.json`.
 //!
-//! `cargo bench -p composer --bench compose` (under a minute on two
+//! A second group composes the same walking paths on that database padded
+//! to 600 motions (`support::padded`: its steps plus shifted copies, the
+//! patterns and transition graphs learned again on them; for timing only,
+//! the copies are not real motion), the size issue 8's target of 1 ms per
+//! step is stated for; no captured skeleton has 600 motions.
+//!
+//! `cargo bench -p composer --bench compose` (about a minute on two
 //! cores); `cargo run --release -p composer --example bench_compose` prints
 //! the per-stage split and the growth ratios.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)] // bench code
 
+#[allow(dead_code)] // this bench uses only some of the helpers
 mod support;
 
-use composer::compose::ComposeJob;
+use composer::compose::{ComposeJob, Composer};
 use criterion::{
     BenchmarkId, Criterion, SamplingMode, Throughput, criterion_group, criterion_main,
 };
 use std::hint::black_box;
 use std::time::{Duration, Instant};
+use step_db::footprint::Footprint;
 
 fn config() -> Criterion {
     Criterion::default()
@@ -32,16 +40,30 @@ fn config() -> Criterion {
         .measurement_time(Duration::from_secs(3))
 }
 
+/// Issue 8's timing target is stated for a 600-motion database.
+const PADDED_MOTIONS: usize = 600;
+
 fn bench(c: &mut Criterion) {
-    let Some((composer, counts)) = support::composer(None) else {
+    let Some((db, counts)) = support::database(None) else {
         return;
     };
     for (set, n) in &counts {
         eprintln!("database {set}: {n} steps");
     }
-    let set = composer.database.steps.set.clone();
-    let stride = support::walk_stride(&composer.database.patterns);
+    let set = db.steps.set.clone();
+    // The real database's stride for both databases: the same footprints.
+    let stride = support::walk_stride(&db.patterns);
     eprintln!("composing on {set}; walking stride {stride:.3} m");
+    let padded = match support::padded(&db, PADDED_MOTIONS) {
+        Ok(p) => support::prepare(p),
+        Err(e) => {
+            eprintln!("notice: cannot pad `{set}` to {PADDED_MOTIONS} motions ({e}); skipping it");
+            None
+        }
+    };
+    let Some(composer) = support::prepare(db) else {
+        return;
+    };
 
     let mut lists: Vec<(String, Vec<_>)> = [10, 100, 1000]
         .into_iter()
@@ -52,11 +74,20 @@ fn bench(c: &mut Criterion) {
         Err(e) => eprintln!("notice: examples/mixed.json skipped ({e})"),
     }
 
-    let mut g = c.benchmark_group(format!("compose/{set}"));
-    for (name, footprints) in &lists {
+    group(c, &format!("compose/{set}"), &composer, &lists);
+    if let Some(padded) = &padded {
+        // Walking paths only: mixed.json's behaviours are covered above.
+        let n = padded.database.steps.steps.len();
+        group(c, &format!("compose/{set}-padded-{n}"), padded, &lists[..3]);
+    }
+}
+
+fn group(c: &mut Criterion, name: &str, composer: &Composer, lists: &[(String, Vec<Footprint>)]) {
+    let mut g = c.benchmark_group(name);
+    for (name, footprints) in lists {
         // A list that does not compose is a bug, not a timing.
         let t = Instant::now();
-        ComposeJob::new(footprints, &composer)
+        ComposeJob::new(footprints, composer)
             .run()
             .unwrap_or_else(|e| panic!("{name}: {e}"));
         let once = t.elapsed();
@@ -74,7 +105,7 @@ fn bench(c: &mut Criterion) {
             BenchmarkId::from_parameter(name),
             footprints,
             |b, footprints| {
-                b.iter(|| black_box(ComposeJob::new(footprints, &composer).run().unwrap()))
+                b.iter(|| black_box(ComposeJob::new(footprints, composer).run().unwrap()))
             },
         );
     }

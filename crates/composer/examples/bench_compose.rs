@@ -4,15 +4,20 @@
 //! candidate set.
 //!
 //! `cargo run --release -p composer --example bench_compose [-- [REPS]
-//! [--sizes 10,100,1000] [--set NAME]]` (`REPS` multiplies the default
-//! repetitions; `taskset -c 0 …` for one core). The database is the shared
-//! set with the most steps unless `--set` names one (see
+//! [--sizes 10,100,1000] [--set NAME] [--motions N]]` (`REPS` multiplies
+//! the default repetitions; `taskset -c 0 …` for one core). The database is
+//! the shared set with the most steps unless `--set` names one (see
 //! `benches/support/mod.rs`, shared with `cargo bench -p composer --bench
-//! compose`); the footprints are a generated walking path of 10, 100 and
-//! 1000 footprints and the bundled `examples/mixed.json`.
+//! compose`); `--motions N` pads it (or thins it) to N motions, for timing
+//! only (`support::padded`: shifted copies of its steps, not real motion;
+//! issue 8's target is stated for 600). The footprints are a generated
+//! walking path of 10, 100 and 1000 footprints, its stride from the real
+//! database's patterns whatever `--motions` says, and the bundled
+//! `examples/mixed.json`.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // a measuring script
 
 #[path = "../benches/support/mod.rs"]
+#[allow(dead_code)] // this script uses only some of the helpers
 mod support;
 
 use blend::{BlendJob, TargetStep, solver_by_name};
@@ -114,6 +119,7 @@ fn main() {
     let mut scale = 1usize;
     let mut sizes = vec![10, 100, 1000];
     let mut only = None;
+    let mut motions = None;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         if a == "--sizes" {
@@ -122,30 +128,51 @@ fn main() {
                 .split(',')
                 .map(|n| n.parse().expect("--sizes: integers ≥ 4"))
                 .collect();
+        } else if a == "--motions" {
+            let n = args.next().expect("--motions N");
+            motions = Some(n.parse::<usize>().expect("--motions: an integer ≥ 2"));
         } else if a == "--set" {
             only = Some(args.next().expect("--set NAME"));
         } else {
             scale = a.parse::<usize>().expect("REPS: a positive integer").max(1);
         }
     }
-    let Some((composer, counts)) = support::composer(only.as_deref()) else {
+    let Some((db, counts)) = support::database(only.as_deref()) else {
         return;
     };
-    let set = composer.database.steps.set.clone();
+    let set = db.steps.set.clone();
+    let real = db.steps.steps.len();
     for (s, n) in &counts {
         println!("database {s}: {n} steps (motions, twins included)");
     }
-    let g = &composer.database.patterns.global;
-    let stride = support::walk_stride(&composer.database.patterns);
+    let g = &db.patterns.global;
+    // The real database's stride, padded or not: the same footprints.
+    let stride = support::walk_stride(&db.patterns);
     println!(
-        "using {set} ({} steps); walking stride {stride:.3} m (walk examples {:.2}–{:.2} m, 5–95% {:.2}–{:.2}; walk/run overlap {:?})",
-        composer.database.steps.steps.len(),
+        "walking stride {stride:.3} m (walk examples {:.2}–{:.2} m, 5–95% {:.2}–{:.2}; walk/run overlap {:?})",
         g.walk.as_ref().map_or(f64::NAN, |w| w.min),
         g.walk.as_ref().map_or(f64::NAN, |w| w.max),
         g.walk.as_ref().map_or(f64::NAN, |w| w.p05),
         g.walk.as_ref().map_or(f64::NAN, |w| w.p95),
         g.walk_run_overlap,
     );
+    let db = match motions {
+        Some(n) => support::padded(&db, n).expect("the padded database"),
+        None => db,
+    };
+    let Some(composer) = support::prepare(db) else {
+        return;
+    };
+    let n = composer.database.steps.steps.len();
+    if n == real {
+        println!("using {set}: {n} motions (the real set)");
+    } else if n < real {
+        println!("using {set} thinned to {n} motions (an even subset of its {real})");
+    } else {
+        println!(
+            "using {set} padded to {n} motions ({real} real; the others are shifted copies, for timing only)"
+        );
+    }
 
     let mut rows = Vec::new();
     let mut path_100 = None;

@@ -1,5 +1,6 @@
 //! Shared by the `compose` benchmark and the `bench_compose` example: the
-//! database (built once from the shared captures) and the footprint lists.
+//! database (built once from the shared captures, optionally padded to a
+//! given number of motions for timing, [`padded`]) and the footprint lists.
 //!
 //! The walking path is generated here, deterministically, like
 //! `xtask/src/examples.rs` does: the feet alternate 0.1 m to each side of a
@@ -16,6 +17,7 @@ use composer::database::Database;
 use mocap_io::Side;
 use patterns::Patterns;
 use std::path::Path;
+use step_db::db::StepDatabase;
 use step_db::footprint::{Footprint, FootprintFile};
 
 /// The sets the benchmark chooses from (the one with the most steps wins).
@@ -33,6 +35,14 @@ pub const STRAIGHT_M: f64 = 4.0;
 /// set's step count; `None` (after a notice) when the shared captures are
 /// missing.
 pub fn composer(only: Option<&str>) -> Option<(Composer, Vec<(&'static str, usize)>)> {
+    let (db, counts) = database(only)?;
+    Some((prepare(db)?, counts))
+}
+
+/// The database of the set with the most steps (or of `only`), and every
+/// set's step count; `None` (after a notice) when the shared captures are
+/// missing.
+pub fn database(only: Option<&str>) -> Option<(Database, Vec<(&'static str, usize)>)> {
     let dir = match mocap_io::data::mocap_dir(None) {
         Ok(d) => d,
         Err(e) => {
@@ -69,8 +79,31 @@ pub fn composer(only: Option<&str>) -> Option<(Composer, Vec<(&'static str, usiz
         eprintln!("notice: no shared database could be built; skipping the compose benchmark");
         return None;
     };
+    Some((db, counts))
+}
+
+/// `db` with `motions` steps (rounded down to even), **for timing only**:
+/// an even subset of its steps, or its steps and shifted copies of them
+/// (`blend::eval::padded_steps`; the copies are not real motion). The
+/// patterns and transition graphs are learned again on the padded steps,
+/// so every stage works on a database of that size. No captured skeleton
+/// has 600 motions (bandai-namco, the largest, has 442); issue 8's timing
+/// target is stated for 600.
+pub fn padded(db: &Database, motions: usize) -> Result<Database, String> {
+    let steps = StepDatabase {
+        steps: blend::eval::padded_steps(&db.steps, motions),
+        ..db.steps.clone()
+    };
+    let steps = steps
+        .finish_load("padded database")
+        .map_err(|e| e.to_string())?;
+    Database::from_steps(steps)
+}
+
+/// The composer of `db`; `None` (after a notice) when it cannot be prepared.
+pub fn prepare(db: Database) -> Option<Composer> {
     match Composer::new(db) {
-        Ok(c) => Some((c, counts)),
+        Ok(c) => Some(c),
         Err(e) => {
             eprintln!("notice: cannot prepare the composer ({e}); skipping");
             None
