@@ -75,6 +75,14 @@ pub struct MousasSolver {
     /// the paper).
     pub heading_weight_m_per_deg: f64,
     /// At most this many vertex subsets are examined per polygon search.
+    /// A target inside its candidates' hull whose heading no
+    /// heading-balanced polygon meets is searched exhaustively up to this
+    /// bound, once per neighbour doubling; 20,000 (was 200,000) leaves
+    /// every held-out blend table unchanged (one figure by 0.01 cm) and
+    /// makes examples/mixed.json on bandai-namco, whose walking footprints
+    /// are all outside that set's walking examples, 2.84 → 0.86 ms per
+    /// step (one core, same run; 2,000: 0.47 ms, with landings up to
+    /// 0.1 cm worse on cmu-deepmimic).
     pub max_subsets: usize,
     /// After Eq. (1)–(3), move the weights of the (up to eight) examples by
     /// the smallest change that puts ankle *and* toe on their targets, no
@@ -91,7 +99,7 @@ impl Default for MousasSolver {
             max_neighbours: 48,
             start_weight: 0.0,
             heading_weight_m_per_deg: 0.01,
-            max_subsets: 200_000,
+            max_subsets: 20_000,
             exact_heading: true,
             min_weight: -0.25,
         }
