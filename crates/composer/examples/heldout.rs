@@ -5,9 +5,10 @@
 //!
 //! Columns: footprints, planted-ankle placement mean/max (mm), heading mean/
 //! max (°), drift (mm/frame), skating ratio of the output, of the real
-//! clip, and of the real clip over the span the output shows (`span`: from
-//! the first step's lift-off when the output begins in motion to the last
-//! touch-down when it ends in motion), the largest joint acceleration near a join (mm/frame²), that over
+//! clip, and of the real clip over the span the output shows (`span`: a
+//! path that begins or ends in motion shows its first and last steps, not
+//! the real clip's frames before and after them; `eval::HeldOut`), the
+//! largest joint acceleration near a join (mm/frame²), that over
 //! the set's real 99th percentile of each frame's largest joint
 //! acceleration (`eval::real_frame_accel_p99`), the real clip's own around
 //! its touch-downs, and ours over it. Environment: `HELDOUT_WHERE=1` prints which
@@ -79,13 +80,20 @@ fn main() {
         );
         let (mut sum_mean, mut n, mut worst_ratio, mut worst_max) = (0.0, 0, 0.0_f64, 0.0_f64);
         let (mut joined, mut smooth, mut skate_ok, mut skate_span_ok) = (0, 0, 0, 0);
-        let only = std::env::var("HELDOUT_CLIPS").ok();
+        let only: Option<Vec<String>> = std::env::var("HELDOUT_CLIPS").ok().map(|v| {
+            v.split(',')
+                .filter(|o| !o.is_empty())
+                .map(str::to_owned)
+                .collect()
+        });
+        let mut tried = 0;
         for clip in &clips {
             if let Some(only) = &only
-                && !only.split(',').any(|o| clip.contains(o))
+                && !only.iter().any(|o| clip.contains(o.as_str()))
             {
                 continue;
             }
+            tried += 1;
             match held_out(&dir, &db, clip, &options) {
                 Ok(h) => {
                     let ratio = h.join_accel / p99;
@@ -142,8 +150,7 @@ fn main() {
             }
         }
         println!(
-            "{set}: {n}/{} clips composed; mean placement error {:.3} mm, worst max {:.3} mm, worst join acceleration {:.2}× p99; joins ≤ 1.2× p99 on {smooth} of {joined} clips with a join; skating ≤ real on {skate_ok} of {n} (≤ the real clip over the same span: {skate_span_ok})",
-            clips.len(),
+            "{set}: {n}/{tried} clips composed; mean placement error {:.3} mm, worst max {:.3} mm, worst join acceleration {:.2}× p99; joins ≤ 1.2× p99 on {smooth} of {joined} clips with a join; skating ≤ real on {skate_ok} of {n} (≤ the real clip over the same span: {skate_span_ok})",
             sum_mean / n.max(1) as f64 * 1000.0,
             worst_max * 1000.0,
             worst_ratio

@@ -121,8 +121,8 @@ pub struct HeldOut {
     pub skating: f64,
     pub skating_real: f64,
     /// The real clip's skating over the frames of the motion the output
-    /// shows (from the first step's lift-off when the output begins in
-    /// motion, to the last touch-down when it ends in motion).
+    /// shows: when it begins (ends) in motion, from the first (to the last)
+    /// frame of the real step that lands where its first (last) step does.
     pub skating_real_span: f64,
     /// Largest joint acceleration near a join (m/frame²).
     pub join_accel: f64,
@@ -192,18 +192,33 @@ pub fn held_out(
     let real_tracks = FootTracks::from_clip(&real, &feet).map_err(|e| e.to_string())?;
     let skating_real = foot_skating(&real_tracks, &settings).ratio;
     // The real clip over the motion the output shows: a path that begins
-    // in motion begins with its first step's lift-off (the end of the
-    // plant it leaves), one that ends in motion ends with its last
-    // touch-down; standing starts and ends have their real counterparts.
+    // (ends) in motion shows its first (last) step whole, so the span runs
+    // from the first frame of the real step that lands on the first step's
+    // footprint to the last frame of the real step that lands on the last
+    // one (the database's own records of this clip); standing starts and
+    // ends have their real counterparts. A step with no real record (an
+    // inserted footprint) leaves that end at the whole clip's.
     let real_last = real.frame_count().saturating_sub(1);
+    let real_step = |fp: usize| {
+        let plant = plants.get(r.footprints.get(fp)?.original_index?)?;
+        db.steps.iter().find(|s| {
+            s.clip == clip_rel
+                && !s.mirrored
+                && s.action == plant.foot
+                && s.frames.start as i64 + s.p_end.start == plant.frames.start as i64
+        })
+    };
     let span_first = match r.steps.first() {
-        Some(s) if r.start == "in motion" => plants.get(s.start).map_or(0, |p| p.frames.end),
+        Some(s) if r.start == "in motion" => real_step(s.footprint).map_or(0, |s| s.frames.start),
         _ => 0,
     };
-    let span_last = match plants.last() {
-        Some(p) if r.end == "in motion" => p.frames.start.min(real_last),
+    let span_last = match r.steps.last() {
+        Some(s) if r.end == "in motion" => {
+            real_step(s.footprint).map_or(real_last, |s| s.frames.end.min(real_last))
+        }
         _ => real_last,
     };
+    // (A span of one frame has no frame pair: the whole clip's ratio.)
     let skating_real_span = if span_first < span_last {
         foot_skating(&window(&real_tracks, span_first, span_last), &settings).ratio
     } else {
