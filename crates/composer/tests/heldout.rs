@@ -1,11 +1,12 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)] // test code
 //! Leave-one-clip-out composition on real clips (issue 8's acceptance):
 //! for each clip, the database without it composes the clip's own
-//! footprints; the planted ankles must land on the footprints.
-//! `cargo run --release -p composer --example heldout` prints the full table.
+//! footprints; the planted ankles must land on the footprints, and the
+//! joins and skating criteria may not be met on fewer of these clips than
+//! when the guard was set. `cargo run --release -p composer --example heldout` prints the full table.
 
 use composer::compose::ComposeOptions;
-use composer::eval::held_out;
+use composer::eval::{held_out, real_frame_accel_p99};
 use step_db::build::{BuildOptions, build_database};
 
 /// 21 cmu-deepmimic clips (walks, side steps, runs, turns, the walk → run
@@ -47,8 +48,17 @@ fn held_out_clips_land_on_their_footprints() {
     };
     let mut failures = Vec::new();
     let (mut join_ratios, mut skating_excess) = (Vec::new(), Vec::new());
+    let (mut joined, mut smooth, mut skating_ok) = (0, 0, 0);
     for set in ["cmu-deepmimic", "bandai-namco"] {
         let (db, _) = build_database(&BuildOptions::new(&dir, set).unwrap()).unwrap();
+        let set_clips: Vec<String> = db
+            .steps
+            .iter()
+            .map(|s| s.clip.clone())
+            .collect::<std::collections::BTreeSet<_>>()
+            .into_iter()
+            .collect();
+        let p99 = real_frame_accel_p99(&dir, &set_clips).unwrap();
         for clip in CLIPS.iter().filter(|c| c.starts_with(set)) {
             let h = held_out(&dir, &db, clip, &ComposeOptions::default())
                 .unwrap_or_else(|e| panic!("{clip}: {e}"));
@@ -91,6 +101,11 @@ fn held_out_clips_land_on_their_footprints() {
             );
             join_ratios.push(h.join_accel / h.real_join_accel.max(0.01));
             skating_excess.push(h.skating - h.skating_real);
+            if h.join_accel > 0.0 {
+                joined += 1;
+                smooth += usize::from(h.join_accel <= 1.2 * p99);
+            }
+            skating_ok += usize::from(h.skating <= h.skating_real_span);
         }
     }
     // Regression guards on the medians, not the issue's targets (see the
@@ -107,6 +122,24 @@ fn held_out_clips_land_on_their_footprints() {
     }
     if k > 0.1 {
         failures.push(format!("median skating excess {k:.3} > 0.1"));
+    }
+    // The issue's two criteria, counted over these clips, as measured when
+    // this guard was set (`cargo run --release -p composer --example
+    // heldout` prints every clip): joins ≤ 1.2× the set's p99 on 18 of the
+    // 25 (every one has a join), skating ≤ the real clip's over the same
+    // span on 21.
+    eprintln!(
+        "joins ≤ 1.2× p99 on {smooth} of {joined}; skating ≤ real (same span) on {skating_ok}"
+    );
+    if smooth < 18 {
+        failures.push(format!(
+            "joins ≤ 1.2× p99 on {smooth} of {joined} clips (was 18)"
+        ));
+    }
+    if skating_ok < 21 {
+        failures.push(format!(
+            "skating ≤ real over the same span on {skating_ok} clips (was 21)"
+        ));
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
