@@ -130,7 +130,8 @@ pub struct ComposeOptions {
     /// stance). Without a limit, a blended support foot that slides
     /// through its whole stance (examples out of step) lost all but one
     /// frame of its plant and was never held: measured leave-one-clip-out
-    /// with the limit at 1/3 against none, clips with a one-frame plant
+    /// with the limit at 1/3 against the unlimited trimming before it,
+    /// clips with a one-frame plant
     /// inside the path 9 → 4 (the landings of one-foot jumps, and 49_02's
     /// hops, blended from other jumps), skating ≤ real 47 → 50 of 63
     /// clips, mean skating 0.331 → 0.322, joins ≤ 1.2× p99 47 of 59
