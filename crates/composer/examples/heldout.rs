@@ -20,8 +20,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)] // a measuring script
 
 use composer::compose::ComposeOptions;
-use composer::eval::{held_out, real_accel_p99, real_frame_accel_p99};
-use std::collections::BTreeSet;
+use composer::eval::{clips_of, held_out, real_accel_p99, real_frame_accel_p99};
 
 fn main() {
     let mut args: Vec<String> = std::env::args().skip(1).collect();
@@ -46,13 +45,7 @@ fn main() {
     for set in sets {
         let opts = step_db::build::BuildOptions::new(&dir, &set).unwrap();
         let (db, _) = step_db::build::build_database(&opts).unwrap();
-        let clips: Vec<String> = db
-            .steps
-            .iter()
-            .map(|s| s.clip.clone())
-            .collect::<BTreeSet<_>>()
-            .into_iter()
-            .collect();
+        let clips = clips_of(&db);
         let p99 = real_frame_accel_p99(&dir, &clips).unwrap();
         let p99_joints = real_accel_p99(&dir, &clips).unwrap();
         println!(

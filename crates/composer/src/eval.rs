@@ -67,9 +67,20 @@ pub fn read_metres(path: &std::path::Path) -> Result<Clip, String> {
 
 /// The footprints of a real clip: one per plant of either foot, in time order.
 pub fn footprints_of(clip: &Clip, feet: mocap_io::FootJoints) -> Vec<Footprint> {
-    plants_of(clip, feet)
+    to_footprints(&plants_of(clip, feet), clip.frame_time())
+}
+
+fn to_footprints(plants: &[Plant], frame_time: f64) -> Vec<Footprint> {
+    plants.iter().map(|p| p.to_footprint(frame_time)).collect()
+}
+
+/// The clips `db`'s steps come from (relative paths, sorted, each once).
+pub fn clips_of(db: &StepDatabase) -> Vec<String> {
+    db.steps
         .iter()
-        .map(|p| p.to_footprint(clip.frame_time()))
+        .map(|s| s.clip.clone())
+        .collect::<std::collections::BTreeSet<_>>()
+        .into_iter()
         .collect()
 }
 
@@ -147,10 +158,7 @@ pub fn held_out(
     let real = read_metres(&mocap_dir.join(clip_rel))?;
     let feet = db.feet;
     let plants = plants_of(&real, feet);
-    let footprints: Vec<Footprint> = plants
-        .iter()
-        .map(|p| p.to_footprint(real.frame_time()))
-        .collect();
+    let footprints = to_footprints(&plants, real.frame_time());
     let rest = without_clip(db, clip_rel);
     let bundle = Database::from_steps(rest)?;
     let composer = Composer::new(bundle).map_err(|e| e.to_string())?;

@@ -17,7 +17,7 @@
 
 mod common;
 
-use common::{in_ci, stepwise_in as stepwise, text, workspace_root};
+use common::{in_ci, joint_names, stepwise_in as stepwise, text, workspace_root};
 use glam::DVec3;
 use mocap_io::Clip;
 use mocap_io::fk::ClipPositions;
@@ -186,12 +186,7 @@ fn composed_bvh_and_glb_open_in_blender_with_the_same_motion() {
 }
 
 fn check_in_blender(bvh: &Path, glb: &Path, clip: &Clip, what: &str) {
-    let names: Vec<&str> = clip
-        .skeleton()
-        .joints()
-        .iter()
-        .map(|j| j.name.as_str())
-        .collect();
+    let names = joint_names(clip.skeleton());
     let frames = sample_frames(clip);
     let times: Vec<f64> = frames
         .iter()

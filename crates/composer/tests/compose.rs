@@ -11,7 +11,7 @@
 
 mod common;
 
-use common::{check_in_threejs, text};
+use common::{check_in_threejs, joint_names, text};
 use composer::compose::{ComposeJob, ComposeOptions, Composer, Composition};
 use composer::database::Database;
 use glam::DVec3;
@@ -93,14 +93,6 @@ fn compose_with(f: &[Footprint], composer: &Composer, options: ComposeOptions) -
 
 fn compose(f: &[Footprint], composer: &Composer) -> Composition {
     compose_with(f, composer, ComposeOptions::default())
-}
-
-fn joint_names(clip_skeleton: &mocap_io::Skeleton) -> Vec<String> {
-    clip_skeleton
-        .joints()
-        .iter()
-        .map(|j| j.name.clone())
-        .collect()
 }
 
 fn clip_is_finite(clip: &Clip) -> bool {

@@ -6,7 +6,7 @@
 //! when the guard was set. `cargo run --release -p composer --example heldout` prints the full table.
 
 use composer::compose::ComposeOptions;
-use composer::eval::{held_out, real_frame_accel_p99};
+use composer::eval::{clips_of, held_out, real_frame_accel_p99};
 use step_db::build::{BuildOptions, build_database};
 
 /// 21 cmu-deepmimic clips (walks, side steps, runs, turns, the walk → run
@@ -51,13 +51,7 @@ fn held_out_clips_land_on_their_footprints() {
     let (mut joined, mut smooth, mut skating_ok) = (0, 0, 0);
     for set in ["cmu-deepmimic", "bandai-namco"] {
         let (db, _) = build_database(&BuildOptions::new(&dir, set).unwrap()).unwrap();
-        let set_clips: Vec<String> = db
-            .steps
-            .iter()
-            .map(|s| s.clip.clone())
-            .collect::<std::collections::BTreeSet<_>>()
-            .into_iter()
-            .collect();
+        let set_clips = clips_of(&db);
         let p99 = real_frame_accel_p99(&dir, &set_clips).unwrap();
         for clip in CLIPS.iter().filter(|c| c.starts_with(set)) {
             let h = held_out(&dir, &db, clip, &ComposeOptions::default())

@@ -225,13 +225,7 @@ fn summary_has_the_database_and_the_limits() {
     let db = &s.composer.database;
     assert_eq!(v["set"], "cmu-deepmimic");
     assert_eq!(v["steps"], db.steps.steps.len());
-    let names: Vec<&str> = db
-        .steps
-        .skeleton
-        .joints()
-        .iter()
-        .map(|j| j.name.as_str())
-        .collect();
+    let names = common::joint_names(&db.steps.skeleton);
     assert_eq!(v["joints"], json!(names));
     let walk = db.patterns.global.walk.as_ref().unwrap();
     assert_eq!(v["patterns"]["walk"]["max"].as_f64().unwrap(), walk.max);

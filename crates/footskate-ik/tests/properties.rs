@@ -99,6 +99,23 @@ struct Motion {
     frames: usize,
 }
 
+impl Motion {
+    /// The fixed walk of the example-based tests (40 frames, 1 s period),
+    /// moving forward at `speed` m/s.
+    fn fixed(speed: f64) -> Motion {
+        Motion {
+            thigh: 0.45,
+            shank: 0.42,
+            speed,
+            period: 1.0,
+            swing: 0.3,
+            knee: 0.5,
+            phase: 0.0,
+            frames: 40,
+        }
+    }
+}
+
 fn motion() -> impl Strategy<Value = Motion> {
     (
         0.3f64..0.55,
@@ -399,16 +416,7 @@ proptest! {
 
 #[test]
 fn bad_constraints_are_errors_not_panics() {
-    let m = Motion {
-        thigh: 0.45,
-        shank: 0.42,
-        speed: 1.0,
-        period: 1.0,
-        swing: 0.3,
-        knee: 0.5,
-        phase: 0.0,
-        frames: 40,
-    };
+    let m = Motion::fixed(1.0);
     let (clip, feet) = clip_of(&m, false);
     let ok = PlantConstraint {
         foot: Side::Left,
@@ -497,16 +505,7 @@ fn bad_constraints_are_errors_not_panics() {
 
 #[test]
 fn length_change_is_off_by_default_and_bounded_when_on() {
-    let m = Motion {
-        thigh: 0.45,
-        shank: 0.42,
-        speed: 1.0,
-        period: 1.0,
-        swing: 0.3,
-        knee: 0.5,
-        phase: 0.0,
-        frames: 40,
-    };
+    let m = Motion::fixed(1.0);
     // Two feet planted 2.2 m apart: more than two legs can span.
     let (clip, feet) = clip_of(&m, true);
     let poses = WorldPoses::compute(&clip);
@@ -559,16 +558,7 @@ fn length_change_is_off_by_default_and_bounded_when_on() {
 /// ankle stays on its target in every case.
 #[test]
 fn pivot_tolerance_holds_small_turns_and_follows_large_ones() {
-    let m = Motion {
-        thigh: 0.45,
-        shank: 0.42,
-        speed: 0.0,
-        period: 1.0,
-        swing: 0.3,
-        knee: 0.5,
-        phase: 0.0,
-        frames: 40,
-    };
+    let m = Motion::fixed(0.0);
     let (clip, feet) = clip_of(&m, false);
     let poses = WorldPoses::compute(&clip);
     let legs = Legs::with_poses(clip.skeleton(), &feet, &poses).unwrap();

@@ -53,15 +53,7 @@ pub fn lift_swing(b: &BlendedStep, feet: &FootJoints) -> Result<Option<(Clip, f6
     if lifts.is_empty() {
         return Ok(None);
     }
-    let skeleton = b.clip.skeleton();
-    let joints = skeleton.joint_count();
-    let frames = b.clip.frame_count();
-    let mut translations = Vec::with_capacity(frames * joints);
-    let mut rotations = Vec::with_capacity(frames * joints);
-    for f in 0..frames {
-        translations.extend_from_slice(b.clip.frame_translations(f));
-        rotations.extend_from_slice(b.clip.frame_rotations(f));
-    }
+    let mut clip = b.clip.clone();
     let mut most: f64 = 0.0;
     for &(f, lift) in &lifts {
         let ankle = poses.position(f, leg.ankle);
@@ -84,7 +76,7 @@ pub fn lift_swing(b: &BlendedStep, feet: &FootJoints) -> Result<Option<(Clip, f6
         let solved = job
             .run()
             .map_err(|e| format!("swing clearance, frame {f}: {e}"))?;
-        let r = &mut rotations[f * joints..(f + 1) * joints];
+        let (_, r) = clip.frame_mut(f);
         r[leg.hip] = (r[leg.hip] * solved.start_correction).normalize();
         r[leg.knee] = (r[leg.knee] * solved.mid_correction).normalize();
         r[leg.ankle] = corrected_local_rotation(
@@ -94,13 +86,5 @@ pub fn lift_swing(b: &BlendedStep, feet: &FootJoints) -> Result<Option<(Clip, f6
         );
         most = most.max(solved.end_position.y - ankle.y);
     }
-    let clip = Clip::from_poses(
-        skeleton.clone(),
-        b.clip.frame_time(),
-        frames,
-        translations,
-        rotations,
-    )
-    .map_err(|e| e.to_string())?;
     Ok(Some((clip, most)))
 }

@@ -18,6 +18,11 @@ pub fn workspace_root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
+/// The joint names of `skeleton`, in order.
+pub fn joint_names(skeleton: &mocap_io::Skeleton) -> Vec<&str> {
+    skeleton.joints().iter().map(|j| j.name.as_str()).collect()
+}
+
 pub fn text(b: &[u8]) -> String {
     String::from_utf8_lossy(b).into_owned()
 }
@@ -81,12 +86,7 @@ pub fn check_in_threejs(bvh: &Path) -> Option<serde_json::Value> {
     let loaded = mocap_io::bvh::read_file(bvh)
         .unwrap_or_else(|e| panic!("{}: mocap_io cannot read it: {e}", bvh.display()));
     let clip = &loaded.clip;
-    let joints: Vec<&str> = clip
-        .skeleton()
-        .joints()
-        .iter()
-        .map(|j| j.name.as_str())
-        .collect();
+    let joints = joint_names(clip.skeleton());
     for name in &joints {
         assert!(
             !name.contains(','),
