@@ -11,9 +11,14 @@
 //! largest joint acceleration near a join (mm/frame²), that over
 //! the set's real 99th percentile of each frame's largest joint
 //! acceleration (`eval::real_frame_accel_p99`), the real clip's own around
-//! its touch-downs, and ours over it. Environment: `HELDOUT_WHERE=1` prints which
+//! its touch-downs, and ours over it, and the mean height of the planted
+//! feet's lowest sole point above their footprints over the planted frames,
+//! ours and the real clip's over its contacts (mm, `eval::plant_height`).
+//! Environment: `HELDOUT_WHERE=1` prints which
 //! joint and frame; `HELDOUT_DUMP=DIR` writes each composed clip and report;
 //! `HELDOUT_HALF_LIFE=S` overrides the join half-life (seconds);
+//! `HELDOUT_KEEP_SOURCE_HEIGHT=1` keeps the source's vertical foot motion in
+//! plants (`footskate_ik::PlantHeight::KeepSourceMotion`);
 //! `HELDOUT_SOLVER=NAME` blends with another solver (`blend::SOLVER_NAMES`);
 //! `HELDOUT_CLIPS=A,B` evaluates only the clips whose path contains `A` or `B`
 //! (the p99 is still over the whole set).
@@ -39,6 +44,9 @@ fn main() {
     if let Ok(name) = std::env::var("HELDOUT_SOLVER") {
         options.solver = name;
     }
+    if std::env::var_os("HELDOUT_KEEP_SOURCE_HEIGHT").is_some() {
+        options.footskate.plant_height = footskate_ik::PlantHeight::KeepSourceMotion;
+    }
     if let Ok(h) = std::env::var("HELDOUT_HALF_LIFE") {
         options.step_half_life_s = h.parse().expect("HELDOUT_HALF_LIFE in seconds");
     }
@@ -55,7 +63,7 @@ fn main() {
             p99_joints * 1000.0
         );
         println!(
-            "{:<44} {:>3} {:>7} {:>7} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6}  behaviours",
+            "{:<44} {:>3} {:>7} {:>7} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>5} {:>5}  behaviours",
             "clip",
             "fp",
             "mean mm",
@@ -69,7 +77,9 @@ fn main() {
             "join",
             "×p99",
             "TD",
-            "×TD"
+            "×TD",
+            "float",
+            "real"
         );
         let (mut sum_mean, mut n, mut worst_ratio, mut worst_max) = (0.0, 0, 0.0_f64, 0.0_f64);
         let (mut joined, mut smooth, mut skate_ok, mut skate_span_ok) = (0, 0, 0, 0);
@@ -91,7 +101,7 @@ fn main() {
                 Ok(h) => {
                     let ratio = h.join_accel / p99;
                     println!(
-                        "{:<44} {:>3} {:>7.3} {:>7.3} {:>6.2} {:>6.2} {:>6.3} {:>6.3} {:>6.3} {:>6.3} {:>6.1} {:>6.2} {:>6.1} {:>6.2}  {}",
+                        "{:<44} {:>3} {:>7.3} {:>7.3} {:>6.2} {:>6.2} {:>6.3} {:>6.3} {:>6.3} {:>6.3} {:>6.1} {:>6.2} {:>6.1} {:>6.2} {:>5.1} {:>5.1}  {}",
                         h.clip,
                         h.footprints,
                         h.mean_error_m * 1000.0,
@@ -106,6 +116,8 @@ fn main() {
                         ratio,
                         h.real_join_accel * 1000.0,
                         h.join_accel / h.real_join_accel.max(1e-9),
+                        h.plant_height_m * 1000.0,
+                        h.plant_height_real_m * 1000.0,
                         h.behaviours
                     );
                     if let Some(d) = std::env::var_os("HELDOUT_DUMP") {

@@ -103,6 +103,28 @@ fn window(tracks: &FootTracks, first: usize, last: usize) -> FootTracks {
     }
 }
 
+/// Mean height (m) of a foot's lowest sole point (ankle, toe and the
+/// joints and End Sites below the ankle, [`footskate_ik::LegChain::sole_height`])
+/// above the ground of its plant, over the planted frames of `plants`
+/// (foot, first frame, last frame, ground height); 0 without planted frames.
+pub fn plant_height(
+    clip: &Clip,
+    feet: &mocap_io::FootJoints,
+    plants: impl IntoIterator<Item = (mocap_io::Side, usize, usize, f64)>,
+) -> Result<f64, String> {
+    let poses = footskate_ik::leg::WorldPoses::compute(clip);
+    let legs =
+        footskate_ik::Legs::with_poses(clip.skeleton(), feet, &poses).map_err(|e| e.to_string())?;
+    let (mut sum, mut count) = (0.0, 0usize);
+    for (side, first, last, ground) in plants {
+        for f in first..=last.min(clip.frame_count().saturating_sub(1)) {
+            sum += legs.side(side).sole_height(&poses, f) - ground;
+            count += 1;
+        }
+    }
+    Ok(if count > 0 { sum / count as f64 } else { 0.0 })
+}
+
 /// Per-frame joint accelerations `|p(f+1) − 2p(f) + p(f−1)|` of every
 /// joint (m per frame²), frame-major from frame 1.
 pub fn accelerations(p: &ClipPositions, joints: usize) -> Vec<f64> {
@@ -141,6 +163,11 @@ pub struct HeldOut {
     pub real_join_accel: f64,
     /// Which joint, where.
     pub join_where: String,
+    /// Mean height of the planted feet's lowest sole point above their
+    /// footprints over the planted frames (m, [`plant_height`]).
+    pub plant_height_m: f64,
+    /// The same for the real clip, over its contacts.
+    pub plant_height_real_m: f64,
     pub unplanted: usize,
     pub report: Report,
     #[serde(skip)]
@@ -274,6 +301,21 @@ pub fn held_out(
             }
         }
     }
+    let plant_height_m = plant_height(
+        &c.clip,
+        &feet,
+        r.footprints.iter().filter_map(|f| {
+            let [a, b] = f.planted_frames?;
+            Some((f.foot, a, b, f.position[1]))
+        }),
+    )?;
+    let plant_height_real_m = plant_height(
+        &real,
+        &feet,
+        plants
+            .iter()
+            .map(|p| (p.foot, p.frames.start, p.frames.end, p.position.y)),
+    )?;
     let mut labels: Vec<&str> = r.steps.iter().map(|s| s.behaviour.as_str()).collect();
     labels.dedup();
     Ok(HeldOut {
@@ -293,6 +335,8 @@ pub fn held_out(
         join_accel,
         join_where,
         real_join_accel,
+        plant_height_m,
+        plant_height_real_m,
         unplanted,
         report: c.report,
         composed: c.clip,

@@ -338,9 +338,11 @@ fn stairs_are_adapted_and_the_character_stands_on_the_upper_level() {
         rises >= 3,
         "only {rises} steps change height by {threshold} m"
     );
-    // The character stands on the top: every planted frame of the
-    // footprints at the top height has its ankle at the standing pose's
-    // ankle height above them.
+    // The character stands on the top: over the planted frames of the
+    // footprints at the top height the ankle is at the standing pose's
+    // ankle height above them (median) and the foot's lowest sole point on
+    // them (mean height; a rolling foot's ankle dips below the standing
+    // height at heel strike and toe-off while its heel or toe is down).
     let top = f
         .iter()
         .map(|x| x.position[1])
@@ -357,25 +359,34 @@ fn stairs_are_adapted_and_the_character_stands_on_the_upper_level() {
             .map(|t| ankle(&p, &s.composer, t, fr.foot).y - fr.position[1])
             .collect();
         let med = median(heights.clone());
-        let low = heights.iter().copied().fold(f64::INFINITY, f64::min);
+        let sole = composer::eval::plant_height(
+            &c.clip,
+            &s.composer.candidates.rig().feet,
+            [(fr.foot, a, b, fr.position[1])],
+        )
+        .unwrap();
         println!(
-            "footprint {:>2} (y {:.2} m) frames {a}–{b}: ankle above it median {:.1} mm, lowest {:.1} mm; standing {:.1} mm",
+            "footprint {:>2} (y {:.2} m) frames {a}–{b}: ankle above it median {:.1} mm, lowest sole point {:.1} mm above it on average; standing ankle {:.1} mm",
             fr.index,
             fr.position[1],
             med * 1000.0,
-            low * 1000.0,
+            sole * 1000.0,
             stand[side] * 1000.0
         );
-        for (d, what) in [(med, "median"), (low, "lowest")] {
-            worst = worst.max((d - stand[side]).abs());
-            assert!(
-                (d - stand[side]).abs() <= 0.02,
-                "footprint {}: {what} planted ankle height {:.1} mm above it, standing pose {:.1} mm",
-                fr.index,
-                d * 1000.0,
-                stand[side] * 1000.0
-            );
-        }
+        worst = worst.max((med - stand[side]).abs());
+        assert!(
+            (med - stand[side]).abs() <= 0.02,
+            "footprint {}: median planted ankle height {:.1} mm above it, standing pose {:.1} mm",
+            fr.index,
+            med * 1000.0,
+            stand[side] * 1000.0
+        );
+        assert!(
+            (-0.001..=0.02).contains(&sole),
+            "footprint {}: lowest sole point {:.1} mm above it on average",
+            fr.index,
+            sole * 1000.0
+        );
         count += 1;
     }
     assert!(count >= 3, "{count} footprints on the top");

@@ -93,6 +93,18 @@ fn held_out_clips_land_on_their_footprints() {
                 h.mean_drift_mm <= 1.0,
                 format!("drift {:.3} mm/frame", h.mean_drift_mm),
             );
+            // Planted feet stand on the ground: the lowest sole point is on
+            // average at most 15 mm above the footprint over the planted
+            // frames (these clips: at most 11 mm, the real clips' own
+            // contacts up to 24 mm; 62 mm when plants kept the blend's
+            // vertical motion).
+            check(
+                h.plant_height_m <= 0.015,
+                format!(
+                    "planted feet {:.1} mm above their footprints",
+                    h.plant_height_m * 1e3
+                ),
+            );
             join_ratios.push(h.join_accel / h.real_join_accel.max(0.01));
             skating_excess.push(h.skating - h.skating_real);
             if h.join_accel > 0.0 {
@@ -119,15 +131,15 @@ fn held_out_clips_land_on_their_footprints() {
     }
     // The two criteria, counted over these clips, as measured when
     // this guard was set (`cargo run --release -p composer --example
-    // heldout` prints every clip): joins ≤ 1.2× the set's p99 on 18 of the
+    // heldout` prints every clip): joins ≤ 1.2× the set's p99 on 19 of the
     // 25 (every one has a join), skating ≤ the real clip's over the same
     // span on 21.
     eprintln!(
         "joins ≤ 1.2× p99 on {smooth} of {joined}; skating ≤ real (same span) on {skating_ok}"
     );
-    if smooth < 18 {
+    if smooth < 19 {
         failures.push(format!(
-            "joins ≤ 1.2× p99 on {smooth} of {joined} clips (was 18)"
+            "joins ≤ 1.2× p99 on {smooth} of {joined} clips (was 19)"
         ));
     }
     if skating_ok < 21 {

@@ -5,11 +5,29 @@
 //! clip with a residual per constraint. Steps:
 //!
 //! 1. **Targets.** At every planted frame the ankle's target is the
-//!    constraint's `x, z` and the source ankle's height above the plant's
-//!    ground, moved to the constraint's ground: `y = ankle_y(f) −
-//!    ground_source + position.y`, with `ground_source` the lowest sole point
-//!    of that foot over the plant. Heel strike and toe-off keep their vertical
-//!    motion; only horizontal sliding is removed. The foot is turned about
+//!    constraint's `x, z`. Its height, by default
+//!    ([`PlantHeight::KeepSourceMotion`]), is the source ankle's height
+//!    above the plant's ground moved to the constraint's ground: `y =
+//!    ankle_y(f) − ground_source + position.y`, with `ground_source` the
+//!    lowest sole point of that foot over the plant (ankle, toe, joints and
+//!    End Sites below the ankle). Heel strike and toe-off keep their
+//!    vertical motion; only horizontal sliding is removed — right for
+//!    captured motion. Synthesised motion may sink through its stance (the
+//!    composer's blended steps: over held-out compositions the source sole's
+//!    lowest point in a plant is a median 27 mm below where it lands), which
+//!    that rule turns into a foot landing high and sinking;
+//!    [`PlantHeight::OnGround`] adds a per-frame settling `ground_source −
+//!    sole_y(f) ≤ 0` that puts the lowest sole point on the ground at every
+//!    planted frame, so the foot rolls about its heel and toe and no longer
+//!    slides vertically. The settling comes in over the plant's first
+//!    `settle_s` (a landing settles onto the ground instead of being pulled
+//!    down before it touches; a plant at the clip's first frame has no
+//!    landing) and fades out over `lift_release_s` after it, while the
+//!    constant part is spread over the swing as in step 5, so a swinging
+//!    foot keeps its clearance above the source's own ground (measured on
+//!    the held-out compositions: mid-swing clearance 48 mm when the whole
+//!    per-frame offset is spread instead, 68 mm with the split, 70 mm in the
+//!    real clips). The foot is turned about
 //!    the vertical to the constraint's heading — or, with
 //!    `pivot_tolerance_deg = Some(t)`, held there while the source foot
 //!    stays within ±t of it and turned with the source beyond: a foot that
@@ -43,6 +61,9 @@
 //!    source ankle's world position, so a lowered root does not drag a
 //!    swinging foot into the floor. Frames with no offset, no foot rotation
 //!    and no root offset keep their values.
+//!    Height offsets spreading into a swing never push the foot's lowest
+//!    sole point below the ground of the nearer plant, or below the
+//!    source's when that is lower.
 //! 6. **Solve.** Per frame and leg: two-bone IK to the target (pole from the
 //!    input pose), then the ankle's local rotation that gives the foot its
 //!    source world orientation turned by the blended correction
@@ -101,6 +122,37 @@ pub struct CleanupOptions {
     /// turning back all at once after the plant.
     #[serde(default)]
     pub pivot_tolerance_deg: Option<f64>,
+    /// How a planted foot's height is set (see [`PlantHeight`]).
+    #[serde(default)]
+    pub plant_height: PlantHeight,
+    /// With [`PlantHeight::OnGround`], seconds over which a landing foot
+    /// settles from the plant's constant height offset onto the ground,
+    /// from the plant's first frame on (0: on the ground at once).
+    #[serde(default = "default_settle_s")]
+    pub settle_s: f64,
+}
+
+fn default_settle_s() -> f64 {
+    0.07
+}
+
+/// How a planted ankle's height target is set.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum PlantHeight {
+    /// The source ankle's height, moved so that the foot's lowest sole point
+    /// over the whole plant is on the constraint's ground: the source's
+    /// vertical motion during the plant is kept (a foot that sinks through
+    /// its stance in the source lands high and sinks in the result). Right
+    /// for captured motion, whose vertical foot motion is real: the default.
+    #[default]
+    KeepSourceMotion,
+    /// At every planted frame the foot's lowest sole point is on the
+    /// constraint's ground: the foot keeps its shape (the ankle's height
+    /// above its lowest point, so heel strike and toe-off roll about the
+    /// heel and the toe) but not the source's vertical sliding: for
+    /// synthesised motion whose feet sink through their stance (the
+    /// composer's blended steps).
+    OnGround,
 }
 
 impl Default for CleanupOptions {
@@ -113,6 +165,8 @@ impl Default for CleanupOptions {
             max_length_change: 0.0,
             toe_slide_m_s: Some(0.4),
             pivot_tolerance_deg: None,
+            plant_height: PlantHeight::KeepSourceMotion,
+            settle_s: default_settle_s(),
         }
     }
 }
@@ -221,6 +275,7 @@ impl CleanupOptions {
             self.root_smoothing_s >= 0.0,
             "≥ 0",
         )?;
+        check("settle_s", self.settle_s, self.settle_s >= 0.0, "≥ 0")?;
         check(
             "max_length_change",
             self.max_length_change,
@@ -263,6 +318,11 @@ struct LegPlan {
     /// Heel-lift lag: how much lower the ankle is than the source's (m,
     /// blended over the lift window).
     lift: Vec<f64>,
+    /// Settling ([`PlantHeight::OnGround`]): how much lower the ankle
+    /// target is than the plant's constant height offset puts it, so that
+    /// the lowest sole point is on the ground (m, ≤ 0; blended over the
+    /// lift window).
+    settle: Vec<f64>,
     /// Thigh and shank length scale.
     scale: Vec<f64>,
 }
@@ -444,6 +504,60 @@ fn blend_out_offsets(planted: &[Option<usize>], values: &mut [DVec3], window: us
     }
 }
 
+/// Limits the fading height offsets of a swinging foot (frames between
+/// plants, where [`blend_out_offsets`] spreads a plant's correction) so that
+/// they never push its lowest sole point below the ground of the nearer
+/// plant: a plant pulled down by a few centimetres lowers the frames before
+/// and after it, whose source foot may already be at ground level. A source
+/// that is below the ground by itself is left as it is (the offset is only
+/// reduced, never turned into a lift).
+fn keep_above_ground(
+    leg: &LegChain,
+    poses: &WorldPoses,
+    constraints: &[PlantConstraint],
+    plan: &mut LegPlan,
+) {
+    let n = plan.planted.len();
+    let mut last = None;
+    let previous: Vec<Option<(usize, f64)>> = plan
+        .planted
+        .iter()
+        .enumerate()
+        .map(|(f, p)| {
+            if let Some(ci) = p {
+                last = Some((f, constraints[*ci].position.y));
+            }
+            last
+        })
+        .collect();
+    let mut next = None;
+    for f in (0..n).rev() {
+        if let Some(ci) = plan.planted[f] {
+            next = Some((f, constraints[ci].position.y));
+            continue;
+        }
+        if plan.offset[f].y >= 0.0 {
+            continue;
+        }
+        let ground = match (previous[f], next) {
+            (Some((a, ga)), Some((b, gb))) => {
+                if f - a <= b - f {
+                    ga
+                } else {
+                    gb
+                }
+            }
+            (Some((_, g)), None) | (None, Some((_, g))) => g,
+            (None, None) => continue,
+        };
+        let sole = leg.sole_height(poses, f);
+        let floor = (ground - sole).min(0.0);
+        if plan.offset[f].y < floor {
+            plan.offset[f].y = floor;
+        }
+    }
+}
+
 /// The point nearest `p` inside every ball `(centre, radius)` (at most two);
 /// when two balls do not intersect, the point that violates both equally.
 fn project(p: DVec3, balls: &[(DVec3, f64)]) -> DVec3 {
@@ -557,6 +671,7 @@ impl KovarCleaner {
             yaw: vec![DQuat::IDENTITY; n],
             pitch: vec![DQuat::IDENTITY; n],
             lift: vec![0.0; n],
+            settle: vec![0.0; n],
             scale: vec![1.0; n],
         };
         for f in 0..n {
@@ -600,9 +715,14 @@ impl KovarCleaner {
                 previous = Some((length * pitch.cos(), pitch));
                 let lift = length * (pitch.sin() - pitch_source.sin());
                 plan.planted[f] = Some(ci);
+                let settle = match self.options.plant_height {
+                    PlantHeight::KeepSourceMotion => 0.0,
+                    PlantHeight::OnGround => ground - leg.sole_height(poses, f),
+                };
+                plan.settle[f] = settle;
                 plan.target[f] = DVec3::new(
                     c.position.x,
-                    a.y + lift - ground + c.position.y,
+                    a.y + lift - ground + c.position.y + settle,
                     c.position.z,
                 );
                 plan.lift[f] = lift;
@@ -714,7 +834,33 @@ impl FootskateCleaner for KovarCleaner {
                         - DVec3::new(0.0, plan.lift[f], 0.0);
                 }
             }
+            // The constant part of the height offset is spread like the
+            // horizontal one; the settling only over the lift window.
+            for (o, s) in plan.offset.iter_mut().zip(&plan.settle) {
+                o.y -= s;
+            }
             blend_out_offsets(&plan.planted, &mut plan.offset, window);
+            // A landing settles onto the ground over its first frames
+            // instead of being pulled down before it touches.
+            let settle_frames = frames_for(self.options.settle_s, dt);
+            // (A plant cut by the clip's start has no landing.)
+            for (first, last) in runs(&plan.planted).into_iter().filter(|r| r.0 > 0) {
+                for i in 0..settle_frames.min(last - first + 1) {
+                    plan.settle[first + i] *=
+                        smoothstep((i + 1) as f64 / (settle_frames + 1) as f64);
+                }
+            }
+            blend_out(
+                &plan.planted,
+                &mut plan.settle,
+                lift_window,
+                0.0,
+                |a, b, t| a + (b - a) * t,
+            );
+            for (o, s) in plan.offset.iter_mut().zip(&plan.settle) {
+                o.y += s;
+            }
+            keep_above_ground(leg, &poses, constraints, plan);
             blend_out(&plan.planted, &mut plan.yaw, window, DQuat::IDENTITY, slerp);
             blend_out(
                 &plan.planted,

@@ -78,6 +78,7 @@ pub mod metrics;
 
 pub use cleanup::{
     Cleaned, CleanupError, CleanupOptions, ConstraintResidual, FootskateCleaner, KovarCleaner,
+    PlantHeight,
 };
 pub use constraint::{ConstraintError, PlantConstraint};
 pub use ik::{IkError, JointTransform, TwoBoneIkJob, TwoBoneIkOutput};

@@ -6,7 +6,7 @@
 use footskate_ik::metrics::{FootTracks, plant_drift};
 use footskate_ik::{
     CleanupOptions, FootskateCleaner, JointTransform, KovarCleaner, Legs, PlantConstraint,
-    TwoBoneIkJob, leg::WorldPoses,
+    PlantHeight, TwoBoneIkJob, leg::WorldPoses,
 };
 use glam::{DQuat, DVec3};
 use mocap_io::fk::ClipPositions;
@@ -372,7 +372,13 @@ proptest! {
             constraint_near(&poses, &legs, Side::Right, (a0 + a1) / 2, a1 + 3, (shift.1, shift.0), -turn),
             constraint_near(&poses, &legs, Side::Left, b0.max(a1 + 2), b1.max(a1 + 2), (0.0, 0.0), 0.0),
         ];
-        let cleaner = KovarCleaner::default();
+        for on_ground in [false, true] {
+        let cleaner = KovarCleaner::new(CleanupOptions {
+            plant_height: if on_ground { PlantHeight::OnGround } else { PlantHeight::KeepSourceMotion },
+            // (Exactly on the ground from each plant's first frame.)
+            settle_s: 0.0,
+            ..CleanupOptions::default()
+        });
         let cleaned = cleaner.clean(&clip, &feet, &constraints).unwrap();
         let tracks = FootTracks::from_clip(&cleaned.clip, &feet).unwrap();
         for (c, r) in constraints.iter().zip(&cleaned.residuals) {
@@ -383,6 +389,30 @@ proptest! {
             let drift = plant_drift(tracks.foot(c.foot), c.first_frame, c.last_frame).unwrap();
             prop_assert!(drift.max < 1e-3, "drift {drift:?} mm/frame");
         }
+        // Planted feet never go below their ground, and with `OnGround`
+        // stand on it (the lowest sole point at the constraint's height at
+        // every planted frame); between plants the
+        // fading corrections never push a foot lower than the ground or its
+        // source sole, whichever is lower.
+        let cleaned_poses = WorldPoses::compute(&cleaned.clip);
+        let sole = |p: &WorldPoses, side: Side, f: usize| legs.side(side).sole_height(p, f);
+        for side in [Side::Left, Side::Right] {
+            let mine: Vec<&PlantConstraint> = constraints.iter().filter(|c| c.foot == side).collect();
+            for f in 0..n {
+                let h = sole(&cleaned_poses, side, f);
+                match mine.iter().find(|c| (c.first_frame..=c.last_frame).contains(&f)) {
+                    Some(c) if on_ground => prop_assert!((h - c.position.y).abs() < 1e-4,
+                        "{side:?} sole {h} m at planted frame {f}, ground {} m", c.position.y),
+                    Some(c) => prop_assert!(h > c.position.y - 1e-4,
+                        "{side:?} sole {h} m at planted frame {f}, below {} m", c.position.y),
+                    None => {
+                        let ground = mine.iter().map(|c| c.position.y).fold(f64::INFINITY, f64::min);
+                        let floor = ground.min(sole(&poses, side, f));
+                        prop_assert!(h > floor - 1e-4, "{side:?} sole {h} m at frame {f}, below {floor} m");
+                    }
+                }
+            }
+        }
         let (before, after) = (bone_lengths(&clip), bone_lengths(&cleaned.clip));
         let worst = before.iter().zip(&after).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
         prop_assert!(worst < 1e-6, "a bone changed length by {worst} m");
@@ -390,6 +420,7 @@ proptest! {
         let again = cleaner.clean(&cleaned.clip, &feet, &constraints).unwrap();
         let change = max_position_difference(&cleaned.clip, &again.clip);
         prop_assert!(change < 1e-6, "cleaning twice moved a joint by {change} m");
+        }
     }
 
     /// Constraints that already hold (each frame's own foot position and

@@ -154,6 +154,14 @@ pub struct ComposeOptions {
     /// clips with a join, 63 in all): blend_s 0.15 / 0.25 / 0.35 / 0.5 /
     /// 0.75 s gave joins ≤ 1.2× p99 on 42 / 44 / 44 / 46 / 46 clips and
     /// skating no worse than the real clip on 43 / 48 / 51 / 52 / 53.
+    /// Planted feet are put on the ground (`PlantHeight::OnGround`): the
+    /// blended steps' feet sink through their stance (their lowest sole
+    /// point in a plant is a median 27 mm below where they land), which
+    /// the cleanup's default keeps as motion, floating the plant. Measured
+    /// on the same 63 clips: mean height of the lowest sole point above the
+    /// footprint over planted frames 3–62 mm (the real clips' contacts
+    /// 3–24 mm) → 0–12 mm; skating ≤ real 50 → 51, over the same span
+    /// 54 → 55; joins ≤ 1.2× p99 47 → 49.
     pub footskate: footskate_ik::CleanupOptions,
 }
 
@@ -176,6 +184,7 @@ impl Default for ComposeOptions {
             swing_clearance: true,
             footskate: footskate_ik::CleanupOptions {
                 blend_s: 0.5,
+                plant_height: footskate_ik::PlantHeight::OnGround,
                 ..footskate_ik::CleanupOptions::default()
             },
         }
