@@ -147,7 +147,7 @@ pub enum PlantHeight {
     #[default]
     KeepSourceMotion,
     /// At every planted frame the foot's lowest sole point is on the
-    /// constraint's ground: the foot keeps its shape (the ankle's height
+    /// constraint's ground (after a landing's first `settle_s`): the foot keeps its shape (the ankle's height
     /// above its lowest point, so heel strike and toe-off roll about the
     /// heel and the toe) but not the source's vertical sliding: for
     /// synthesised motion whose feet sink through their stance (the
@@ -692,6 +692,7 @@ impl KovarCleaner {
                 .map(|f| leg.sole_height(poses, f))
                 .fold(f64::INFINITY, f64::min);
             let slide = self.options.toe_slide_m_s.map(|v| v * clip.frame_time());
+            let settle_frames = frames_for(self.options.settle_s, clip.frame_time());
             // (horizontal ankle → toe distance, pitch) of the previous frame.
             let mut previous: Option<(f64, f64)> = None;
             let mut pivot_heading = c.heading_deg;
@@ -715,9 +716,18 @@ impl KovarCleaner {
                 previous = Some((length * pitch.cos(), pitch));
                 let lift = length * (pitch.sin() - pitch_source.sin());
                 plan.planted[f] = Some(ci);
+                // A landing settles onto the ground over the plant's first
+                // frames instead of being pulled down before it touches (a
+                // plant at the clip's first frame has no landing).
+                let settle_in = match f - c.first_frame {
+                    i if c.first_frame > 0 && i < settle_frames => {
+                        smoothstep((i + 1) as f64 / (settle_frames + 1) as f64)
+                    }
+                    _ => 1.0,
+                };
                 let settle = match self.options.plant_height {
                     PlantHeight::KeepSourceMotion => 0.0,
-                    PlantHeight::OnGround => ground - leg.sole_height(poses, f),
+                    PlantHeight::OnGround => (ground - leg.sole_height(poses, f)) * settle_in,
                 };
                 plan.settle[f] = settle;
                 plan.target[f] = DVec3::new(
@@ -840,16 +850,6 @@ impl FootskateCleaner for KovarCleaner {
                 o.y -= s;
             }
             blend_out_offsets(&plan.planted, &mut plan.offset, window);
-            // A landing settles onto the ground over its first frames
-            // instead of being pulled down before it touches.
-            let settle_frames = frames_for(self.options.settle_s, dt);
-            // (A plant cut by the clip's start has no landing.)
-            for (first, last) in runs(&plan.planted).into_iter().filter(|r| r.0 > 0) {
-                for i in 0..settle_frames.min(last - first + 1) {
-                    plan.settle[first + i] *=
-                        smoothstep((i + 1) as f64 / (settle_frames + 1) as f64);
-                }
-            }
             blend_out(
                 &plan.planted,
                 &mut plan.settle,

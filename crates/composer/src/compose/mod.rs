@@ -161,7 +161,7 @@ pub struct ComposeOptions {
     /// on the same 63 clips: mean height of the lowest sole point above the
     /// footprint over planted frames 3–62 mm (the real clips' contacts
     /// 3–24 mm) → 0–12 mm; skating ≤ real 50 → 51, over the same span
-    /// 54 → 55; joins ≤ 1.2× p99 47 → 49.
+    /// 54 → 55; joins ≤ 1.2× p99 47 → 48.
     pub footskate: footskate_ik::CleanupOptions,
 }
 
