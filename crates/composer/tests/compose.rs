@@ -1062,3 +1062,59 @@ fn plants_are_released_early_by_at_most_their_limit() {
     let err = bad.validate().unwrap_err().to_string();
     assert!(err.contains("plant_trim_max_share"), "{err}");
 }
+
+/// After a two-feet landing (or a hop) the foot that steps next stood on
+/// its footprint for a few frames in the capture; examples that lift their
+/// action foot at once gave it a one-frame plant. With
+/// `landing_stance_s` the step blends examples that start standing.
+#[test]
+fn a_foot_that_has_just_landed_stands_before_it_steps_again() {
+    let Some(s) = shared() else { return };
+    // Planted frames of every footprint the next step leaves right after
+    // the step that landed on it.
+    let stances = |options: ComposeOptions, name: &str| -> Vec<(usize, usize)> {
+        let file = example(name);
+        let c = compose_with(&file.footprints, &s.composer, options);
+        let steps = &c.report.steps;
+        steps
+            .windows(2)
+            .filter_map(|w| {
+                let (prev, next) = (&w[0], &w[1]);
+                let start = next.start;
+                (prev.footprint == start || prev.also == Some(start)).then(|| {
+                    let [a, b] = c.report.footprints[start].planted_frames.unwrap_or([1, 0]);
+                    (start, (b + 1).saturating_sub(a))
+                })
+            })
+            .collect()
+    };
+    let mut longer = 0;
+    for name in [
+        "jump-one-foot.json",
+        "jump-two-feet.json",
+        "hop.json",
+        "mixed.json",
+    ] {
+        let on = stances(ComposeOptions::default(), name);
+        let off = stances(
+            ComposeOptions {
+                landing_stance_s: 0.0,
+                ..ComposeOptions::default()
+            },
+            name,
+        );
+        println!("{name}: (footprint, planted frames) with {on:?}, without {off:?}");
+        assert_eq!(on.len(), off.len());
+        for ((fp, with), (_, without)) in on.iter().zip(&off) {
+            assert!(
+                with >= without,
+                "{name}: footprint {fp} stands {with} frames, {without} without"
+            );
+            longer += usize::from(with > without);
+        }
+    }
+    assert!(
+        longer > 0,
+        "no landing stands longer: the test shows nothing"
+    );
+}

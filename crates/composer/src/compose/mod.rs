@@ -138,6 +138,22 @@ pub struct ComposeOptions {
     /// either way; keeping at least 1/2, or never trimming: 49 and 49
     /// clips (joins 47 and 46).
     pub plant_trim_max_share: f64,
+    /// A step whose action foot has just landed (the previous step put it
+    /// on this step's start footprint: after a two-feet landing, or a hop)
+    /// blends only examples whose action foot also stands for at least
+    /// this long at their start, when its pool has at least four of them;
+    /// otherwise its examples lift that foot at once (running steps start
+    /// at the action foot's lift-off, walking ones after a short double
+    /// support) and the landing foot stands for a frame. 0 turns it off.
+    /// At least eight, not four (one blend polygon): measured
+    /// leave-one-clip-out, 127_25's walk after its one-foot jump (37 such
+    /// examples) skating 0.267 → 0.180 (real 0.232), join 2.10 → 1.22×
+    /// p99, nothing else changed; with four, 127_27's run after its
+    /// landing was blended from the only four running examples that start
+    /// standing (starts from standing) and got worse (skating 0.316 →
+    /// 0.431, join 0.94 → 1.46×). examples/jump-two-feet.json: the foot
+    /// stepping on after the landing stands 20 frames instead of 8.
+    pub landing_stance_s: f64,
     /// Height change (m) from which a non-stair step is adapted (`None`:
     /// the stair threshold of the database's patterns, 0.10 m on the
     /// shared data; smaller changes are left to the footskate stage).
@@ -181,6 +197,7 @@ impl Default for ComposeOptions {
             stair_min_m: None,
             plant_speed_m_s: 1.2,
             plant_trim_max_share: 1.0 / 3.0,
+            landing_stance_s: 0.1,
             swing_clearance: true,
             footskate: footskate_ik::CleanupOptions {
                 blend_s: 0.5,
@@ -210,6 +227,12 @@ impl ComposeOptions {
         if !((0.25..=1.0).contains(&lo) && (1.0..=4.0).contains(&hi)) {
             return Err(bad(format!(
                 "time_scale = ({lo}, {hi}) must satisfy 0.25 ≤ lo ≤ 1 ≤ hi ≤ 4"
+            )));
+        }
+        if !(self.landing_stance_s.is_finite() && (0.0..=1.0).contains(&self.landing_stance_s)) {
+            return Err(bad(format!(
+                "landing_stance_s = {} must be in 0–1 s",
+                self.landing_stance_s
             )));
         }
         if !(0.0..=1.0).contains(&self.plant_trim_max_share) {
@@ -452,8 +475,15 @@ impl ComposeJob<'_> {
         let mut timed: Vec<Timed> = Vec::with_capacity(steps.len());
         let mut notes: Vec<String> = Vec::new();
         let mut step_reports: Vec<StepReport> = Vec::with_capacity(steps.len());
+        // Examples that start standing on their action foot, for steps
+        // after a two-feet landing (built on first use).
+        let landing_stance = self.options.landing_stance_s;
+        let mut landed_candidates: Option<CandidateSet> = None;
+        let mut landed_on: [Option<usize>; 2] = [None, None];
         for s in &steps {
             let support = &f[s.support];
+            let after_landing = landing_stance > 0.0 && landed_on.contains(&Some(s.start));
+            landed_on = [Some(s.end), s.also];
             let rise = f[s.end].position[1] - support.position[1];
             let mut label = s.label;
             let mut adapted = false;
@@ -475,12 +505,28 @@ impl ComposeJob<'_> {
             let mut result = None;
             let mut first_error = None;
             for &l in std::iter::once(&label).chain(substitutes(label)) {
+                let mut candidates = &comp.candidates;
+                if after_landing {
+                    let landed = landed_candidates.get_or_insert_with(|| {
+                        comp.candidates.filtered(|st| {
+                            let k =
+                                (landing_stance / st.motion.frame_time).round().max(1.0) as usize;
+                            (0..k).all(|fr| st.contacts.in_contact(st.action, fr))
+                        })
+                    });
+                    let enough = landed
+                        .pool(l, s.action, self.options.blend.labels)
+                        .is_ok_and(|p| p.len() >= 8);
+                    if enough {
+                        candidates = landed;
+                    }
+                }
                 let mut job = BlendJob::new(
                     TargetStep {
                         behaviour: l,
                         ..target
                     },
-                    &comp.candidates,
+                    candidates,
                 );
                 job.options = self.options.blend;
                 match job.run(solver.as_ref()) {
