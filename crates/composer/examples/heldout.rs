@@ -13,7 +13,9 @@
 //! acceleration (`eval::real_frame_accel_p99`), the real clip's own around
 //! its touch-downs, and ours over it, and the mean height of the planted
 //! feet's lowest sole point above their footprints over the planted frames,
-//! ours and the real clip's over its contacts (mm, `eval::plant_height`).
+//! ours and the real clip's over its contacts (mm, `eval::plant_height`),
+//! and how deep a swinging foot goes below the ground, ours and the real
+//! clip's (`sink`, mm, `eval::swing_penetration`).
 //! Environment: `HELDOUT_WHERE=1` prints which
 //! joint and frame; `HELDOUT_DUMP=DIR` writes each composed clip and report;
 //! `HELDOUT_HALF_LIFE=S` overrides the join half-life (seconds);
@@ -63,7 +65,7 @@ fn main() {
             p99_joints * 1000.0
         );
         println!(
-            "{:<44} {:>3} {:>7} {:>7} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>5} {:>5}  behaviours",
+            "{:<44} {:>3} {:>7} {:>7} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>5} {:>5} {:>5} {:>5}  behaviours",
             "clip",
             "fp",
             "mean mm",
@@ -79,6 +81,8 @@ fn main() {
             "TD",
             "×TD",
             "float",
+            "real",
+            "sink",
             "real"
         );
         let (mut sum_mean, mut n, mut worst_ratio, mut worst_max) = (0.0, 0, 0.0_f64, 0.0_f64);
@@ -101,7 +105,7 @@ fn main() {
                 Ok(h) => {
                     let ratio = h.join_accel / p99;
                     println!(
-                        "{:<44} {:>3} {:>7.3} {:>7.3} {:>6.2} {:>6.2} {:>6.3} {:>6.3} {:>6.3} {:>6.3} {:>6.1} {:>6.2} {:>6.1} {:>6.2} {:>5.1} {:>5.1}  {}",
+                        "{:<44} {:>3} {:>7.3} {:>7.3} {:>6.2} {:>6.2} {:>6.3} {:>6.3} {:>6.3} {:>6.3} {:>6.1} {:>6.2} {:>6.1} {:>6.2} {:>5.1} {:>5.1} {:>5.1} {:>5.1}  {}",
                         h.clip,
                         h.footprints,
                         h.mean_error_m * 1000.0,
@@ -118,6 +122,8 @@ fn main() {
                         h.join_accel / h.real_join_accel.max(1e-9),
                         h.plant_height_m * 1000.0,
                         h.plant_height_real_m * 1000.0,
+                        h.swing_below_m * 1000.0,
+                        h.swing_below_real_m * 1000.0,
                         h.behaviours
                     );
                     if let Some(d) = std::env::var_os("HELDOUT_DUMP") {

@@ -125,6 +125,41 @@ pub fn plant_height(
     Ok(if count > 0 { sum / count as f64 } else { 0.0 })
 }
 
+/// The deepest (m) a foot's lowest sole point goes below the ground while
+/// it swings: over the frames outside its plants in `plants` (foot, first
+/// frame, last frame, ground height), against the ground of the plant of
+/// that foot nearest in time; 0 when it never goes below.
+pub fn swing_penetration(
+    clip: &Clip,
+    feet: &mocap_io::FootJoints,
+    plants: &[(mocap_io::Side, usize, usize, f64)],
+) -> Result<f64, String> {
+    let poses = footskate_ik::leg::WorldPoses::compute(clip);
+    let legs =
+        footskate_ik::Legs::with_poses(clip.skeleton(), feet, &poses).map_err(|e| e.to_string())?;
+    let mut deepest: f64 = 0.0;
+    for side in [mocap_io::Side::Left, mocap_io::Side::Right] {
+        let mine: Vec<_> = plants.iter().filter(|p| p.0 == side).collect();
+        for f in 0..clip.frame_count() {
+            let distance = |p: &&&(mocap_io::Side, usize, usize, f64)| {
+                if f < p.1 {
+                    p.1 - f
+                } else {
+                    f.saturating_sub(p.2)
+                }
+            };
+            let Some(nearest) = mine.iter().min_by_key(distance) else {
+                break;
+            };
+            if distance(&nearest) == 0 {
+                continue;
+            }
+            deepest = deepest.max(nearest.3 - legs.side(side).sole_height(&poses, f));
+        }
+    }
+    Ok(deepest)
+}
+
 /// Per-frame joint accelerations `|p(f+1) − 2p(f) + p(f−1)|` of every
 /// joint (m per frame²), frame-major from frame 1.
 pub fn accelerations(p: &ClipPositions, joints: usize) -> Vec<f64> {
@@ -168,6 +203,10 @@ pub struct HeldOut {
     pub plant_height_m: f64,
     /// The same for the real clip, over its contacts.
     pub plant_height_real_m: f64,
+    /// How deep a swinging foot goes below the ground (m,
+    /// [`swing_penetration`]), ours and the real clip's.
+    pub swing_below_m: f64,
+    pub swing_below_real_m: f64,
     pub unplanted: usize,
     pub report: Report,
     #[serde(skip)]
@@ -301,21 +340,22 @@ pub fn held_out(
             }
         }
     }
-    let plant_height_m = plant_height(
-        &c.clip,
-        &feet,
-        r.footprints.iter().filter_map(|f| {
+    let ours: Vec<_> = r
+        .footprints
+        .iter()
+        .filter_map(|f| {
             let [a, b] = f.planted_frames?;
             Some((f.foot, a, b, f.position[1]))
-        }),
-    )?;
-    let plant_height_real_m = plant_height(
-        &real,
-        &feet,
-        plants
-            .iter()
-            .map(|p| (p.foot, p.frames.start, p.frames.end, p.position.y)),
-    )?;
+        })
+        .collect();
+    let theirs: Vec<_> = plants
+        .iter()
+        .map(|p| (p.foot, p.frames.start, p.frames.end, p.position.y))
+        .collect();
+    let plant_height_m = plant_height(&c.clip, &feet, ours.iter().copied())?;
+    let plant_height_real_m = plant_height(&real, &feet, theirs.iter().copied())?;
+    let swing_below_m = swing_penetration(&c.clip, &feet, &ours)?;
+    let swing_below_real_m = swing_penetration(&real, &feet, &theirs)?;
     let mut labels: Vec<&str> = r.steps.iter().map(|s| s.behaviour.as_str()).collect();
     labels.dedup();
     Ok(HeldOut {
@@ -337,6 +377,8 @@ pub fn held_out(
         real_join_accel,
         plant_height_m,
         plant_height_real_m,
+        swing_below_m,
+        swing_below_real_m,
         unplanted,
         report: c.report,
         composed: c.clip,

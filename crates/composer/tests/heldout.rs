@@ -105,6 +105,17 @@ fn held_out_clips_land_on_their_footprints() {
                     h.plant_height_m * 1e3
                 ),
             );
+            // Swinging feet stay out of the floor: at most 20 mm below the
+            // nearer footprint (these clips: at most 11.4 mm; blended
+            // swings went up to 131 mm through it before the cleanup lifted
+            // them, the real clips up to 26 mm on their sloping floors).
+            check(
+                h.swing_below_m <= 0.02,
+                format!(
+                    "a swinging foot {:.1} mm below the ground",
+                    h.swing_below_m * 1e3
+                ),
+            );
             join_ratios.push(h.join_accel / h.real_join_accel.max(0.01));
             skating_excess.push(h.skating - h.skating_real);
             if h.join_accel > 0.0 {

@@ -63,7 +63,9 @@
 //!    and no root offset keep their values.
 //!    Height offsets spreading into a swing never push the foot's lowest
 //!    sole point below the ground of the nearer plant, or below the
-//!    source's when that is lower.
+//!    source's when that is lower; with [`PlantHeight::OnGround`] a
+//!    swinging foot that the source itself carries below that ground is
+//!    lifted onto it (a smooth envelope over `lift_release_s`).
 //! 6. **Solve.** Per frame and leg: two-bone IK to the target (pole from the
 //!    input pose), then the ankle's local rotation that gives the foot its
 //!    source world orientation turned by the blended correction
@@ -504,18 +506,24 @@ fn blend_out_offsets(planted: &[Option<usize>], values: &mut [DVec3], window: us
     }
 }
 
-/// Limits the fading height offsets of a swinging foot (frames between
-/// plants, where [`blend_out_offsets`] spreads a plant's correction) so that
-/// they never push its lowest sole point below the ground of the nearer
-/// plant: a plant pulled down by a few centimetres lowers the frames before
-/// and after it, whose source foot may already be at ground level. A source
-/// that is below the ground by itself is left as it is (the offset is only
-/// reduced, never turned into a lift).
+/// Keeps a swinging foot (frames between plants) above the ground of the
+/// nearer plant. First, the fading height offsets ([`blend_out_offsets`]
+/// spreads a plant's correction into the swing) never push its lowest sole
+/// point below that ground or below the source's, when that is lower: a
+/// plant pulled down by a few centimetres lowers the frames before and
+/// after it, whose source foot may already be at ground level. Then a
+/// swinging foot still below the ground (the source's own: blended
+/// held-out compositions swung a toe up to 131 mm through the floor, where
+/// the real clips never go 2 mm below their footprints) is lifted onto it,
+/// by a smooth envelope of the shortfall that eases in and out over
+/// `lift_window` frames (at least the shortfall at every frame); `None`
+/// leaves the source's swings as they are (captured motion).
 fn keep_above_ground(
     leg: &LegChain,
     poses: &WorldPoses,
     constraints: &[PlantConstraint],
     plan: &mut LegPlan,
+    lift_window: Option<usize>,
 ) {
     let n = plan.planted.len();
     let mut last = None;
@@ -530,13 +538,13 @@ fn keep_above_ground(
             last
         })
         .collect();
+    // How far each swinging frame's sole is below the ground after the
+    // limit (for the lift below).
+    let mut need = vec![0.0; n];
     let mut next = None;
     for f in (0..n).rev() {
         if let Some(ci) = plan.planted[f] {
             next = Some((f, constraints[ci].position.y));
-            continue;
-        }
-        if plan.offset[f].y >= 0.0 {
             continue;
         }
         let ground = match (previous[f], next) {
@@ -551,9 +559,36 @@ fn keep_above_ground(
             (None, None) => continue,
         };
         let sole = leg.sole_height(poses, f);
-        let floor = (ground - sole).min(0.0);
-        if plan.offset[f].y < floor {
-            plan.offset[f].y = floor;
+        if plan.offset[f].y < 0.0 {
+            let floor = (ground - sole).min(0.0);
+            if plan.offset[f].y < floor {
+                plan.offset[f].y = floor;
+            }
+        }
+        need[f] = (ground - sole - plan.offset[f].y).max(0.0);
+    }
+    let Some(w) = lift_window else { return };
+    // A smooth envelope over the needs: at least each frame's own, easing
+    // in and out over `w` frames, planted frames untouched.
+    let mut lift = vec![0.0_f64; n];
+    for (g, &d) in need.iter().enumerate() {
+        if d <= 0.0 {
+            continue;
+        }
+        let first = g.saturating_sub(w);
+        for (f, l) in lift
+            .iter_mut()
+            .enumerate()
+            .take((g + w).min(n - 1) + 1)
+            .skip(first)
+        {
+            let k = smoothstep(1.0 - f.abs_diff(g) as f64 / (w + 1) as f64);
+            *l = l.max(d * k);
+        }
+    }
+    for ((o, l), p) in plan.offset.iter_mut().zip(&lift).zip(&plan.planted) {
+        if p.is_none() && *l > 0.0 {
+            o.y += l;
         }
     }
 }
@@ -860,7 +895,10 @@ impl FootskateCleaner for KovarCleaner {
             for (o, s) in plan.offset.iter_mut().zip(&plan.settle) {
                 o.y += s;
             }
-            keep_above_ground(leg, &poses, constraints, plan);
+            // (Captured motion's swings are its own: lifted only for
+            // synthesised motion.)
+            let lift = (self.options.plant_height == PlantHeight::OnGround).then_some(lift_window);
+            keep_above_ground(leg, &poses, constraints, plan, lift);
             blend_out(&plan.planted, &mut plan.yaw, window, DQuat::IDENTITY, slerp);
             blend_out(
                 &plan.planted,

@@ -407,7 +407,8 @@ proptest! {
                         "{side:?} sole {h} m at planted frame {f}, below {} m", c.position.y),
                     None => {
                         let ground = mine.iter().map(|c| c.position.y).fold(f64::INFINITY, f64::min);
-                        let floor = ground.min(sole(&poses, side, f));
+                        // (With `OnGround` a source below the ground is lifted.)
+                        let floor = if on_ground { ground } else { ground.min(sole(&poses, side, f)) };
                         prop_assert!(h > floor - 1e-4, "{side:?} sole {h} m at frame {f}, below {floor} m");
                     }
                 }

@@ -177,7 +177,13 @@ pub struct ComposeOptions {
     /// on the same 63 clips: mean height of the lowest sole point above the
     /// footprint over planted frames 3–62 mm (the real clips' contacts
     /// 3–24 mm) → 0–12 mm; skating ≤ real 50 → 51, over the same span
-    /// 54 → 55; joins ≤ 1.2× p99 47 → 48.
+    /// 54 → 55; joins ≤ 1.2× p99 47 → 48. The same mode lifts a swinging
+    /// foot that the blend carries through the floor (up to 131 mm on
+    /// those clips, now at most 11 mm below the nearer footprint; the real
+    /// clips up to 26 mm on their sloping floors): skating and join counts
+    /// unchanged (127_04 skating 0.183 → 0.098 now passes, 127_21 0.221 →
+    /// 0.494 now fails: its left foot, which was under the floor, shuffles
+    /// along it at the path's start).
     pub footskate: footskate_ik::CleanupOptions,
 }
 
