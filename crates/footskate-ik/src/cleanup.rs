@@ -513,10 +513,13 @@ fn blend_out_offsets(planted: &[Option<usize>], values: &mut [DVec3], window: us
 /// plant pulled down by a few centimetres lowers the frames before and
 /// after it, whose source foot may already be at ground level. Then a
 /// swinging foot still below the ground (the source's own: blended
-/// held-out compositions swung a toe up to 131 mm through the floor, where
-/// the real clips never go 2 mm below their footprints) is lifted onto it,
-/// by a smooth envelope of the shortfall that eases in and out over
-/// `lift_window` frames (at least the shortfall at every frame); `None`
+/// held-out compositions swung a toe up to 131 mm through the floor; the
+/// real clips go at most 26 mm below their nearest footprint, on sloping
+/// floors) is lifted onto it, by a smooth envelope of the shortfall that
+/// eases in and out over `lift_window` frames and tapers to nothing at the
+/// plants, and never less than the frame's own shortfall (as far as the
+/// offset goes: the heel-lift lag and the foot's turn, blended later, can
+/// still lower the sole by a few millimetres); `None`
 /// leaves the source's swings as they are (captured motion).
 fn keep_above_ground(
     leg: &LegChain,
@@ -569,7 +572,27 @@ fn keep_above_ground(
     }
     let Some(w) = lift_window else { return };
     // A smooth envelope over the needs: at least each frame's own, easing
-    // in and out over `w` frames, planted frames untouched.
+    // in and out over `w` frames, planted frames untouched. The spread part
+    // tapers to nothing at the plants (a dip a few frames after a toe-off
+    // would otherwise lift the frame next to the plant by almost as much:
+    // a jump out of the plant).
+    // Frames to the nearest planted frame (usize::MAX: none).
+    let mut last_plant = None;
+    let mut to_plant: Vec<usize> = (0..n)
+        .map(|f| {
+            if plan.planted[f].is_some() {
+                last_plant = Some(f);
+            }
+            last_plant.map_or(usize::MAX, |p| f - p)
+        })
+        .collect();
+    last_plant = None;
+    for (f, d) in to_plant.iter_mut().enumerate().rev() {
+        if plan.planted[f].is_some() {
+            last_plant = Some(f);
+        }
+        *d = (*d).min(last_plant.map_or(usize::MAX, |p| p - f));
+    }
     let mut lift = vec![0.0_f64; n];
     for (g, &d) in need.iter().enumerate() {
         if d <= 0.0 {
@@ -583,8 +606,12 @@ fn keep_above_ground(
             .skip(first)
         {
             let k = smoothstep(1.0 - f.abs_diff(g) as f64 / (w + 1) as f64);
-            *l = l.max(d * k);
+            let taper = smoothstep((to_plant[f] as f64 / (w + 1) as f64).min(1.0));
+            *l = l.max(d * k * taper);
         }
+    }
+    for (l, &d) in lift.iter_mut().zip(&need) {
+        *l = l.max(d);
     }
     for ((o, l), p) in plan.offset.iter_mut().zip(&lift).zip(&plan.planted) {
         if p.is_none() && *l > 0.0 {

@@ -141,7 +141,8 @@ pub struct ComposeOptions {
     /// A step whose action foot has just landed (the previous step put it
     /// on this step's start footprint: after a two-feet landing, or a hop)
     /// blends only examples whose action foot also stands for at least
-    /// this long at their start, when its pool has at least four of them;
+    /// this long at their start, when its pool has at least eight of them
+    /// (standing "steps" not counted: they always start standing);
     /// otherwise its examples lift that foot at once (running steps start
     /// at the action foot's lift-off, walking ones after a short double
     /// support) and the landing foot stands for a frame. 0 turns it off.
@@ -181,7 +182,7 @@ pub struct ComposeOptions {
     /// foot that the blend carries through the floor (up to 131 mm on
     /// those clips, now at most 11 mm below the nearer footprint; the real
     /// clips up to 26 mm on their sloping floors): skating and join counts
-    /// unchanged (127_04 skating 0.183 → 0.098 now passes, 127_21 0.221 →
+    /// unchanged (127_04 skating 0.183 → 0.134 now passes, 127_21 0.221 →
     /// 0.494 now fails: its left foot, which was under the floor, shuffles
     /// along it at the path's start).
     pub footskate: footskate_ik::CleanupOptions,
@@ -517,7 +518,8 @@ impl ComposeJob<'_> {
                         comp.candidates.filtered(|st| {
                             let k =
                                 (landing_stance / st.motion.frame_time).round().max(1.0) as usize;
-                            (0..k).all(|fr| st.contacts.in_contact(st.action, fr))
+                            st.label != StepLabel::Stand
+                                && (0..k).all(|fr| st.contacts.in_contact(st.action, fr))
                         })
                     });
                     let enough = landed
