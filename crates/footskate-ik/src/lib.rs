@@ -22,8 +22,9 @@
 //! - [`cleanup`]: the [`FootskateCleaner`] trait and [`KovarCleaner`]
 //!   (targets, toe-off pacing, minimal smoothed root offset, IK per leg,
 //!   smooth blending into neighbouring frames, optional small bone stretch),
-//!   with a [`ConstraintResidual`] per constraint. Its module documentation
-//!   lists the steps.
+//!   with a [`ConstraintResidual`] per constraint; [`PlantHeight`] chooses
+//!   how a planted foot's height is set. Its module documentation lists the
+//!   steps.
 //! - [`metrics`]: per-plant drift, distance to target and heading error, the
 //!   foot-skating ratio, and the joint jumps a cleanup introduces (at plant
 //!   boundaries and anywhere); `stepwise cleanup`'s report uses them.
@@ -33,7 +34,12 @@
 //! - **What is pinned.** The ankle, horizontally, for every planted frame
 //!   (the acceptance measure is ankle drift). Its height keeps the source's
 //!   motion relative to the plant's ground, moved to the constraint's
-//!   ground height, except for the toe-off pacing below. The foot keeps its
+//!   ground height, except for the toe-off pacing below
+//!   ([`PlantHeight::KeepSourceMotion`], the default, for captured motion);
+//!   or ([`PlantHeight::OnGround`], for synthesised motion whose feet sink
+//!   through their stance) the foot's lowest sole point is on the ground at
+//!   every planted frame after a short settling, and a swinging foot the
+//!   source carries below the ground is lifted onto it. The foot keeps its
 //!   source world orientation turned about the vertical to the constraint's
 //!   heading, so the toe is on the ground exactly when the source has it
 //!   there. Kovar et al. also pin the toe; a rigid foot cannot keep both
