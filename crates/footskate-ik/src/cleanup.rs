@@ -149,11 +149,12 @@ pub enum PlantHeight {
     #[default]
     KeepSourceMotion,
     /// At every planted frame the foot's lowest sole point is on the
-    /// constraint's ground (after a landing's first `settle_s`): the foot keeps its shape (the ankle's height
-    /// above its lowest point, so heel strike and toe-off roll about the
-    /// heel and the toe) but not the source's vertical sliding: for
-    /// synthesised motion whose feet sink through their stance (the
-    /// composer's blended steps).
+    /// constraint's ground (after a landing's first `settle_s`): the foot
+    /// keeps its shape (the ankle's height above its lowest point, so heel
+    /// strike and toe-off roll about the heel and the toe) but not the
+    /// source's vertical sliding; and a swinging foot the source carries
+    /// below the ground is lifted onto it. For synthesised motion whose
+    /// feet sink through their stance (the composer's blended steps).
     OnGround,
 }
 

@@ -483,7 +483,8 @@ impl ComposeJob<'_> {
         let mut notes: Vec<String> = Vec::new();
         let mut step_reports: Vec<StepReport> = Vec::with_capacity(steps.len());
         // Examples that start standing on their action foot, for steps
-        // after a two-feet landing (built on first use).
+        // that leave a footprint the previous step landed on (a two-feet
+        // landing, a hop; built on first use).
         let landing_stance = self.options.landing_stance_s;
         let mut landed_candidates: Option<CandidateSet> = None;
         let mut landed_on: [Option<usize>; 2] = [None, None];
