@@ -406,7 +406,13 @@ proptest! {
                     Some(c) => prop_assert!(h > c.position.y - 1e-4,
                         "{side:?} sole {h} m at planted frame {f}, below {} m", c.position.y),
                     None => {
-                        let ground = mine.iter().map(|c| c.position.y).fold(f64::INFINITY, f64::min);
+                        // The ground of this foot's plant nearest in time
+                        // (the earlier one on a tie), as the cleanup takes it.
+                        let distance = |c: &&&PlantConstraint| {
+                            if f < c.first_frame { c.first_frame - f } else { f - c.last_frame }
+                        };
+                        let Some(nearest) = mine.iter().min_by_key(distance) else { continue };
+                        let ground = nearest.position.y;
                         // (With `OnGround` a source below the ground is lifted.)
                         let floor = if on_ground { ground } else { ground.min(sole(&poses, side, f)) };
                         prop_assert!(h > floor - 1e-4, "{side:?} sole {h} m at frame {f}, below {floor} m");
