@@ -24,7 +24,7 @@ use crate::database::Database;
 use footskate_ik::metrics::{FootTrack, FootTracks, SkatingSettings, foot_skating, percentile};
 use mocap_io::Clip;
 use mocap_io::fk::ClipPositions;
-use step_db::contact::VelocityHeightDetector;
+use step_db::contact::{SoleTracks, VelocityHeightDetector};
 use step_db::db::StepDatabase;
 use step_db::footprint::Footprint;
 use step_db::steps::{ClipKinematics, Plant, clip_plants};
@@ -103,45 +103,51 @@ fn window(tracks: &FootTracks, first: usize, last: usize) -> FootTracks {
     }
 }
 
-/// Mean height (m) of a foot's lowest sole point (ankle, toe and the
-/// joints and End Sites below the ankle, [`footskate_ik::LegChain::sole_height`])
-/// above the ground of its plant, over the planted frames of `plants`
-/// (foot, first frame, last frame, ground height); 0 without planted frames.
-pub fn plant_height(
-    clip: &Clip,
-    feet: &mocap_io::FootJoints,
-    plants: impl IntoIterator<Item = (mocap_io::Side, usize, usize, f64)>,
-) -> Result<f64, String> {
-    let poses = footskate_ik::leg::WorldPoses::compute(clip);
-    let legs =
-        footskate_ik::Legs::with_poses(clip.skeleton(), feet, &poses).map_err(|e| e.to_string())?;
+/// A plant for [`plant_height`] and [`swing_penetration`]: foot, first
+/// and last planted frame, ground height (m).
+pub type PlantSpan = (mocap_io::Side, usize, usize, f64);
+
+/// Each frame's lowest sole point of one foot (ankle, toe, End Sites below
+/// the ankle: the points the cleanup puts on the ground), metres.
+fn lowest(soles: &SoleTracks, side: mocap_io::Side) -> Vec<f64> {
+    let track = soles.foot(side);
+    (0..soles.frames)
+        .map(|f| {
+            track
+                .points
+                .iter()
+                .map(|(_, p)| p[f].y)
+                .fold(f64::INFINITY, f64::min)
+        })
+        .collect()
+}
+
+/// Mean height (m) of a foot's lowest sole point above the ground of its
+/// plant, over the planted frames of `plants`; 0 without planted frames.
+pub fn plant_height(soles: &SoleTracks, plants: &[PlantSpan]) -> f64 {
+    let heights = [mocap_io::Side::Left, mocap_io::Side::Right].map(|s| lowest(soles, s));
     let (mut sum, mut count) = (0.0, 0usize);
-    for (side, first, last, ground) in plants {
-        for f in first..=last.min(clip.frame_count().saturating_sub(1)) {
-            sum += legs.side(side).sole_height(&poses, f) - ground;
+    for &(side, first, last, ground) in plants {
+        let h = &heights[usize::from(side == mocap_io::Side::Right)];
+        for y in h.iter().take(last + 1).skip(first) {
+            sum += y - ground;
             count += 1;
         }
     }
-    Ok(if count > 0 { sum / count as f64 } else { 0.0 })
+    if count > 0 { sum / count as f64 } else { 0.0 }
 }
 
 /// The deepest (m) a foot's lowest sole point goes below the ground while
-/// it swings: over the frames outside its plants in `plants` (foot, first
-/// frame, last frame, ground height), against the ground of the plant of
-/// that foot nearest in time; 0 when it never goes below.
-pub fn swing_penetration(
-    clip: &Clip,
-    feet: &mocap_io::FootJoints,
-    plants: &[(mocap_io::Side, usize, usize, f64)],
-) -> Result<f64, String> {
-    let poses = footskate_ik::leg::WorldPoses::compute(clip);
-    let legs =
-        footskate_ik::Legs::with_poses(clip.skeleton(), feet, &poses).map_err(|e| e.to_string())?;
+/// it swings: over the frames outside its plants in `plants`, against the
+/// ground of the plant of that foot nearest in time; 0 when it never goes
+/// below.
+pub fn swing_penetration(soles: &SoleTracks, plants: &[PlantSpan]) -> f64 {
     let mut deepest: f64 = 0.0;
     for side in [mocap_io::Side::Left, mocap_io::Side::Right] {
-        let mine: Vec<_> = plants.iter().filter(|p| p.0 == side).collect();
-        for f in 0..clip.frame_count() {
-            let distance = |p: &&&(mocap_io::Side, usize, usize, f64)| {
+        let heights = lowest(soles, side);
+        let mine: Vec<&PlantSpan> = plants.iter().filter(|p| p.0 == side).collect();
+        for (f, h) in heights.iter().enumerate() {
+            let distance = |p: &&&PlantSpan| {
                 if f < p.1 {
                     p.1 - f
                 } else {
@@ -154,10 +160,10 @@ pub fn swing_penetration(
             if distance(&nearest) == 0 {
                 continue;
             }
-            deepest = deepest.max(nearest.3 - legs.side(side).sole_height(&poses, f));
+            deepest = deepest.max(nearest.3 - h);
         }
     }
-    Ok(deepest)
+    deepest
 }
 
 /// Per-frame joint accelerations `|p(f+1) − 2p(f) + p(f−1)|` of every
@@ -340,7 +346,7 @@ pub fn held_out(
             }
         }
     }
-    let ours: Vec<_> = r
+    let ours: Vec<PlantSpan> = r
         .footprints
         .iter()
         .filter_map(|f| {
@@ -348,14 +354,16 @@ pub fn held_out(
             Some((f.foot, a, b, f.position[1]))
         })
         .collect();
-    let theirs: Vec<_> = plants
+    let theirs: Vec<PlantSpan> = plants
         .iter()
         .map(|p| (p.foot, p.frames.start, p.frames.end, p.position.y))
         .collect();
-    let plant_height_m = plant_height(&c.clip, &feet, ours.iter().copied())?;
-    let plant_height_real_m = plant_height(&real, &feet, theirs.iter().copied())?;
-    let swing_below_m = swing_penetration(&c.clip, &feet, &ours)?;
-    let swing_below_real_m = swing_penetration(&real, &feet, &theirs)?;
+    let soles = SoleTracks::from_positions(&c.clip, &feet, &positions);
+    let real_soles = SoleTracks::from_positions(&real, &feet, &real_positions);
+    let plant_height_m = plant_height(&soles, &ours);
+    let plant_height_real_m = plant_height(&real_soles, &theirs);
+    let swing_below_m = swing_penetration(&soles, &ours);
+    let swing_below_real_m = swing_penetration(&real_soles, &theirs);
     let mut labels: Vec<&str> = r.steps.iter().map(|s| s.behaviour.as_str()).collect();
     labels.dedup();
     Ok(HeldOut {

@@ -350,6 +350,11 @@ fn stairs_are_adapted_and_the_character_stands_on_the_upper_level() {
     assert!(top >= 0.5, "stair-rise.json rises {top} m");
     let stand = standing_ankle_height(&s.composer);
     let p = ClipPositions::compute(&c.clip);
+    let soles = step_db::contact::SoleTracks::from_positions(
+        &c.clip,
+        &s.composer.candidates.rig().feet,
+        &p,
+    );
     let mut worst = 0.0_f64;
     let mut count = 0;
     for fr in f.iter().filter(|x| (x.position[1] - top).abs() < 1e-9) {
@@ -359,12 +364,7 @@ fn stairs_are_adapted_and_the_character_stands_on_the_upper_level() {
             .map(|t| ankle(&p, &s.composer, t, fr.foot).y - fr.position[1])
             .collect();
         let med = median(heights.clone());
-        let sole = composer::eval::plant_height(
-            &c.clip,
-            &s.composer.candidates.rig().feet,
-            [(fr.foot, a, b, fr.position[1])],
-        )
-        .unwrap();
+        let sole = composer::eval::plant_height(&soles, &[(fr.foot, a, b, fr.position[1])]);
         println!(
             "footprint {:>2} (y {:.2} m) frames {a}–{b}: ankle above it median {:.1} mm, lowest sole point {:.1} mm above it on average; standing ankle {:.1} mm",
             fr.index,

@@ -530,38 +530,37 @@ fn keep_above_ground(
     lift_window: Option<usize>,
 ) {
     let n = plan.planted.len();
+    // Per frame, the nearest planted frame of this leg: (distance in
+    // frames, that plant's ground); the earlier plant on a tie.
+    let ground_of = |f: usize| plan.planted[f].map(|ci| constraints[ci].position.y);
     let mut last = None;
-    let previous: Vec<Option<(usize, f64)>> = plan
-        .planted
-        .iter()
-        .enumerate()
-        .map(|(f, p)| {
-            if let Some(ci) = p {
-                last = Some((f, constraints[*ci].position.y));
+    let mut nearest: Vec<Option<(usize, f64)>> = (0..n)
+        .map(|f| {
+            if let Some(g) = ground_of(f) {
+                last = Some((f, g));
             }
-            last
+            last.map(|(p, g)| (f - p, g))
         })
         .collect();
-    // How far each swinging frame's sole is below the ground after the
-    // limit (for the lift below).
-    let mut need = vec![0.0; n];
     let mut next = None;
-    for f in (0..n).rev() {
-        if let Some(ci) = plan.planted[f] {
-            next = Some((f, constraints[ci].position.y));
-            continue;
+    for (f, near) in nearest.iter_mut().enumerate().rev() {
+        if let Some(g) = ground_of(f) {
+            next = Some((f, g));
         }
-        let ground = match (previous[f], next) {
-            (Some((a, ga)), Some((b, gb))) => {
-                if f - a <= b - f {
-                    ga
-                } else {
-                    gb
-                }
-            }
-            (Some((_, g)), None) | (None, Some((_, g))) => g,
-            (None, None) => continue,
+        if let Some((p, g)) = next
+            && near.is_none_or(|(d, _)| p - f < d)
+        {
+            *near = Some((p - f, g));
+        }
+    }
+    // Limit the offsets, and note how far each swinging frame's sole is
+    // still below the ground (for the lift below).
+    let mut need = vec![0.0; n];
+    for f in 0..n {
+        let (Some((d, ground)), None) = (nearest[f], plan.planted[f]) else {
+            continue;
         };
+        debug_assert!(d > 0);
         let sole = leg.sole_height(poses, f);
         if plan.offset[f].y < 0.0 {
             let floor = (ground - sole).min(0.0);
@@ -577,23 +576,6 @@ fn keep_above_ground(
     // tapers to nothing at the plants (a dip a few frames after a toe-off
     // would otherwise lift the frame next to the plant by almost as much:
     // a jump out of the plant).
-    // Frames to the nearest planted frame (usize::MAX: none).
-    let mut last_plant = None;
-    let mut to_plant: Vec<usize> = (0..n)
-        .map(|f| {
-            if plan.planted[f].is_some() {
-                last_plant = Some(f);
-            }
-            last_plant.map_or(usize::MAX, |p| f - p)
-        })
-        .collect();
-    last_plant = None;
-    for (f, d) in to_plant.iter_mut().enumerate().rev() {
-        if plan.planted[f].is_some() {
-            last_plant = Some(f);
-        }
-        *d = (*d).min(last_plant.map_or(usize::MAX, |p| p - f));
-    }
     let mut lift = vec![0.0_f64; n];
     for (g, &d) in need.iter().enumerate() {
         if d <= 0.0 {
@@ -607,7 +589,8 @@ fn keep_above_ground(
             .skip(first)
         {
             let k = smoothstep(1.0 - f.abs_diff(g) as f64 / (w + 1) as f64);
-            let taper = smoothstep((to_plant[f] as f64 / (w + 1) as f64).min(1.0));
+            let to_plant = nearest[f].map_or(usize::MAX, |(d, _)| d);
+            let taper = smoothstep((to_plant as f64 / (w + 1) as f64).min(1.0));
             *l = l.max(d * k * taper);
         }
     }
@@ -900,17 +883,15 @@ impl FootskateCleaner for KovarCleaner {
                     }
                 }
             }
+            // The offset without the settling: its constant height part is
+            // spread like the horizontal one, the settling only over the
+            // lift window (added back below).
             for f in 0..n {
                 if plan.planted[f].is_some() {
                     plan.offset[f] = plan.target[f]
                         - poses.position(f, leg.ankle)
-                        - DVec3::new(0.0, plan.lift[f], 0.0);
+                        - DVec3::new(0.0, plan.lift[f] + plan.settle[f], 0.0);
                 }
-            }
-            // The constant part of the height offset is spread like the
-            // horizontal one; the settling only over the lift window.
-            for (o, s) in plan.offset.iter_mut().zip(&plan.settle) {
-                o.y -= s;
             }
             blend_out_offsets(&plan.planted, &mut plan.offset, window);
             blend_out(
