@@ -1118,3 +1118,64 @@ fn a_foot_that_has_just_landed_stands_before_it_steps_again() {
         "no landing stands longer: the test shows nothing"
     );
 }
+
+/// A blended step that lands beside its footprint (the one-foot jump of
+/// examples/jump-one-foot.json lands 0.26 m off on the shared data) has its
+/// body moved by `landing_warp` of the miss: the report says how far, and
+/// without the cleanup the landing foot's planted frames are that much
+/// nearer the footprint than with the warp off.
+#[test]
+fn the_body_carries_a_share_of_the_landing_miss() {
+    let Some(s) = shared() else { return };
+    let f = example("jump-one-foot.json").footprints;
+    let run = |share: f64| {
+        compose_with(
+            &f,
+            &s.composer,
+            ComposeOptions {
+                landing_warp: share,
+                cleanup: false,
+                ..ComposeOptions::default()
+            },
+        )
+    };
+    let (off, on) = (run(0.0), run(0.75));
+    let mut checked = 0;
+    for (a, b) in off.report.steps.iter().zip(&on.report.steps) {
+        assert_eq!(a.footprint, b.footprint);
+        assert_eq!(a.carried_m, 0.0);
+        assert!(
+            (b.carried_m - 0.75 * b.blend_ankle_error_m).abs() < 1e-9,
+            "step to footprint {}: carried {} m of a {} m miss",
+            b.footprint,
+            b.carried_m,
+            b.blend_ankle_error_m
+        );
+        if b.blend_ankle_error_m < 0.1 {
+            continue;
+        }
+        let placed = |c: &Composition| {
+            c.report.footprints[b.footprint]
+                .placement_error_m
+                .expect("planted")
+        };
+        let (was, now) = (placed(&off), placed(&on));
+        eprintln!(
+            "footprint {}: miss {:.3} m, planted ankle {was:.3} → {now:.3} m off",
+            b.footprint, b.blend_ankle_error_m
+        );
+        assert!(
+            now < 0.6 * was,
+            "footprint {}: planted ankle {was} → {now} m off",
+            b.footprint
+        );
+        checked += 1;
+    }
+    assert!(checked > 0, "no step of the path misses its footprint");
+    let bad = ComposeOptions {
+        landing_warp: 1.5,
+        ..ComposeOptions::default()
+    };
+    let err = bad.validate().unwrap_err().to_string();
+    assert!(err.contains("landing_warp"), "{err}");
+}

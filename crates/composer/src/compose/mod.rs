@@ -29,7 +29,10 @@
 //!    cmu-deepmimic clips composed with a skating ratio no higher than the
 //!    real clip's rose from 20 to 25 of 39, bandai-namco stayed at 23 of
 //!    24, both with 0.25 s cleanup fades; `ComposeOptions::swing_clearance`
-//!    turns it off).
+//!    turns it off). Where the blend lands the foot beside its footprint
+//!    (a target beyond its examples), the body travels three quarters of
+//!    the miss during the swing ([`warp`]), so the next step, placed by
+//!    that footprint, finds it there.
 //! 6. **Stairs.** When the database has no step of the stair behaviour a
 //!    step asks for, or a walking or running step changes height by the
 //!    database's stair threshold or more (0.10 m on the shared data), a
@@ -62,6 +65,7 @@ pub mod portable;
 pub mod report;
 pub mod standing;
 pub mod stitch;
+pub mod warp;
 
 use crate::database::Database;
 use blend::{
@@ -162,6 +166,20 @@ pub struct ComposeOptions {
     /// Raise each blended step's swinging foot to the clearance of its
     /// examples ([`clearance`]); off: the blend's own swing.
     pub swing_clearance: bool,
+    /// Share (0–1) of a blended step's landing miss — the horizontal
+    /// distance from where its action foot lands to its footprint — that
+    /// the body travels during the swing ([`warp`]; 0: none, the cleanup
+    /// moves only the foot). Measured leave-one-clip-out (63 clips, 59 with
+    /// a join), shares 0 / 0.5 / 0.75 / 1: skating ≤ the real clip on
+    /// 52 / 52 / 53 / 52 (over the same span 55 / 55 / 55 / 54), joins
+    /// ≤ 1.2× p99 on 49 / 49 / 49 / 49, mean skating 0.307 / 0.304 /
+    /// 0.303 / 0.305, worst join 2.02 / 1.90 / 1.95 / 1.95× p99; at 0.75
+    /// cmu 127_27's skating 0.316 → 0.228 (real 0.250) and its join
+    /// 0.94 → 0.76×, 127_25's join 0.97 → 0.83×; 127_07's skating 0.565 →
+    /// 0.652 (real 0.471; it failed before too) and 06_09's join 0.85 →
+    /// 1.09× (its side steps are blended from walks that land 0.3–0.5 m
+    /// off).
+    pub landing_warp: f64,
     /// Settings of the footskate stage. As footskate-ik's defaults except
     /// `blend_s` = 0.5 s (there 0.25 s): between two plants of a foot less
     /// than 1 s apart — every stride of a composed path — the ankle's
@@ -206,6 +224,7 @@ impl Default for ComposeOptions {
             plant_trim_max_share: 1.0 / 3.0,
             landing_stance_s: 0.1,
             swing_clearance: true,
+            landing_warp: 0.75,
             footskate: footskate_ik::CleanupOptions {
                 blend_s: 0.5,
                 plant_height: footskate_ik::PlantHeight::OnGround,
@@ -240,6 +259,12 @@ impl ComposeOptions {
             return Err(bad(format!(
                 "landing_stance_s = {} must be in 0–1 s",
                 self.landing_stance_s
+            )));
+        }
+        if !(0.0..=1.0).contains(&self.landing_warp) {
+            return Err(bad(format!(
+                "landing_warp = {} must be in 0..=1",
+                self.landing_warp
             )));
         }
         if !(0.0..=1.0).contains(&self.plant_trim_max_share) {
@@ -573,6 +598,11 @@ impl ComposeJob<'_> {
                     )),
                 }
             }
+            // The body travels a share of what the blend misses (a target
+            // beyond its examples), so the next step finds it there.
+            let carried =
+                warp::carry_miss(&mut result.step, rig, &target, self.options.landing_warp)
+                    .length();
             let b = &result.step;
             let mut clip = b.to_world(&target.support);
             let frames = clip.frame_count();
@@ -631,6 +661,7 @@ impl ComposeJob<'_> {
                 examples: result.selection.examples.len(),
                 blend_ankle_error_m: result.residual.ankle_m,
                 blend_heading_error_deg: result.residual.heading_deg,
+                carried_m: carried,
                 target_speed_m_s: profile.as_ref().map(|p| p[s.end]),
                 time_scale: scale,
                 first_frame: 0,

@@ -156,6 +156,10 @@ pub struct StepReport {
     /// Landing error of the blended step before cleanup.
     pub blend_ankle_error_m: f64,
     pub blend_heading_error_deg: f64,
+    /// How far the body was moved to carry the landing miss
+    /// (`ComposeOptions::landing_warp`, [`super::warp`]), metres.
+    #[serde(default)]
+    pub carried_m: f64,
     pub target_speed_m_s: Option<f64>,
     /// Duration factor applied (1 = as blended).
     pub time_scale: f64,

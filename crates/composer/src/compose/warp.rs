@@ -1,0 +1,56 @@
+//! Landing warp: the body carries the blend's miss.
+//!
+//! A blend that cannot reach its footprint — a target outside its examples,
+//! such as a hop blended from one-foot jumps when the database has no hop,
+//! or a stride longer than any it holds — lands the action foot beside the
+//! footprint. The footskate stage moves that foot onto it, but the body
+//! stays where the blend put it, while the next step, placed by that same
+//! footprint, starts with the body where *its* examples have it. The join
+//! then has to move the whole body by the miss, and inertialization spreads
+//! that over the next stance, where the cleanup holds the planted foot and
+//! the leg takes it up. Measured leave-one-clip-out (63 clips), the root
+//! offset at the worst join of a clip: cmu 49_02 2.7 m (its hops are
+//! blended from one-foot jumps that land 1.2–2.0 m off: the set has no
+//! other hop), 127_25 1.5 m (a one-foot jump landing 1.4 m off), 06_09
+//! 1.1 m (side steps blended from walks, 0.3–0.5 m off), 127_27 0.6 m.
+//! With three quarters of the miss carried (the default): 1.1, 0.4, 0.8
+//! and 0.4 m. (Steps that land where they should still disagree by up to
+//! about 0.3 m on walks and 0.6 m on runs: the captures' own spread of the
+//! body's place over the landing foot at touch-down.)
+//!
+//! [`carry_miss`] warps the step's root (motion warping, Witkin and
+//! Popović 1995): the carrier's translation gets a horizontal displacement
+//! of a share of the miss, eased in by smoothstep from the action foot's
+//! lift-off to its touch-down and held after it, so the body travels the
+//! missing distance during the swing and lands with the foot where the
+//! next step expects them. The support foot, planted during a walking
+//! step's swing, moves with the body and is put back by the cleanup. The
+//! share is [`super::ComposeOptions::landing_warp`].
+
+use super::smoothstep;
+use blend::{BlendedStep, Rig, TargetStep, measure_landing};
+use glam::DVec3;
+
+/// Moves `step`'s body (support frame) by `share` of the horizontal
+/// distance from where its action foot lands to `target`'s end footprint,
+/// eased in over the swing (see the module docs). Returns the displacement
+/// applied at the touch-down (support frame; zero when nothing moved).
+pub fn carry_miss(step: &mut BlendedStep, rig: &Rig, target: &TargetStep, share: f64) -> DVec3 {
+    let frames = step.clip.frame_count();
+    if share <= 0.0 || frames == 0 {
+        return DVec3::ZERO;
+    }
+    let landed = measure_landing(rig, step);
+    let miss = (target.local().end - landed.ankle).with_y(0.0) * share;
+    if !(miss.is_finite() && miss.length() > 1e-9) {
+        return DVec3::ZERO;
+    }
+    let (a, z) = (step.liftoff, step.touchdown.max(step.liftoff + 1));
+    let (carrier, _) = step.carrier;
+    for f in 0..frames {
+        let u = ((f as f64 - a as f64) / (z - a) as f64).clamp(0.0, 1.0);
+        let (t, _) = step.clip.frame_mut(f);
+        t[carrier] += miss * smoothstep(u);
+    }
+    miss
+}
