@@ -18,8 +18,15 @@
 //! 2. **Knee.** The bend normal is the exact plane normal of hip → knee ×
 //!    knee → ankle, signed to agree with the knee's hinge axis
 //!    ([`TwoBoneIkJob::mid_axis`], knee-local); when the leg is nearly straight
-//!    (sine of the bend below 0.005) it is the hinge axis made perpendicular
-//!    to the thigh, with a smooth blend up to 0.02. The knee turns about that
+//!    (sine of the bend below 0.05, about 3°) it is the hinge axis made
+//!    perpendicular to the thigh, with a smooth blend up to 0.26 (15°). A
+//!    knee bent a few degrees has its exact plane set by small off-hinge
+//!    rotations (blended motion has them), so bending it far in that plane
+//!    swung the knee from side to side frame by frame: with the blend from
+//!    0.005 to 0.02 held-out compositions had knees accelerating 216 mm/frame²
+//!    (cmu 49_04) and 267 (bandai walk-turn-left_031) sideways; with 0.05 to
+//!    0.26, 142 and 70, and no other clip's largest joint acceleration
+//!    changed by more than 1 mm/frame². The knee turns about that
 //!    normal from its current signed bend to the bend the law of cosines
 //!    gives (in half-angle form, accurate near straight and near folded; the
 //!    current bend comes from the same formula, so a distance that is
@@ -64,10 +71,12 @@ pub enum IkError {
     DegenerateBone(&'static str),
 }
 
-/// Sine of the knee bend below which the hinge axis alone defines the bend plane.
-const HINGE_ONLY_SIN: f64 = 0.005;
-/// Sine of the knee bend above which the exact plane normal alone is used.
-const EXACT_PLANE_SIN: f64 = 0.02;
+/// Sine of the knee bend below which the hinge axis alone defines the bend
+/// plane (about 3°; see the module docs).
+const HINGE_ONLY_SIN: f64 = 0.05;
+/// Sine of the knee bend above which the exact plane normal alone is used
+/// (about 15°).
+const EXACT_PLANE_SIN: f64 = 0.26;
 /// Maximum number of solve passes.
 const MAX_PASSES: usize = 3;
 
@@ -498,6 +507,32 @@ mod tests {
         let knee = out.mid_position - job.start.position;
         let side = knee - w * w.dot(knee);
         assert!(side.z > 0.0, "{side}");
+    }
+
+    /// A knee bent a few degrees has its exact plane set by small
+    /// off-hinge rotations (blended motion has them); bending it far must
+    /// still turn it about its hinge, not in that plane. Two legs bent 5°
+    /// in planes 60° either side of the hinge's, asked to bend about 60°,
+    /// put their knees within a few centimetres, forward of the leg (3.4
+    /// cm apart; the exact planes put them 0.39 m apart, one to each side).
+    #[test]
+    fn a_nearly_straight_knee_bends_about_its_hinge() {
+        let knee_of = |tilt_deg: f64| {
+            let mut job = leg(0.0);
+            let axis = DQuat::from_rotation_y(tilt_deg.to_radians()) * DVec3::X;
+            let r = DQuat::from_axis_angle(axis, 5f64.to_radians());
+            job.mid.rotation = r;
+            job.end = job.mid.position + r * DVec3::new(0.0, -0.4, 0.0);
+            job.target = job.start.position + DVec3::new(0.0, -0.72, 0.05);
+            let out = job.run().unwrap();
+            assert!(out.reached, "tilt {tilt_deg}: {out:?}");
+            out.mid_position - job.start.position
+        };
+        let (a, b) = (knee_of(60.0), knee_of(-60.0));
+        assert!((a - b).length() < 0.05, "knees {a} and {b}");
+        for k in [a, b] {
+            assert!(k.z > 3.0 * k.x.abs(), "knee {k} not forward");
+        }
     }
 
     #[test]
