@@ -1140,7 +1140,7 @@ mod tests {
     /// gradually. The larger of the two fades (the old weight) turned
     /// from falling to rising in one frame there, a jump in the rate of
     /// about twice the fade's slope (an ankle kick in mid-swing: cmu
-    /// 127_25's join went from 0.97× to 1.22× the real clips' p99).
+    /// 127_25's join was 1.22× the real clips' p99 with it, 0.97× without).
     #[test]
     fn long_gap_interpolation_has_no_corner() {
         let (window, gap) = (15, 19);

@@ -25,13 +25,18 @@
 //!    swung the knee from side to side frame by frame: with the blend from
 //!    0.005 to 0.02 held-out compositions had knees accelerating 216 mm/frame²
 //!    (cmu 49_04) and 267 (bandai walk-turn-left_031) sideways; with 0.05 to
-//!    0.26, 142 and 70, and no other clip's largest joint acceleration
-//!    changed by more than 1 mm/frame². The knee turns about that
-//!    normal from its current signed bend to the bend the law of cosines
-//!    gives (in half-angle form, accurate near straight and near folded; the
-//!    current bend comes from the same formula, so a distance that is
-//!    already right turns nothing), always on the hinge's side (no knee
-//!    flips).
+//!    0.26, 142 and 70 (140 with the exact turn below), and no other clip's
+//!    largest joint acceleration changed by more than 1 mm/frame². The knee
+//!    turns about that normal by the angle that puts the ankle at the goal
+//!    distance from the hip, solved about that axis itself (the solution
+//!    nearest the change from the current signed bend to the bend the law
+//!    of cosines gives, in half-angle form, accurate near straight and near
+//!    folded; the current bend comes from the same formula, so a distance
+//!    that is already right turns nothing), always on the hinge's side (no
+//!    knee flips). About the plane's own normal the two are the same angle;
+//!    about a blended normal the law-of-cosines turn falls short, and three
+//!    passes left random slightly bent, off-hinge knees up to 4.4 µm from
+//!    their targets (the property test's case).
 //! 3. **Hip.** The shortest rotation that points hip → ankle at the target
 //!    (computed so that it stays exact for tiny angles, unlike glam's
 //!    `from_rotation_arc`, which snaps below ~3e-8 rad), then a twist about
@@ -42,7 +47,8 @@
 //!
 //! Up to three passes, each from the result of the one before, until the
 //! ankle is within 1e-12 of the (softened) target; more than one is needed
-//! only when the first used a blended normal (nearly straight leg).
+//! only when no turn about the bend normal reaches the goal distance (an
+//! axis nearly along the shank), where each pass takes the closest.
 
 use glam::{DQuat, DVec3};
 use serde::{Deserialize, Serialize};
@@ -181,6 +187,42 @@ fn bend_for_distance(d: f64, l1: f64, l2: f64) -> f64 {
     let open = ((long - d) * (long + d)).max(0.0).sqrt();
     let closed = ((d - short) * (d + short)).max(0.0).sqrt();
     2.0 * open.atan2(closed)
+}
+
+/// The angle to turn the shank `v` about the unit axis `n` (at the knee)
+/// that puts the ankle at distance `d` from the hip (`u` = hip → knee):
+/// the solution of `|u + R(n, θ) v| = d` nearest `guess` (the change of
+/// bend the law of cosines gives, which is exact when `n` is the plane's
+/// own normal). When `n` is a blend of that normal and the hinge (a leg
+/// nearly straight), turning by `guess` misses `d` by a share of the turn
+/// that further passes only shrink geometrically; solving for the angle
+/// about `n` itself reaches it in one. Where no angle reaches `d` (an axis
+/// nearly along the shank), the closest one.
+fn turn_for_distance(u: DVec3, v: DVec3, n: DVec3, d: f64, guess: f64) -> f64 {
+    // u · R(n, θ) v = A cos θ + B sin θ + C (Rodrigues).
+    let (nu, nv) = (n.dot(u), n.dot(v));
+    let (a, b, c) = (u.dot(v) - nu * nv, u.dot(n.cross(v)), nu * nv);
+    let r = a.hypot(b);
+    let want = 0.5 * (d * d - u.length_squared() - v.length_squared()) - c;
+    if r <= 1e-12 * (u.length() * v.length()).max(1e-300) {
+        return guess;
+    }
+    let phi = b.atan2(a);
+    let spread = (want / r).clamp(-1.0, 1.0).acos();
+    let near = |t: f64| guess + wrap_rad(t - guess);
+    let (t1, t2) = (near(phi + spread), near(phi - spread));
+    if (t1 - guess).abs() <= (t2 - guess).abs() {
+        t1
+    } else {
+        t2
+    }
+}
+
+/// An angle wrapped into (−π, π].
+fn wrap_rad(x: f64) -> f64 {
+    let t = std::f64::consts::TAU;
+    let y = x.rem_euclid(t);
+    if y > std::f64::consts::PI { y - t } else { y }
 }
 
 /// The knee's bend normal: the exact plane normal of `u × v` signed to agree
@@ -347,7 +389,8 @@ impl TwoBoneIkJob {
             // distance that is already right gives no rotation at all.
             let sign = if u.cross(v).dot(n) < 0.0 { -1.0 } else { 1.0 };
             let bend_now = sign * bend_for_distance((a - h).length(), l1, l2);
-            let knee = DQuat::from_axis_angle(n, bend_goal - bend_now);
+            let knee =
+                DQuat::from_axis_angle(n, turn_for_distance(u, v, n, d, bend_goal - bend_now));
             let reach = u + knee * v;
             let align = match reach.try_normalize() {
                 Some(r) => rotation_arc(r, w),
@@ -513,7 +556,7 @@ mod tests {
     /// off-hinge rotations (blended motion has them); bending it far must
     /// still turn it about its hinge, not in that plane. Two legs bent 5°
     /// in planes 60° either side of the hinge's, asked to bend about 60°,
-    /// put their knees within a few centimetres, forward of the leg (3.4
+    /// put their knees within a few centimetres, forward of the leg (6.5
     /// cm apart; the exact planes put them 0.39 m apart, one to each side).
     #[test]
     fn a_nearly_straight_knee_bends_about_its_hinge() {
@@ -529,9 +572,31 @@ mod tests {
             out.mid_position - job.start.position
         };
         let (a, b) = (knee_of(60.0), knee_of(-60.0));
-        assert!((a - b).length() < 0.05, "knees {a} and {b}");
+        assert!((a - b).length() < 0.1, "knees {a} and {b}");
         for k in [a, b] {
             assert!(k.z > 3.0 * k.x.abs(), "knee {k} not forward");
+        }
+    }
+
+    /// A knee bent between 3° and 15° in a plane off its hinge's (the
+    /// bend normal is then a blend of the two) still reaches a target that
+    /// asks for a little more or less bend, exactly.
+    #[test]
+    fn a_knee_bent_off_its_hinge_plane_reaches_exactly() {
+        for (bend, tilt, goal) in [(8.0, 30.0, 12.0), (8.0, 60.0, 5.0), (12.0, -45.0, 14.0)] {
+            let mut job = leg(0.0);
+            let axis = DQuat::from_rotation_y(f64::to_radians(tilt)) * DVec3::X;
+            let r = DQuat::from_axis_angle(axis, f64::to_radians(bend));
+            job.mid.rotation = r;
+            job.end = job.mid.position + r * DVec3::new(0.0, -0.4, 0.0);
+            let d = (0.45f64 * 0.45 + 0.16 + 2.0 * 0.45 * 0.4 * f64::to_radians(goal).cos()).sqrt();
+            job.target = job.start.position + DVec3::new(0.0, -d, 0.0);
+            let out = job.run().unwrap();
+            assert!(
+                out.reached && out.residual < 1e-12,
+                "bend {bend}° tilted {tilt}° to {goal}°: residual {} m",
+                out.residual
+            );
         }
     }
 

@@ -231,8 +231,12 @@ proptest! {
         shank in 0.1f64..1.0,
         hip_rotation in random_rotation(),
         parent_rotation in random_rotation(),
-        // Straight, nearly straight (the blended bend normal) and bent knees.
-        bend in prop_oneof![Just(0.0), 0.0f64..0.03, 0.0f64..2.8],
+        // Straight, nearly straight (the hinge alone, below a sine of 0.05),
+        // slightly bent (the blended bend normal, to 0.26) and bent knees,
+        // bent about an axis up to about 60° off the hinge (blended motion
+        // has off-hinge knee rotations).
+        bend in prop_oneof![Just(0.0), 0.0f64..0.05, 0.05f64..0.27, 0.0f64..2.8],
+        off_hinge in -1.0f64..1.0,
         twist in -1.0f64..1.0,
         direction in (-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0)
             .prop_filter("non-zero", |(x, y, z)| x * x + y * y + z * z > 0.01),
@@ -253,7 +257,8 @@ proptest! {
         let mut rotations = vec![
             parent_rotation,
             hip_rotation,
-            DQuat::from_rotation_x(bend) * DQuat::from_rotation_y(twist),
+            DQuat::from_axis_angle(DQuat::from_rotation_y(off_hinge) * DVec3::X, bend)
+                * DQuat::from_rotation_y(twist),
             DQuat::IDENTITY,
         ];
         let mut pose = Pose::default();

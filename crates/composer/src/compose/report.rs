@@ -153,7 +153,8 @@ pub struct StepReport {
     /// found (possibly with negative weights), the rest closed by cleanup.
     pub enclosed: bool,
     pub examples: usize,
-    /// Landing error of the blended step before cleanup.
+    /// Landing error of the blended step, before the landing warp
+    /// (which carries `carried_m` of it) and the cleanup.
     pub blend_ankle_error_m: f64,
     pub blend_heading_error_deg: f64,
     /// How far the body was moved to carry the landing miss

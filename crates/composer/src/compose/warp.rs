@@ -24,8 +24,13 @@
 //! lift-off to its touch-down and held after it, so the body travels the
 //! missing distance during the swing and lands with the foot where the
 //! next step expects them. The support foot, planted during a walking
-//! step's swing, moves with the body and is put back by the cleanup. The
-//! share is [`super::ComposeOptions::landing_warp`].
+//! step's swing (and, in a running step, from its landing in mid-swing),
+//! moves with the body and is held on its footprint by the cleanup. The
+//! miss is not capped: a far miss stretches that leg (measured: cmu
+//! 06_09's side steps, blended from walks 0.3–0.5 m off, joins 0.85 →
+//! 1.09× the real clips' p99, still within the criterion). Time scaling
+//! measures the step's speed after the warp, so the distance carried
+//! counts. The share is [`super::ComposeOptions::landing_warp`].
 
 use super::smoothstep;
 use blend::{BlendedStep, Rig, TargetStep, measure_landing};
@@ -37,7 +42,8 @@ use glam::DVec3;
 /// applied at the touch-down (support frame; zero when nothing moved).
 pub fn carry_miss(step: &mut BlendedStep, rig: &Rig, target: &TargetStep, share: f64) -> DVec3 {
     let frames = step.clip.frame_count();
-    if share <= 0.0 || frames == 0 {
+    // No landing frame, no landing to measure.
+    if share <= 0.0 || step.touchdown >= frames {
         return DVec3::ZERO;
     }
     let landed = measure_landing(rig, step);
