@@ -142,20 +142,20 @@ fn held_out_clips_land_on_their_footprints() {
     }
     // The two criteria, counted over these clips, as measured when
     // this guard was set (`cargo run --release -p composer --example
-    // heldout` prints every clip): joins ≤ 1.2× the set's p99 on 19 of the
+    // heldout` prints every clip): joins ≤ 1.2× the set's p99 on 20 of the
     // 25 (every one has a join), skating ≤ the real clip's over the same
-    // span on 21.
+    // span on 22.
     eprintln!(
         "joins ≤ 1.2× p99 on {smooth} of {joined}; skating ≤ real (same span) on {skating_ok}"
     );
-    if smooth < 19 {
+    if smooth < 20 {
         failures.push(format!(
-            "joins ≤ 1.2× p99 on {smooth} of {joined} clips (was 19)"
+            "joins ≤ 1.2× p99 on {smooth} of {joined} clips (was 20)"
         ));
     }
-    if skating_ok < 21 {
+    if skating_ok < 22 {
         failures.push(format!(
-            "skating ≤ real over the same span on {skating_ok} clips (was 21)"
+            "skating ≤ real over the same span on {skating_ok} clips (was 22)"
         ));
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
