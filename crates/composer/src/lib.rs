@@ -3,8 +3,8 @@
 //! - [`compose`]: the whole composition, footprints in, one clip and its
 //!   report out ([`compose::Composer`] once per database,
 //!   [`compose::ComposeJob`] per path): recognition, speeds, blending with
-//!   swing clearance, stitching by inertialization, standing start and end,
-//!   adapted stairs, footskate cleanup.
+//!   swing clearance and the landing warp, stitching by inertialization,
+//!   standing start and end, adapted stairs, footskate cleanup.
 //! - [`eval`]: leave-one-clip-out evaluation of the composition on real
 //!   clips (`examples/heldout.rs` prints the table, `tests/heldout.rs`
 //!   asserts it); the footprints of a real clip.
