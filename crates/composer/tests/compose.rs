@@ -1179,3 +1179,65 @@ fn the_body_carries_a_share_of_the_landing_miss() {
     let err = bad.validate().unwrap_err().to_string();
     assert!(err.contains("landing_warp"), "{err}");
 }
+
+/// A run that sets off from a standing foot (after a walking step)
+/// blends examples that start on that foot, which then pushes off instead
+/// of leaving the ground mid-flight: on examples/walk-run-walk.json and
+/// mixed.json that foot stands longer at every walk → run change, and the
+/// joints move more smoothly there (`landing_stance_s` 0 turns it off).
+#[test]
+fn a_run_sets_off_from_a_standing_foot() {
+    let Some(s) = shared() else { return };
+    // Per walk → run change: the run's start footprint, its planted frames,
+    // and the largest joint acceleration within two frames of the join.
+    let changes = |options: ComposeOptions, name: &str| -> Vec<(usize, usize, f64)> {
+        let file = example(name);
+        let c = compose_with(&file.footprints, &s.composer, options);
+        let p = ClipPositions::compute(&c.clip);
+        let frames = p.frames();
+        let joints = c.clip.skeleton().joint_count();
+        let steps = &c.report.steps;
+        steps
+            .windows(2)
+            .filter(|w| w[0].behaviour.starts_with("walk") && w[1].behaviour.starts_with("run"))
+            .map(|w| {
+                let start = w[1].start;
+                let [a, b] = c.report.footprints[start].planted_frames.unwrap_or([1, 0]);
+                let j = w[1].first_frame;
+                let mut most: f64 = 0.0;
+                for f in j.saturating_sub(2).max(1)..(j + 3).min(frames - 1) {
+                    for k in 0..joints {
+                        let acc = p.joint(f + 1, k) - 2.0 * p.joint(f, k) + p.joint(f - 1, k);
+                        most = most.max(acc.length());
+                    }
+                }
+                (start, (b + 1).saturating_sub(a), most)
+            })
+            .collect()
+    };
+    let mut checked = 0;
+    for name in ["walk-run-walk.json", "mixed.json"] {
+        let on = changes(ComposeOptions::default(), name);
+        let off = changes(
+            ComposeOptions {
+                landing_stance_s: 0.0,
+                ..ComposeOptions::default()
+            },
+            name,
+        );
+        println!("{name}: (footprint, planted frames, join accel) with {on:?}, without {off:?}");
+        assert_eq!(on.len(), off.len());
+        for ((fp, with, a_on), (_, without, a_off)) in on.iter().zip(&off) {
+            assert!(
+                with > without,
+                "{name}: footprint {fp} stands {with} frames, {without} without"
+            );
+            assert!(
+                a_on < a_off,
+                "{name}: footprint {fp}: join acceleration {a_on} m/frame², {a_off} without"
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked > 0, "no walk → run change in the example paths");
+}

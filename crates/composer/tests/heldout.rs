@@ -142,20 +142,23 @@ fn held_out_clips_land_on_their_footprints() {
     }
     // The two criteria, counted over these clips, as measured when
     // this guard was set (`cargo run --release -p composer --example
-    // heldout` prints every clip): joins ≤ 1.2× the set's p99 on 20 of the
+    // heldout` prints every clip): joins ≤ 1.2× the set's p99 on 21 of the
     // 25 (every one has a join), skating ≤ the real clip's over the same
-    // span on 22.
+    // span on 21 (22 before runs set off from a standing foot with its
+    // push-off: 127_04's join 1.45 → 0.79× p99, its skating 0.134 → 0.176
+    // against the real clip's 0.149 over the span; see
+    // `ComposeOptions::landing_stance_s`).
     eprintln!(
         "joins ≤ 1.2× p99 on {smooth} of {joined}; skating ≤ real (same span) on {skating_ok}"
     );
-    if smooth < 20 {
+    if smooth < 21 {
         failures.push(format!(
-            "joins ≤ 1.2× p99 on {smooth} of {joined} clips (was 20)"
+            "joins ≤ 1.2× p99 on {smooth} of {joined} clips (was 21)"
         ));
     }
-    if skating_ok < 22 {
+    if skating_ok < 21 {
         failures.push(format!(
-            "skating ≤ real over the same span on {skating_ok} clips (was 22)"
+            "skating ≤ real over the same span on {skating_ok} clips (was 21)"
         ));
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));

@@ -158,6 +158,21 @@ pub struct ComposeOptions {
     /// standing (starts from standing) and got worse (skating 0.316 →
     /// 0.431, join 0.94 → 1.46×). examples/jump-two-feet.json: the foot
     /// stepping on after the landing stands 20 frames instead of 8.
+    ///
+    /// The same holds for a run that sets off from a standing foot (after
+    /// a walking, stair or standing step, or from the standing start):
+    /// running examples start in the flight, so that foot left the ground
+    /// at full swing speed; the examples that start on it are the walk →
+    /// run changes and starts from standing, of which the held-out
+    /// databases have only 3–4 per foot, so here at least three are enough
+    /// (they are the right kind; the alternative is not). Measured: the
+    /// largest joint acceleration at the walk → run change 140 → 46
+    /// mm/frame² on examples/walk-run-walk.json and 130 → 34 on mixed.json;
+    /// leave-one-clip-out (63 clips) joins ≤ 1.2× p99 49 → 50 (cmu 127_04
+    /// 1.45 → 0.79×, 16_40 0.97 → 0.80×, 127_03 1.04 → 0.98×), mean
+    /// skating 0.303 → 0.301, mean join 0.91 → 0.89× p99, but skating ≤
+    /// the real clip 53 → 52 (127_04 0.134 → 0.176, real 0.136: its run
+    /// is blended from one transition example that lands 0.23 m off).
     pub landing_stance_s: f64,
     /// Height change (m) from which a non-stair step is adapted (`None`:
     /// the stair threshold of the database's patterns, 0.10 m on the
@@ -513,10 +528,30 @@ impl ComposeJob<'_> {
         let landing_stance = self.options.landing_stance_s;
         let mut landed_candidates: Option<CandidateSet> = None;
         let mut landed_on: [Option<usize>; 2] = [None, None];
+        // A run that sets off from a foot that stands (after a walking,
+        // stair or standing step, or from the standing start) begins with
+        // that foot's push-off, which running steps (they start in the
+        // flight) do not have.
+        let starts_standing = match (
+            f.iter().position(|x| x.foot == Side::Left),
+            f.iter().position(|x| x.foot == Side::Right),
+        ) {
+            (Some(l), Some(r)) => is_stance(&f[l], &f[r]),
+            _ => false,
+        };
+        let mut stood = starts_standing;
         for s in &steps {
             let support = &f[s.support];
-            let after_landing = landing_stance > 0.0 && landed_on.contains(&Some(s.start));
+            let behaviour = Behaviour::of_label(s.label);
+            let sets_off_running = stood && behaviour == Behaviour::Run;
+            let after_landing =
+                landing_stance > 0.0 && (landed_on.contains(&Some(s.start)) || sets_off_running);
+            let least = if sets_off_running { 3 } else { 8 };
             landed_on = [Some(s.end), s.also];
+            stood = matches!(
+                behaviour,
+                Behaviour::Walk | Behaviour::Stairs | Behaviour::Stand
+            );
             let rise = f[s.end].position[1] - support.position[1];
             let mut label = s.label;
             let mut adapted = false;
@@ -550,7 +585,7 @@ impl ComposeJob<'_> {
                     });
                     let enough = landed
                         .pool(l, s.action, self.options.blend.labels)
-                        .is_ok_and(|p| p.len() >= 8);
+                        .is_ok_and(|p| p.len() >= least);
                     if enough {
                         candidates = landed;
                     }
