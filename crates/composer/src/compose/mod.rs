@@ -524,7 +524,8 @@ impl ComposeJob<'_> {
         let mut step_reports: Vec<StepReport> = Vec::with_capacity(steps.len());
         // Examples that start standing on their action foot, for steps
         // that leave a footprint the previous step landed on (a two-feet
-        // landing, a hop; built on first use).
+        // landing, a hop) and for runs that set off from a standing foot
+        // (built on first use).
         let landing_stance = self.options.landing_stance_s;
         let mut landed_candidates: Option<CandidateSet> = None;
         let mut landed_on: [Option<usize>; 2] = [None, None];
@@ -544,7 +545,7 @@ impl ComposeJob<'_> {
             let support = &f[s.support];
             let behaviour = Behaviour::of_label(s.label);
             let sets_off_running = stood && behaviour == Behaviour::Run;
-            let after_landing =
+            let from_stance =
                 landing_stance > 0.0 && (landed_on.contains(&Some(s.start)) || sets_off_running);
             let least = if sets_off_running { 3 } else { 8 };
             landed_on = [Some(s.end), s.also];
@@ -574,7 +575,7 @@ impl ComposeJob<'_> {
             let mut first_error = None;
             for &l in std::iter::once(&label).chain(substitutes(label)) {
                 let mut candidates = &comp.candidates;
-                if after_landing {
+                if from_stance {
                     let landed = landed_candidates.get_or_insert_with(|| {
                         comp.candidates.filtered(|st| {
                             let k =
