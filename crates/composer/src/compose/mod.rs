@@ -543,16 +543,8 @@ impl ComposeJob<'_> {
         let mut stood = starts_standing;
         for s in &steps {
             let support = &f[s.support];
-            let behaviour = Behaviour::of_label(s.label);
-            let sets_off_running = stood && behaviour == Behaviour::Run;
-            let from_stance =
-                landing_stance > 0.0 && (landed_on.contains(&Some(s.start)) || sets_off_running);
-            let least = if sets_off_running { 3 } else { 8 };
+            let just_landed = landed_on.contains(&Some(s.start));
             landed_on = [Some(s.end), s.also];
-            stood = matches!(
-                behaviour,
-                Behaviour::Walk | Behaviour::Stairs | Behaviour::Stand
-            );
             let rise = f[s.end].position[1] - support.position[1];
             let mut label = s.label;
             let mut adapted = false;
@@ -575,7 +567,11 @@ impl ComposeJob<'_> {
             let mut first_error = None;
             for &l in std::iter::once(&label).chain(substitutes(label)) {
                 let mut candidates = &comp.candidates;
-                if from_stance {
+                // Decided per behaviour tried: a run substituted by a walk
+                // is a walk.
+                let sets_off_running = stood && Behaviour::of_label(l) == Behaviour::Run;
+                let least = if sets_off_running { 3 } else { 8 };
+                if landing_stance > 0.0 && (just_landed || sets_off_running) {
                     let landed = landed_candidates.get_or_insert_with(|| {
                         comp.candidates.filtered(|st| {
                             let k =
@@ -622,6 +618,12 @@ impl ComposeJob<'_> {
                     source: first_error.unwrap_or(BlendError::EmptyCandidates),
                 });
             };
+            // What was blended, not what was planned, leaves the foot
+            // standing or not.
+            stood = matches!(
+                Behaviour::of_label(label),
+                Behaviour::Walk | Behaviour::Stairs | Behaviour::Stand
+            );
             // Swing clearance is a refinement: a step it cannot lift keeps
             // the blend's own swing, with a note.
             if self.options.swing_clearance {
