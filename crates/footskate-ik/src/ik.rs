@@ -19,7 +19,9 @@
 //!    knee → ankle, signed to agree with the knee's hinge axis
 //!    ([`TwoBoneIkJob::mid_axis`], knee-local); when the leg is nearly straight
 //!    (sine of the bend below 0.05, about 3°) it is the hinge axis made
-//!    perpendicular to the thigh, with a smooth blend up to 0.26 (15°). A
+//!    perpendicular to the thigh, with a smooth blend up to 0.26 (15°);
+//!    for a nearly folded one, within 0.3° and 1.1° of folded (a turn about
+//!    an axis off the plane cannot fold a leg completely). A
 //!    knee bent a few degrees has its exact plane set by small off-hinge
 //!    rotations (blended motion has them), so bending it far in that plane
 //!    swung the knee from side to side frame by frame: with the blend from
@@ -83,6 +85,10 @@ const HINGE_ONLY_SIN: f64 = 0.05;
 /// Sine of the knee bend above which the exact plane normal alone is used
 /// (about 15°).
 const EXACT_PLANE_SIN: f64 = 0.26;
+/// The same two for a knee bent beyond 90° (within about 0.3° and 1.1° of
+/// folded).
+const FOLDED_HINGE_ONLY_SIN: f64 = 0.005;
+const FOLDED_EXACT_PLANE_SIN: f64 = 0.02;
 /// Maximum number of solve passes.
 const MAX_PASSES: usize = 3;
 
@@ -240,17 +246,26 @@ fn bend_normal(u: DVec3, v: DVec3, hinge: DVec3) -> DVec3 {
     } else {
         0.0
     };
-    if sin <= HINGE_ONLY_SIN {
+    // A nearly straight knee leans on its hinge over 3°–15°; a nearly
+    // folded one only within about 1° of folded: a turn about an axis off
+    // the plane cannot fold the leg completely (it needs the axis square to
+    // the shank), and folding happens from the exact plane.
+    let (hinge_only, exact_plane) = if u.dot(v) >= 0.0 {
+        (HINGE_ONLY_SIN, EXACT_PLANE_SIN)
+    } else {
+        (FOLDED_HINGE_ONLY_SIN, FOLDED_EXACT_PLANE_SIN)
+    };
+    if sin <= hinge_only {
         return hinge_perp;
     }
     let mut exact = c.normalize_or_zero();
     if exact.dot(hinge) < 0.0 {
         exact = -exact;
     }
-    if sin >= EXACT_PLANE_SIN {
+    if sin >= exact_plane {
         return exact;
     }
-    let s = smoothstep((sin - HINGE_ONLY_SIN) / (EXACT_PLANE_SIN - HINGE_ONLY_SIN));
+    let s = smoothstep((sin - hinge_only) / (exact_plane - hinge_only));
     (exact * s + hinge_perp * (1.0 - s))
         .try_normalize()
         .unwrap_or(exact)
