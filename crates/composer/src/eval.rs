@@ -196,7 +196,9 @@ pub struct HeldOut {
     pub skating_real: f64,
     /// The real clip's skating over the frames of the motion the output
     /// shows: when it begins (ends) in motion, from the first (to the last)
-    /// frame of the real step that lands where its first (last) step does.
+    /// frame of the real step that lands where its first (last) step does
+    /// (from that step's lift-off when the first step is a run, as the
+    /// composition's is).
     pub skating_real_span: f64,
     /// Largest joint acceleration near a join (m/frame²).
     pub join_accel: f64,
@@ -288,8 +290,19 @@ pub fn held_out(
                 && s.frames.start as i64 + s.p_end.start == plant.frames.start as i64
         })
     };
+    // A path that begins in motion with a run begins at its lift-off
+    // (`compose`), so the span does too.
+    let starts_at_liftoff = r.steps.first().is_some_and(|s| {
+        blend::parse_behaviour(&s.blended_as)
+            .is_ok_and(|l| transitions::Behaviour::of_label(l) == transitions::Behaviour::Run)
+    });
     let span_first = match r.steps.first() {
-        Some(s) if r.start == "in motion" => real_step(s.footprint).map_or(0, |s| s.frames.start),
+        Some(s) if r.start == "in motion" => real_step(s.footprint).map_or(0, |st| {
+            let liftoff = (0..st.frames.len())
+                .find(|&fr| !st.contacts.in_contact(st.action, fr))
+                .unwrap_or(0);
+            st.frames.start + if starts_at_liftoff { liftoff } else { 0 }
+        }),
         _ => 0,
     };
     let span_last = match r.steps.last() {

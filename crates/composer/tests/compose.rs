@@ -1241,3 +1241,44 @@ fn a_run_sets_off_from_a_standing_foot() {
     }
     assert!(checked > 0, "no walk → run change in the example paths");
 }
+
+/// A path that begins mid-run (the footprints of real running clips, held
+/// out of the database) begins at its first step's lift-off: the stance
+/// before it, which the blend squeezes from the examples' 0 to several
+/// frames into one or two, is not played. Its first frames' largest joint
+/// acceleration stays within 1.5× the data's 99th percentile of each
+/// frame's largest (measured: 136 and 97 mm/frame², p99 102; playing that
+/// stance, 378 and 298 at frame 1), and its first footprint has no planted
+/// frame.
+#[test]
+fn a_path_that_begins_mid_run_begins_at_the_lift_off() {
+    let Some(s) = shared() else { return };
+    let steps = &s.composer.database.steps;
+    let p99 =
+        composer::eval::real_frame_accel_p99(&s.mocap, &composer::eval::clips_of(steps)).unwrap();
+    for clip in ["cmu-deepmimic/127_16.bvh", "cmu-deepmimic/127_10.bvh"] {
+        let h =
+            composer::eval::held_out(&s.mocap, steps, clip, &ComposeOptions::default()).unwrap();
+        assert_eq!(h.report.start, "in motion", "{clip}");
+        assert!(h.report.steps[0].behaviour.starts_with("run"), "{clip}");
+        assert_eq!(h.report.footprints[0].planted_frames, None, "{clip}");
+        let p = ClipPositions::compute(&h.composed);
+        let joints = h.composed.skeleton().joint_count();
+        let mut most: f64 = 0.0;
+        for fr in 1..4 {
+            for k in 0..joints {
+                let acc = p.joint(fr + 1, k) - 2.0 * p.joint(fr, k) + p.joint(fr - 1, k);
+                most = most.max(acc.length());
+            }
+        }
+        eprintln!(
+            "{clip}: first frames' largest acceleration {:.1} mm/frame² (p99 {:.1})",
+            most * 1e3,
+            p99 * 1e3
+        );
+        assert!(
+            most <= 1.5 * p99,
+            "{clip}: {most} m/frame² in the first frames, p99 {p99}"
+        );
+    }
+}

@@ -160,8 +160,8 @@ pub struct ComposeOptions {
     /// stepping on after the landing stands 20 frames instead of 8.
     ///
     /// The same holds for a run that sets off from a standing foot (after
-    /// a walking, stair or standing step, or from the standing start):
-    /// running examples start in the flight, so that foot left the ground
+    /// a walking, stair or standing step): running examples start in the
+    /// flight, so that foot left the ground
     /// at full swing speed; the examples that start on it are the walk →
     /// run changes and starts from standing, of which the held-out
     /// databases have only 3–4 per foot, so here at least three are enough
@@ -169,10 +169,14 @@ pub struct ComposeOptions {
     /// largest joint acceleration at the walk → run change 140 → 46
     /// mm/frame² on examples/walk-run-walk.json and 130 → 34 on mixed.json;
     /// leave-one-clip-out (63 clips) joins ≤ 1.2× p99 49 → 50 (cmu 127_04
-    /// 1.45 → 0.79×, 16_40 0.97 → 0.80×, 127_03 1.04 → 0.98×), mean
-    /// skating 0.303 → 0.301, mean join 0.91 → 0.89× p99, but skating ≤
+    /// 1.45 → 0.79×, 16_40 0.97 → 0.80×), mean skating 0.303 → 0.301,
+    /// mean join 0.91 → 0.89× p99, but skating ≤
     /// the real clip 53 → 52 (127_04 0.134 → 0.176, real 0.136: its run
-    /// is blended from one transition example that lands 0.23 m off).
+    /// is blended from one transition example that lands 0.23 m off). The
+    /// first run after the standing start is not included: measured with
+    /// it, 127_03 (standing → run) had its join 1.04 → 0.98× but a knee
+    /// that straightened in one frame at its first plant's end (187
+    /// mm/frame², 135 without).
     pub landing_stance_s: f64,
     /// Height change (m) from which a non-stair step is adapted (`None`:
     /// the stair threshold of the database's patterns, 0.10 m on the
@@ -520,6 +524,8 @@ impl ComposeJob<'_> {
             .stair_min_m
             .unwrap_or(db.patterns.height.stair_threshold);
         let mut timed: Vec<Timed> = Vec::with_capacity(steps.len());
+        // Per step, the behaviour it was blended as.
+        let mut blended: Vec<StepLabel> = Vec::with_capacity(steps.len());
         let mut notes: Vec<String> = Vec::new();
         let mut step_reports: Vec<StepReport> = Vec::with_capacity(steps.len());
         // Examples that start standing on their action foot, for steps
@@ -530,17 +536,9 @@ impl ComposeJob<'_> {
         let mut landed_candidates: Option<CandidateSet> = None;
         let mut landed_on: [Option<usize>; 2] = [None, None];
         // A run that sets off from a foot that stands (after a walking,
-        // stair or standing step, or from the standing start) begins with
-        // that foot's push-off, which running steps (they start in the
-        // flight) do not have.
-        let starts_standing = match (
-            f.iter().position(|x| x.foot == Side::Left),
-            f.iter().position(|x| x.foot == Side::Right),
-        ) {
-            (Some(l), Some(r)) => is_stance(&f[l], &f[r]),
-            _ => false,
-        };
-        let mut stood = starts_standing;
+        // stair or standing step) begins with that foot's push-off, which
+        // running steps (they start in the flight) do not have.
+        let mut stood = false;
         for s in &steps {
             let support = &f[s.support];
             let just_landed = landed_on.contains(&Some(s.start));
@@ -706,6 +704,7 @@ impl ComposeJob<'_> {
                 frames: step.touchdown,
             });
             timed.push(step);
+            blended.push(label);
         }
         timings.push(("blend", ms(t)));
 
@@ -737,7 +736,8 @@ impl ComposeJob<'_> {
         // A path that begins (ends) with the feet side by side begins
         // (ends) standing; one that begins mid-stride, like a footprint
         // list taken from a clip of running, begins in motion with its
-        // first step (and ends with its last step's landing).
+        // first step (a run: from its lift-off) and ends with its last
+        // step's landing.
         let stands_start = steps.is_empty() || is_stance(&f[l0], &f[r0]);
         let stands_end = steps.is_empty() || is_stance(&f[l1], &f[r1]);
         let mut segments = Vec::with_capacity(timed.len() + 2);
@@ -814,7 +814,21 @@ impl ComposeJob<'_> {
             };
             let support_side = side_index(landed);
             let first = if segments.is_empty() {
-                0
+                // A path that begins in motion with a run begins at the
+                // run's lift-off: before it, the blend has squeezed the
+                // examples' different stretches of stance before their
+                // toe-off (0 to several frames each) into its own one or
+                // two, a kick in the first frames. Measured leave-one-clip-
+                // out: the largest joint acceleration of 127_16 378 → 136
+                // mm/frame², of 127_10 298 → 114; skating ≤ the real clip
+                // 52 → 53 of 63 (08_07 0.440 → 0.375, real 0.378), mean
+                // skating 0.301 → 0.292 (`eval` starts the real clip's span
+                // at its lift-off too). Walks keep their double support.
+                if Behaviour::of_label(blended[i]) == Behaviour::Run {
+                    step.liftoff.min(step.touchdown.saturating_sub(1))
+                } else {
+                    0
+                }
             } else {
                 (0..step.touchdown.min(frames))
                     .find(|&fr| step.contact[fr][support_side])
