@@ -60,10 +60,10 @@
 //!    they cross: measured on the held-out compositions, cmu 127_25's
 //!    largest join acceleration 1.22× → 0.97× the real clips' p99, mean
 //!    skating 0.311 → 0.307); across a longer gap they fade to zero over
-//!    `blend_s` after a plant and before the next. Where the offset is zero the IK keeps the
-//!    source ankle's world position, so a lowered root does not drag a
-//!    swinging foot into the floor. Frames with no offset, no foot rotation
-//!    and no root offset keep their values.
+//!    `blend_s` after a plant and before the next. Where the offset is
+//!    zero the IK keeps the source ankle's world position, so a lowered
+//!    root does not drag a swinging foot into the floor. Frames with no
+//!    offset, no foot rotation and no root offset keep their values.
 //!    Height offsets spreading into a swing never push the foot's lowest
 //!    sole point below the ground of the nearer plant, or below the
 //!    source's when that is lower; with [`PlantHeight::OnGround`] a
