@@ -636,9 +636,7 @@ impl ComposeJob<'_> {
             }
             // The body travels a share of what the blend misses (a target
             // beyond its examples), so the next step finds it there.
-            let carried =
-                warp::carry_miss(&mut result.step, rig, &target, self.options.landing_warp)
-                    .length();
+            let carried = warp::carry_miss(&mut result, self.options.landing_warp).length();
             let b = &result.step;
             let mut clip = b.to_world(&target.support);
             let frames = clip.frame_count();

@@ -33,21 +33,25 @@
 //! counts. The share is [`super::ComposeOptions::landing_warp`].
 
 use super::smoothstep;
-use blend::{BlendedStep, Rig, TargetStep, measure_landing};
+use blend::BlendResult;
 use glam::DVec3;
 
-/// Moves `step`'s body (support frame) by `share` of the horizontal
-/// distance from where its action foot lands to `target`'s end footprint,
-/// eased in over the swing (see the module docs). Returns the displacement
-/// applied at the touch-down (support frame; zero when nothing moved).
-pub fn carry_miss(step: &mut BlendedStep, rig: &Rig, target: &TargetStep, share: f64) -> DVec3 {
+/// Moves the blended step's body (support frame) by `share` of the
+/// horizontal distance from where its action foot lands (the blend's own
+/// forward kinematics over the landing frames, [`BlendResult::landing`]) to
+/// its target's end footprint, eased in over the swing (see the module
+/// docs). Swing clearance, which may run before, changes only frames
+/// before the touch-down, so that landing still holds. Returns the
+/// displacement applied at the touch-down (support frame; zero when
+/// nothing moved).
+pub fn carry_miss(result: &mut BlendResult, share: f64) -> DVec3 {
+    let step = &mut result.step;
     let frames = step.clip.frame_count();
     // No landing frame, no landing to measure.
     if share <= 0.0 || step.touchdown >= frames {
         return DVec3::ZERO;
     }
-    let landed = measure_landing(rig, step);
-    let miss = (target.local().end - landed.ankle).with_y(0.0) * share;
+    let miss = (result.target.end - result.landing.ankle).with_y(0.0) * share;
     if !(miss.is_finite() && miss.length() > 1e-9) {
         return DVec3::ZERO;
     }
