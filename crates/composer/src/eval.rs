@@ -13,7 +13,8 @@
 //! - skating ratio of the output against the real clip's;
 //! - smoothness at step joins: the largest per-frame joint acceleration
 //!   `|p(f+1) − 2p(f) + p(f−1)|` (m per frame²) over the frames within two
-//!   frames of a join, against the 99th percentile of the same quantity
+//!   frames of a join ([`largest_acceleration_near`]), against the 99th
+//!   percentile of the same quantity
 //!   (each frame's largest joint acceleration) over every frame of the
 //!   set's real clips ([`real_frame_accel_p99`]); [`real_accel_p99`] is the
 //!   99th percentile over every frame *and joint*, a stricter yardstick
@@ -179,6 +180,23 @@ pub fn accelerations(p: &ClipPositions, joints: usize) -> Vec<f64> {
     out
 }
 
+/// The largest joint acceleration `|p(f+1) − 2p(f) + p(f−1)|` (m per
+/// frame²) over the frames within two of `centre` that have both
+/// neighbours, with its frame and joint (the first of equal ones); zeros
+/// when there is no such frame. What `held_out` measures at a join.
+pub fn largest_acceleration_near(p: &ClipPositions, centre: usize) -> (f64, usize, usize) {
+    let mut best = (0.0, 0, 0);
+    for f in centre.saturating_sub(2).max(1)..(centre + 3).min(p.frames().saturating_sub(1)) {
+        for k in 0..p.joints {
+            let a = (p.joint(f + 1, k) - 2.0 * p.joint(f, k) + p.joint(f - 1, k)).length();
+            if a > best.0 {
+                best = (a, f, k);
+            }
+        }
+    }
+    best
+}
+
 /// The outcome of one held-out clip.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct HeldOut {
@@ -293,14 +311,12 @@ pub fn held_out(
     // A path that begins in motion with a run begins at its lift-off
     // (`compose`), so the span does too.
     let starts_at_liftoff = r.steps.first().is_some_and(|s| {
-        blend::parse_behaviour(&s.blended_as)
-            .is_ok_and(|l| transitions::Behaviour::of_label(l) == transitions::Behaviour::Run)
+        blend::parse_behaviour(&s.blended_as).is_ok_and(crate::compose::begins_at_liftoff)
     });
     let span_first = match r.steps.first() {
         Some(s) if r.start == "in motion" => real_step(s.footprint).map_or(0, |st| {
-            let liftoff = (0..st.frames.len())
-                .find(|&fr| !st.contacts.in_contact(st.action, fr))
-                .unwrap_or(0);
+            // The action foot leaves the ground after its start plant.
+            let liftoff = st.p_start.map_or(0, |p| (p.end + 1).max(0) as usize);
             st.frames.start + if starts_at_liftoff { liftoff } else { 0 }
         }),
         _ => 0,
@@ -318,8 +334,6 @@ pub fn held_out(
         skating_real
     };
     let positions = ClipPositions::compute(&c.clip);
-    let joints = c.clip.skeleton().joint_count();
-    let frames = c.clip.frame_count();
     let mut join_accel: f64 = 0.0;
     let mut join_where = String::new();
     for s in &r.steps {
@@ -327,37 +341,23 @@ pub fn held_out(
         if j == 0 {
             continue; // the start of a path that begins in motion: no join
         }
-        for f in j.saturating_sub(2).max(1)..(j + 3).min(frames.saturating_sub(1)) {
-            for k in 0..joints {
-                let a = (positions.joint(f + 1, k) - 2.0 * positions.joint(f, k)
-                    + positions.joint(f - 1, k))
-                .length();
-                if a > join_accel {
-                    join_accel = a;
-                    join_where = format!(
-                        "{} at frame {f} (join {j}, step to footprint {})",
-                        c.clip.skeleton().joints()[k].name,
-                        s.footprint
-                    );
-                }
-            }
+        let (a, f, k) = largest_acceleration_near(&positions, j);
+        if a > join_accel {
+            join_accel = a;
+            join_where = format!(
+                "{} at frame {f} (join {j}, step to footprint {})",
+                c.clip.skeleton().joints()[k].name,
+                s.footprint
+            );
         }
     }
     // The same measure on the real clip, around its own touch-downs.
     let real_positions = ClipPositions::compute(&real);
-    let real_frames = real.frame_count();
     let mut real_join_accel: f64 = 0.0;
     for fp in footprints.iter().skip(2) {
         let Some(t) = fp.time else { continue };
         let j = (t / real.frame_time()).round() as usize;
-        for f in j.saturating_sub(2).max(1)..(j + 3).min(real_frames.saturating_sub(1)) {
-            for k in 0..joints {
-                let a = (real_positions.joint(f + 1, k) - 2.0 * real_positions.joint(f, k)
-                    + real_positions.joint(f - 1, k))
-                .length();
-                real_join_accel = real_join_accel.max(a);
-            }
-        }
+        real_join_accel = real_join_accel.max(largest_acceleration_near(&real_positions, j).0);
     }
     let ours: Vec<PlantSpan> = r
         .footprints

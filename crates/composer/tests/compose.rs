@@ -91,6 +91,12 @@ fn compose_with(f: &[Footprint], composer: &Composer, options: ComposeOptions) -
     job.run().unwrap_or_else(|e| panic!("compose: {e}"))
 }
 
+/// `options` fail validation with an error that names `field`.
+fn rejects(options: ComposeOptions, field: &str) {
+    let err = options.validate().unwrap_err().to_string();
+    assert!(err.contains(field), "{err}");
+}
+
 fn compose(f: &[Footprint], composer: &Composer) -> Composition {
     compose_with(f, composer, ComposeOptions::default())
 }
@@ -1055,12 +1061,13 @@ fn plants_are_released_early_by_at_most_their_limit() {
     }
     // The roll onto the toe is released on the mixed path's walking steps.
     assert!(shortened > 0, "no plant was released early");
-    let bad = ComposeOptions {
-        plant_trim_max_share: 1.5,
-        ..ComposeOptions::default()
-    };
-    let err = bad.validate().unwrap_err().to_string();
-    assert!(err.contains("plant_trim_max_share"), "{err}");
+    rejects(
+        ComposeOptions {
+            plant_trim_max_share: 1.5,
+            ..ComposeOptions::default()
+        },
+        "plant_trim_max_share",
+    );
 }
 
 /// After a two-feet landing (or a hop) the foot that steps next stood on
@@ -1172,12 +1179,13 @@ fn the_body_carries_a_share_of_the_landing_miss() {
         checked += 1;
     }
     assert!(checked > 0, "no step of the path misses its footprint");
-    let bad = ComposeOptions {
-        landing_warp: 1.5,
-        ..ComposeOptions::default()
-    };
-    let err = bad.validate().unwrap_err().to_string();
-    assert!(err.contains("landing_warp"), "{err}");
+    rejects(
+        ComposeOptions {
+            landing_warp: 1.5,
+            ..ComposeOptions::default()
+        },
+        "landing_warp",
+    );
 }
 
 /// A run that sets off from a standing foot (after a walking step)
@@ -1194,8 +1202,6 @@ fn a_run_sets_off_from_a_standing_foot() {
         let file = example(name);
         let c = compose_with(&file.footprints, &s.composer, options);
         let p = ClipPositions::compute(&c.clip);
-        let frames = p.frames();
-        let joints = c.clip.skeleton().joint_count();
         let steps = &c.report.steps;
         steps
             .windows(2)
@@ -1203,14 +1209,7 @@ fn a_run_sets_off_from_a_standing_foot() {
             .map(|w| {
                 let start = w[1].start;
                 let [a, b] = c.report.footprints[start].planted_frames.unwrap_or([1, 0]);
-                let j = w[1].first_frame;
-                let mut most: f64 = 0.0;
-                for f in j.saturating_sub(2).max(1)..(j + 3).min(frames - 1) {
-                    for k in 0..joints {
-                        let acc = p.joint(f + 1, k) - 2.0 * p.joint(f, k) + p.joint(f - 1, k);
-                        most = most.max(acc.length());
-                    }
-                }
+                let most = composer::eval::largest_acceleration_near(&p, w[1].first_frame).0;
                 (start, (b + 1).saturating_sub(a), most)
             })
             .collect()
@@ -1262,15 +1261,9 @@ fn a_path_that_begins_mid_run_begins_at_the_lift_off() {
         assert_eq!(h.report.start, "in motion", "{clip}");
         assert!(h.report.steps[0].behaviour.starts_with("run"), "{clip}");
         assert_eq!(h.report.footprints[0].planted_frames, None, "{clip}");
+        // Frames 1–3 (the first frame has no predecessor).
         let p = ClipPositions::compute(&h.composed);
-        let joints = h.composed.skeleton().joint_count();
-        let mut most: f64 = 0.0;
-        for fr in 1..4 {
-            for k in 0..joints {
-                let acc = p.joint(fr + 1, k) - 2.0 * p.joint(fr, k) + p.joint(fr - 1, k);
-                most = most.max(acc.length());
-            }
-        }
+        let most = composer::eval::largest_acceleration_near(&p, 1).0;
         eprintln!(
             "{clip}: first frames' largest acceleration {:.1} mm/frame² (p99 {:.1})",
             most * 1e3,

@@ -404,6 +404,13 @@ fn substitutes(l: StepLabel) -> &'static [StepLabel] {
     }
 }
 
+/// Whether a path that begins in motion with a step blended as `l` begins
+/// at that step's lift-off (a run; see `ComposeJob::run`), not at its first
+/// frame. `eval::held_out` cuts the real clip's span the same way.
+pub fn begins_at_liftoff(l: StepLabel) -> bool {
+    Behaviour::of_label(l) == Behaviour::Run
+}
+
 fn has_flight(l: StepLabel) -> bool {
     Behaviour::of_label(l) == Behaviour::Jump || l == StepLabel::Leap
 }
@@ -822,7 +829,7 @@ impl ComposeJob<'_> {
                 // 52 → 53 of 63 (08_07 0.440 → 0.375, real 0.378), mean
                 // skating 0.301 → 0.292 (`eval` starts the real clip's span
                 // at its lift-off too). Walks keep their double support.
-                if Behaviour::of_label(blended[i]) == Behaviour::Run {
+                if begins_at_liftoff(blended[i]) {
                     step.liftoff.min(step.touchdown.saturating_sub(1))
                 } else {
                     0
