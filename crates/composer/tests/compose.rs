@@ -1275,3 +1275,53 @@ fn a_path_that_begins_mid_run_begins_at_the_lift_off() {
         );
     }
 }
+
+/// Every blended step names the captured steps it blended: database ids
+/// whose records match the clip, frames and mirroring reported, of the
+/// family of the behaviour the step was blended as, heaviest first, with weights summing
+/// to 1 (mixed.json: walks, a curve, a run, jumps, stairs).
+#[test]
+fn the_report_names_the_captured_steps_each_step_blends() {
+    let Some(s) = shared() else { return };
+    let c = compose(&example("mixed.json").footprints, &s.composer);
+    let db = &s.composer.database.steps;
+    let mut negative = 0;
+    for st in &c.report.steps {
+        let what = format!("step to footprint {}", st.footprint);
+        assert_eq!(st.sources.len(), st.examples, "{what}");
+        assert!(!st.sources.is_empty(), "{what}: no source");
+        let total: f64 = st.sources.iter().map(|x| x.weight).sum();
+        assert!((total - 1.0).abs() < 1e-9, "{what}: weights sum to {total}");
+        for w in st.sources.windows(2) {
+            assert!(w[0].weight >= w[1].weight, "{what}: not heaviest first");
+        }
+        for x in &st.sources {
+            let rec = &db.steps[x.step];
+            assert_eq!(rec.id, x.step, "{what}");
+            assert_eq!(rec.clip, x.clip, "{what}");
+            assert_eq!([rec.frames.start, rec.frames.end], x.frames, "{what}");
+            assert_eq!(rec.mirrored, x.mirrored, "{what}");
+            // The default pools take the behaviour's family
+            // (`blend::LabelMatch::Family`): a walk blends walk-turns too.
+            assert!(
+                blend::target::family(rec.label)
+                    .iter()
+                    .any(|l| l.name() == st.blended_as),
+                "{what}: a {} step blended as {}",
+                rec.label.name(),
+                st.blended_as
+            );
+            assert!(s.mocap.join(&x.clip).is_file(), "{what}: {}", x.clip);
+            negative += usize::from(x.weight < 0.0);
+        }
+    }
+    eprintln!(
+        "{} steps, {} sources, {negative} with a negative weight",
+        c.report.steps.len(),
+        c.report
+            .steps
+            .iter()
+            .map(|s| s.sources.len())
+            .sum::<usize>()
+    );
+}

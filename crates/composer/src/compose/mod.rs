@@ -79,7 +79,7 @@ use mocap_io::{Clip, Side};
 use patterns::correct::{CorrectionError, CorrectionMode, correct};
 use patterns::{BehaviourClassifier, Classification, PaperClassifier};
 pub use plan::{PlannedStep, plan_steps};
-pub use report::{FootprintReport, Report, StepReport};
+pub use report::{FootprintReport, Report, SourceStep, StepReport};
 use standing::{Standing, mean_heading};
 use std::time::Instant;
 use step_db::footprint::Footprint;
@@ -384,6 +384,26 @@ fn to_blend(f: &Footprint) -> blend::Footprint {
     blend::Footprint::new(f.position(), f.heading_deg)
 }
 
+/// The report's list of what a blend used, heaviest first.
+fn sources_of(selection: &blend::Selection, candidates: &CandidateSet) -> Vec<SourceStep> {
+    let mut out: Vec<SourceStep> = selection
+        .examples
+        .iter()
+        .filter_map(|e| {
+            let st = &candidates.candidates().get(e.candidate)?.step;
+            Some(SourceStep {
+                step: st.id,
+                clip: st.clip.clone(),
+                frames: [st.frames.start, st.frames.end],
+                mirrored: st.mirrored,
+                weight: e.weight,
+            })
+        })
+        .collect();
+    out.sort_by(|a, b| b.weight.total_cmp(&a.weight));
+    out
+}
+
 fn is_stair(l: StepLabel) -> bool {
     matches!(l, StepLabel::StairUp | StepLabel::StairDown)
 }
@@ -569,6 +589,7 @@ impl ComposeJob<'_> {
             // A behaviour the database has no example of is blended from
             // the closest one it has (reported as `blended_as`).
             let mut result = None;
+            let mut sources = Vec::new();
             let mut first_error = None;
             for &l in std::iter::once(&label).chain(substitutes(label)) {
                 let mut candidates = &comp.candidates;
@@ -603,6 +624,7 @@ impl ComposeJob<'_> {
                 match job.run(solver.as_ref()) {
                     Ok(r) => {
                         label = l;
+                        sources = sources_of(&r.selection, candidates);
                         result = Some(r);
                         break;
                     }
@@ -700,6 +722,7 @@ impl ComposeJob<'_> {
                 solver: result.solver.clone(),
                 enclosed: result.selection.enclosed,
                 examples: result.selection.examples.len(),
+                sources,
                 blend_ankle_error_m: result.residual.ankle_m,
                 blend_heading_error_deg: result.residual.heading_deg,
                 carried_m: carried,

@@ -153,6 +153,11 @@ pub struct StepReport {
     /// found (possibly with negative weights), the rest closed by cleanup.
     pub enclosed: bool,
     pub examples: usize,
+    /// The captured steps blended, heaviest first: which clip and frames
+    /// each comes from and its weight (weights sum to 1; the paper solver
+    /// may give a negative weight outside its polygons).
+    #[serde(default)]
+    pub sources: Vec<SourceStep>,
     /// Landing error of the blended step, before the landing warp
     /// (which carries `carried_m` of it) and the cleanup.
     pub blend_ankle_error_m: f64,
@@ -168,6 +173,20 @@ pub struct StepReport {
     /// plays (from the previous touch-down to the frame before its own).
     pub first_frame: usize,
     pub frames: usize,
+}
+
+/// One captured step of a blend.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SourceStep {
+    /// The step's id in the database.
+    pub step: usize,
+    /// Source clip, relative to the capture folder.
+    pub clip: String,
+    /// Frames of the source clip (inclusive).
+    pub frames: [usize; 2],
+    /// The step is the mirrored twin of the captured one.
+    pub mirrored: bool,
+    pub weight: f64,
 }
 
 /// Everything `stepwise compose --report` writes.
