@@ -592,6 +592,126 @@ struct Bad {
     names_out: bool,
 }
 
+/// A path (found by composing random ones) whose feet cannot all be
+/// placed: a 1.7 m hop from standing, a short run, then a 2.5 m stair step
+/// (an adapted walk cannot stride that far) — no stride beyond the
+/// database's longest step, so strict mode's correction lets it through.
+const UNPLACED: &str = r#"{"footprints": [
+  {"foot": "left", "position": [-0.39658100510016164, 0.0, 2.7203624626958307], "heading_deg": -109.23273581587344},
+  {"foot": "right", "position": [-0.3306997730270867, 0.0, 2.531524798919418], "heading_deg": -109.23273581587344},
+  {"foot": "right", "position": [-1.4696242938560824, 0.0, 1.2266472933900334], "heading_deg": -124.39045455996681},
+  {"foot": "left", "position": [-1.8504804597794238, 0.0, 1.4242780770971446], "heading_deg": -100.45848474366571},
+  {"foot": "right", "position": [-3.566397862255489, 0.17, -0.3883051143666766], "heading_deg": -146.90895610803145}
+]}"#;
+
+/// A footprint whose planted ankle stays more than
+/// `placement_tolerance_m` from it is noted in the report (the clip is
+/// still made), and refused in strict mode with an error naming it.
+#[test]
+fn a_footprint_its_foot_cannot_reach_is_noted_or_refused() {
+    let Some(s) = shared() else { return };
+    let f = step_db::footprint::FootprintFile::parse(
+        UNPLACED,
+        step_db::footprint::Encoding::Json,
+        "unplaced.json",
+    )
+    .unwrap()
+    .footprints;
+    let c = compose(&f, &s.composer);
+    let tol = ComposeOptions::default().placement_tolerance_m;
+    let unplaced: Vec<usize> = c
+        .report
+        .footprints
+        .iter()
+        .filter(|x| x.max_placement_error_m.is_some_and(|d| d > tol))
+        .map(|x| x.index)
+        .collect();
+    assert!(unplaced.contains(&3), "{unplaced:?}");
+    for i in &unplaced {
+        let tag = format!("footprint {i}: its foot cannot be placed");
+        assert!(
+            c.report.notes.iter().any(|n| n.starts_with(&tag)),
+            "{tag} not in {:?}",
+            c.report.notes
+        );
+    }
+    let mut job = ComposeJob::new(&f, &s.composer);
+    job.options.correction = patterns::correct::CorrectionMode::Strict;
+    match job.run() {
+        Err(composer::compose::ComposeError::Unreached {
+            index, distance_m, ..
+        }) => {
+            assert_eq!(index, unplaced[0]);
+            assert!(distance_m > tol, "{distance_m}");
+        }
+        Err(e) => panic!("another error: {e}"),
+        Ok(_) => panic!("strict mode composed a path it cannot place"),
+    }
+    // Without the cleanup nothing is checked: the feet are the blends'.
+    let raw = compose_with(
+        &f,
+        &s.composer,
+        ComposeOptions {
+            cleanup: false,
+            ..ComposeOptions::default()
+        },
+    );
+    assert!(
+        raw.report
+            .notes
+            .iter()
+            .all(|n| !n.contains("cannot be placed"))
+    );
+    rejects(
+        ComposeOptions {
+            placement_tolerance_m: 0.0,
+            ..ComposeOptions::default()
+        },
+        "placement_tolerance_m",
+    );
+}
+
+/// When one foot hops, the other is held up: it is not planted back on the
+/// footprint it left before the hops, which they have carried the body
+/// away from (examples/hop.json with 0.6 m hops: the right foot's last
+/// footprint ends up 2.1 m behind). Before, that foot was pinned there
+/// through the hops and the last hop's landing missed by 5 cm.
+#[test]
+fn a_foot_held_up_through_hops_is_not_planted_back_where_it_left() {
+    let Some(s) = shared() else { return };
+    let mut f = example("hop.json").footprints;
+    let z = [
+        0.0, 0.0, 0.34, 0.68, 1.02, 1.62, 2.22, 2.82, 2.82, 3.16, 3.5, 3.84, 3.84,
+    ];
+    assert_eq!(f.len(), z.len());
+    for (x, z) in f.iter_mut().zip(z) {
+        x.position[2] = z;
+    }
+    let c = compose(&f, &s.composer);
+    let fp = &c.report.footprints;
+    let hops: Vec<usize> = fp
+        .iter()
+        .filter(|x| x.behaviour == "hop")
+        .map(|x| x.index)
+        .collect();
+    assert_eq!(hops, [5, 6, 7], "{:?}", c.report.table());
+    // Footprint 3 is the right foot's last before the hops.
+    assert_eq!(fp[3].foot, Side::Right);
+    let [_, last_3] = fp[3].planted_frames.expect("planted");
+    let [hops_begin, _] = fp[5].planted_frames.expect("planted");
+    assert!(
+        last_3 < hops_begin,
+        "the right foot stands on footprint 3 until frame {last_3}, after the hops begin at {hops_begin}"
+    );
+    let (_, max) = placement_errors(&c);
+    assert!(
+        max < 1e-3,
+        "a footprint is {max} m off\n{}",
+        c.report.table()
+    );
+    assert!(c.report.notes.is_empty(), "{:?}", c.report.notes);
+}
+
 fn walk_json(edit: impl FnOnce(&mut Value)) -> String {
     let mut v: Value = serde_json::from_str(
         &std::fs::read_to_string(examples_dir().join("straight-walk.json")).unwrap(),
@@ -657,6 +777,14 @@ fn compose_command_refuses_bad_input_and_writes_nothing() {
             extra: &["--strict"],
             out: "out.bvh",
             mentions: &["footprint 5", "unreachable"],
+            names_out: false,
+        },
+        Bad {
+            what: "a footprint its foot cannot be placed on (strict)",
+            input: ("unplaced.json", Some(UNPLACED.to_owned())),
+            extra: &["--strict"],
+            out: "out.bvh",
+            mentions: &["footprint 3", "cannot be placed"],
             names_out: false,
         },
         Bad {

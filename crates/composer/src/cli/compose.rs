@@ -145,6 +145,14 @@ fn compose(
     job.run().map_err(|e| format!("{shown}: {e}"))
 }
 
+/// The report's notes (what a stage skipped or could not meet), one per
+/// line on standard error, so they are seen without opening the report.
+fn print_notes(c: &Composition) {
+    for n in &c.report.notes {
+        eprintln!("note: {n}");
+    }
+}
+
 /// Writes the animation and the report, both computed beforehand.
 /// The viewer page of a composition (its footprints and report drawn).
 fn html_of(
@@ -251,6 +259,7 @@ pub fn run(args: Args) -> CliResult {
         println!("wrote {}", path.display());
     }
     print!("{}", c.report.table());
+    print_notes(&c);
     println!("{}", summary(&c));
     println!(
         "wrote {}{}",
@@ -296,6 +305,7 @@ pub fn demo(args: DemoArgs) -> CliResult {
         c.report.database, c.report.standing_pose
     );
     print!("{}", c.report.table());
+    print_notes(&c);
     println!("{}", summary(&c));
     println!(
         "database ready in {:.2} s; wrote {}, {}, {} (open it in a browser) and {} plots in {}",

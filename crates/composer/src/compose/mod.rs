@@ -49,7 +49,12 @@
 //!    2002): every output frame in which a foot stands on a footprint is a
 //!    plant constraint at that footprint; corrections fade over 0.5 s, so
 //!    a foot's correction carries from one footprint to its next
-//!    (`ComposeOptions::footskate`).
+//!    (`ComposeOptions::footskate`). A foot that has left a footprint (in
+//!    a flight, or held up while the other foot hops) is not planted back
+//!    on it when the blend puts it more than a leg's length away. A
+//!    footprint the cleanup cannot put its foot on
+//!    (`ComposeOptions::placement_tolerance_m`) is noted in the report, or
+//!    refused in strict mode ([`ComposeError::Unreached`]).
 //!
 //! 9. **Output** ([`portable`](mod@portable)): the motion carried by the root, constant
 //!    position channels of other joints dropped, so three.js reads the
@@ -100,6 +105,15 @@ pub enum ComposeError {
     Correction(#[from] CorrectionError),
     #[error("step to footprint {index} (corrected sequence): {source}")]
     Blend { index: usize, source: BlendError },
+    #[error(
+        "footprint {index}: its foot cannot be placed on it: the planted ankle stays up to {distance_m:.3} m away{}",
+        blend_miss_m.map(|m| format!(" (the step onto it lands {m:.2} m off: a stride or jump beyond the database's steps, or both feet planted farther apart than the legs span)")).unwrap_or_default()
+    )]
+    Unreached {
+        index: usize,
+        distance_m: f64,
+        blend_miss_m: Option<f64>,
+    },
     #[error("{stage}: {message}")]
     Stage {
         stage: &'static str,
@@ -199,6 +213,16 @@ pub struct ComposeOptions {
     /// 1.09× (its side steps are blended from walks that land 0.3–0.5 m
     /// off).
     pub landing_warp: f64,
+    /// A footprint whose planted ankle stays farther than this (m,
+    /// horizontally, at any planted frame) from it is not reached: with
+    /// `CorrectionMode::Strict` the composition fails naming it, otherwise
+    /// the report notes it. Checked only with the cleanup on (without it
+    /// the feet are where the blends put them). Every held-out composition
+    /// places its feet within 0.001 mm, and so does every one of 4,000
+    /// random walking, running and stair paths (1,000 with and 1,000
+    /// without stairs on each shared database); 1 cm leaves room for a
+    /// stage swapped in that is not exact.
+    pub placement_tolerance_m: f64,
     /// Settings of the footskate stage. As footskate-ik's defaults except
     /// `blend_s` = 0.5 s (there 0.25 s): between two plants of a foot less
     /// than 1 s apart — every stride of a composed path — the ankle's
@@ -244,6 +268,7 @@ impl Default for ComposeOptions {
             landing_stance_s: 0.1,
             swing_clearance: true,
             landing_warp: 0.75,
+            placement_tolerance_m: 0.01,
             footskate: footskate_ik::CleanupOptions {
                 blend_s: 0.5,
                 plant_height: footskate_ik::PlantHeight::OnGround,
@@ -284,6 +309,12 @@ impl ComposeOptions {
             return Err(bad(format!(
                 "landing_warp = {} must be in 0..=1",
                 self.landing_warp
+            )));
+        }
+        if !(self.placement_tolerance_m.is_finite() && self.placement_tolerance_m > 0.0) {
+            return Err(bad(format!(
+                "placement_tolerance_m = {} must be > 0",
+                self.placement_tolerance_m
             )));
         }
         if !(0.0..=1.0).contains(&self.plant_trim_max_share) {
@@ -785,6 +816,12 @@ impl ComposeJob<'_> {
             });
         }
         let last_before = |k: usize, side: Side| (0..k).rev().find(|&j| f[j].foot == side);
+        let leg_length = {
+            let joints = rig.skeleton.joints();
+            let ankle = rig.feet.left.ankle;
+            let knee = joints[ankle].parent;
+            joints[ankle].offset.length() + knee.map_or(0.0, |k| joints[k].offset.length())
+        };
         for (i, (s, step)) in steps.iter().zip(&timed).enumerate() {
             let frames = step.clip.frame_count();
             let other = s.action.other();
@@ -799,12 +836,48 @@ impl ComposeJob<'_> {
             } else {
                 last_before(s.end, other)
             };
+            // The action foot stands on its start footprint before lift-off
+            // only if it is still there. When it is not on it at the join
+            // (it left it in an earlier flight, or was held up while the
+            // other foot hopped) and the blend, whose examples start in
+            // double support, puts it more than a leg's length from that
+            // footprint, a plant there would pin it out of reach: it stays
+            // in the air. Measured on random paths with hops, leaps and
+            // strides of 0–3 m (1,000 on cmu-deepmimic, 500 on
+            // bandai-namco), with the rule for the other foot below: paths
+            // with a footprint more than 5 mm from its planted ankle
+            // 375 → 71 and 85 → 24; the held-out table is unchanged.
+            let beyond_reach = |side: Side, fr: usize, footprint: usize| {
+                let mut pose = mocap_io::fk::Pose::for_skeleton(step.clip.skeleton());
+                pose.compute(&step.clip, fr.min(frames - 1));
+                let ankle = pose.positions[rig.feet.side(side).ankle];
+                horizontal(ankle - f[footprint].position()) > leg_length
+            };
+            // On it at the join or the frame before (a hop lands on its
+            // start at the join itself).
+            let airborne = segments.last().is_some_and(|p| {
+                let at = |fr: usize| p.planted[fr.min(p.planted.len() - 1)][side_index(s.action)];
+                at(p.emit.saturating_sub(1)) != Some(s.start) && at(p.emit) != Some(s.start)
+            });
+            let on_start = !(airborne
+                && step.liftoff > 0
+                && beyond_reach(s.action, step.liftoff - 1, s.start));
+            // Likewise the other foot, when it comes down after the step's
+            // flight farther than a leg's length from its last footprint
+            // (a long one-foot jump's trailing foot): it lands somewhere
+            // new, where no footprint asks it to stand.
+            let other_left = match (main_flight_end, other_fp) {
+                (Some(e), Some(o)) if e + 1 < frames && !s.is_hop() => {
+                    beyond_reach(other, e + 1, o)
+                }
+                _ => false,
+            };
             let planted = (0..frames)
                 .map(|fr| {
                     let mut row = [None, None];
                     if step.contact[fr][side_index(s.action)] {
                         row[side_index(s.action)] = if fr < step.liftoff {
-                            Some(s.start)
+                            on_start.then_some(s.start)
                         } else if fr >= step.touchdown {
                             Some(s.end)
                         } else {
@@ -818,6 +891,7 @@ impl ComposeJob<'_> {
                         let landed = main_flight_end.is_some_and(|e| fr > e);
                         row[side_index(other)] = match (s.also, landed) {
                             (Some(a), true) => Some(a),
+                            (None, true) if other_left => None,
                             _ => other_fp,
                         };
                     }
@@ -1005,6 +1079,34 @@ impl ComposeJob<'_> {
         for s in &step_reports {
             if s.adapted {
                 footprints[s.footprint].adapted = true;
+            }
+        }
+        if self.options.cleanup {
+            for fp in &footprints {
+                let Some(d) = fp
+                    .max_placement_error_m
+                    .filter(|&d| d > self.options.placement_tolerance_m)
+                else {
+                    continue;
+                };
+                let blend_miss_m = step_reports
+                    .iter()
+                    .find(|s| s.footprint == fp.index || s.also == Some(fp.index))
+                    .map(|s| s.blend_ankle_error_m);
+                let unreached = ComposeError::Unreached {
+                    index: fp.index,
+                    distance_m: d,
+                    blend_miss_m,
+                };
+                if self.options.correction == CorrectionMode::Strict {
+                    return Err(unreached);
+                }
+                let inserted = if fp.original_index.is_none() {
+                    " (inserted by correction)"
+                } else {
+                    ""
+                };
+                notes.push(format!("{unreached}{inserted}"));
             }
         }
         timings.push(("report", ms(t)));

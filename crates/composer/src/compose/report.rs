@@ -206,6 +206,10 @@ pub struct Report {
     pub footprints: Vec<FootprintReport>,
     pub corrections: Vec<Correction>,
     pub steps: Vec<StepReport>,
+    /// What a stage skipped or could not meet, one sentence each: a speed
+    /// plan not made, a swing clearance skipped, a footprint whose foot
+    /// could not be placed on it (`ComposeOptions::placement_tolerance_m`).
+    /// `stepwise compose` and `demo` print them.
     pub notes: Vec<String>,
     pub timings_ms: BTreeMap<String, f64>,
 }

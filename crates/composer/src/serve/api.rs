@@ -357,6 +357,9 @@ fn compose_error(e: &ComposeError) -> ApiError {
         ComposeError::Correction(c) => {
             crate::classify::Error::Correction(c.clone()).footprint(None)
         }
+        // Only returned in strict mode, where nothing is corrected: the
+        // index is the input's.
+        ComposeError::Unreached { index, .. } => Some(*index),
         // Indices of the corrected sequence: said in the message only.
         ComposeError::Blend { .. } | ComposeError::Stage { .. } => None,
     };
