@@ -1,0 +1,274 @@
+#![allow(clippy::unwrap_used, clippy::expect_used)] // test code: a failed unwrap is a failed test
+
+//! Composition of random footprint paths on both shared databases.
+//!
+//! - **Plausible paths** — walking and running stretches of 3–8 steps
+//!   (strides 0.55–0.8 m and 1.1–1.8 m, turning up to 20° and 12° a step),
+//!   optionally climbing or descending three 0.17 m stairs, from standing
+//!   to standing — compose with every footprint stood on and its ankle
+//!   within 1 mm of it, and no note that a foot could not be placed.
+//! - **Arbitrary paths** — strides of 0–3 m, turns of up to 30°, 0.17 m
+//!   height changes anywhere, hops and two-feet landings at random — never
+//!   panic; a composition either fails with an error that names a
+//!   footprint or succeeds, and then every footprint its foot stays more
+//!   than `placement_tolerance_m` from is named in a note; in strict mode
+//!   no composition leaves a footprint unplaced.
+//!
+//! Without the shared captures every property prints a notice and passes.
+
+use composer::compose::{ComposeError, ComposeJob, ComposeOptions, Composer, Composition};
+use composer::database::Database;
+use glam::DVec3;
+use mocap_io::Side;
+use patterns::correct::CorrectionMode;
+use proptest::prelude::*;
+use std::sync::LazyLock;
+use step_db::build::{BuildOptions, build_database};
+use step_db::footprint::Footprint;
+
+/// The composers of both sets, or `None` without the shared captures.
+static COMPOSERS: LazyLock<Option<Vec<Composer>>> = LazyLock::new(|| {
+    let dir = match mocap_io::data::mocap_dir(None) {
+        Ok(d) => d,
+        Err(e) => {
+            eprintln!("skipped: {e}");
+            return None;
+        }
+    };
+    let composer = |set: &str| {
+        let opts = BuildOptions::new(&dir, set).unwrap();
+        let (steps, _) = build_database(&opts).unwrap();
+        Composer::new(Database::from_steps(steps).unwrap()).unwrap()
+    };
+    Some(vec![composer("cmu-deepmimic"), composer("bandai-namco")])
+});
+
+/// A small deterministic generator, so that one proptest case (a seed) is
+/// one path.
+struct Rng(u64);
+
+impl Rng {
+    fn new(seed: u64) -> Rng {
+        Rng(seed | 1)
+    }
+    fn unit(&mut self) -> f64 {
+        // xorshift64*
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn range(&mut self, a: f64, b: f64) -> f64 {
+        a + (b - a) * self.unit()
+    }
+    fn chance(&mut self, p: f64) -> bool {
+        self.unit() < p
+    }
+}
+
+fn forward(h: f64) -> DVec3 {
+    mocap_io::angles::heading_dir(h)
+}
+
+/// The unit vector to the right of heading `h` (Y up).
+fn right(h: f64) -> DVec3 {
+    forward(h).cross(DVec3::Y)
+}
+
+fn footprint(foot: Side, p: DVec3, heading_deg: f64) -> Footprint {
+    Footprint {
+        foot,
+        position: p.to_array(),
+        heading_deg,
+        behaviour: None,
+        time: None,
+    }
+}
+
+/// Offset of a foot from the path's centre line (left is −).
+fn side_sign(foot: Side) -> f64 {
+    match foot {
+        Side::Left => -1.0,
+        Side::Right => 1.0,
+    }
+}
+
+/// The standing pair at the start, heading `h` at `c`.
+fn standing(c: DVec3, h: f64) -> Vec<Footprint> {
+    [Side::Left, Side::Right]
+        .map(|s| footprint(s, c + right(h) * (0.1 * side_sign(s)), h))
+        .to_vec()
+}
+
+fn plausible(seed: u64, steps: usize, stairs: bool) -> Vec<Footprint> {
+    let mut r = Rng::new(seed);
+    let mut h = r.range(-180.0, 180.0);
+    let mut c = DVec3::new(r.range(-5.0, 5.0), 0.0, r.range(-5.0, 5.0));
+    let mut out = standing(c, h);
+    let mut foot = if r.chance(0.5) {
+        Side::Left
+    } else {
+        Side::Right
+    };
+    let (mut left, mut first) = (steps, true);
+    while left > 0 {
+        let run = !first && r.chance(0.4);
+        first = false;
+        let n = (r.range(3.0, 9.0) as usize).min(left);
+        left -= n;
+        let stride = if run {
+            r.range(1.1, 1.8)
+        } else {
+            r.range(0.55, 0.8)
+        };
+        let turn = if run {
+            r.range(-12.0, 12.0)
+        } else {
+            r.range(-20.0, 20.0)
+        };
+        let stair = stairs && !run && r.chance(0.3);
+        let rise = if r.chance(0.5) { 0.17 } else { -0.17 };
+        for k in 0..n {
+            // The first step of a stretch eases in from the last.
+            let d = stride * if k == 0 { 0.7 } else { r.range(0.92, 1.08) };
+            h += turn * r.range(0.5, 1.5);
+            c += forward(h) * (d / 2.0);
+            if stair && k < 3 {
+                c.y += rise;
+            }
+            let p = c + right(h) * (r.range(0.06, 0.14) * side_sign(foot));
+            out.push(footprint(foot, p, h + r.range(-8.0, 8.0)));
+            foot = foot.other();
+        }
+    }
+    // Standing at the end: the last stepping foot and the other side by side.
+    let last = out.len() - 1;
+    let stop = foot.other();
+    out[last] = footprint(stop, c + right(h) * (0.1 * side_sign(stop)), h);
+    out.push(footprint(foot, c + right(h) * (0.1 * side_sign(foot)), h));
+    out
+}
+
+fn arbitrary(seed: u64, steps: usize) -> Vec<Footprint> {
+    let mut r = Rng::new(seed);
+    let mut h = r.range(-180.0, 180.0);
+    let mut c = DVec3::new(r.range(-5.0, 5.0), 0.0, r.range(-5.0, 5.0));
+    let mut out = standing(c, h);
+    let mut foot = if r.chance(0.5) {
+        Side::Left
+    } else {
+        Side::Right
+    };
+    let usual = r.range(0.3, 2.2);
+    for _ in 0..steps {
+        let d = match r.unit() {
+            u if u < 0.1 => r.range(0.0, 0.3),
+            u if u < 0.2 => r.range(1.5, 3.0),
+            _ => usual * r.range(0.8, 1.2),
+        };
+        h += r.range(-30.0, 30.0);
+        if r.chance(0.1) {
+            c.y += if r.chance(0.5) { 0.17 } else { -0.17 };
+        }
+        c += forward(h) * d;
+        let lateral = r.range(0.03, 0.25);
+        out.push(footprint(
+            foot,
+            c + right(h) * (lateral * side_sign(foot)),
+            h + r.range(-20.0, 20.0),
+        ));
+        if r.chance(0.08) {
+            // A two-feet landing: the other foot beside it.
+            let other = foot.other();
+            out.push(footprint(
+                other,
+                c + right(h) * (lateral * side_sign(other)),
+                h,
+            ));
+        } else if r.chance(0.95) {
+            foot = foot.other();
+        } // else the same foot again: a hop
+    }
+    out
+}
+
+fn run(
+    f: &[Footprint],
+    composer: &Composer,
+    correction: CorrectionMode,
+) -> Result<Composition, ComposeError> {
+    let mut job = ComposeJob::new(f, composer);
+    job.options.correction = correction;
+    job.run()
+}
+
+fn is_finite(c: &Composition) -> bool {
+    (0..c.clip.frame_count()).all(|fr| {
+        c.clip.frame_translations(fr).iter().all(|t| t.is_finite())
+            && c.clip.frame_rotations(fr).iter().all(|q| q.is_finite())
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+    #[test]
+    fn plausible_paths_put_every_foot_on_its_footprint(
+        seed in any::<u64>(),
+        steps in 3usize..30,
+        stairs in any::<bool>(),
+        set in 0usize..2,
+    ) {
+        let Some(composers) = COMPOSERS.as_ref() else { return Ok(()) };
+        let f = plausible(seed, steps, stairs);
+        let c = run(&f, &composers[set], CorrectionMode::Correct)
+            .unwrap_or_else(|e| panic!("{e}"));
+        prop_assert!(is_finite(&c));
+        for fp in &c.report.footprints {
+            prop_assert!(fp.planted_frames.is_some(), "footprint {} never stood on\n{}", fp.index, c.report.table());
+            let d = fp.max_placement_error_m.unwrap_or(f64::INFINITY);
+            prop_assert!(d < 1e-3, "footprint {} is {d} m off\n{}", fp.index, c.report.table());
+        }
+        prop_assert!(
+            c.report.notes.iter().all(|n| !n.contains("cannot be placed")),
+            "{:?}",
+            c.report.notes
+        );
+    }
+
+    #[test]
+    fn arbitrary_paths_compose_or_say_which_footprint_fails(
+        seed in any::<u64>(),
+        steps in 1usize..25,
+        set in 0usize..2,
+    ) {
+        let Some(composers) = COMPOSERS.as_ref() else { return Ok(()) };
+        let f = arbitrary(seed, steps);
+        let tol = ComposeOptions::default().placement_tolerance_m;
+        match run(&f, &composers[set], CorrectionMode::Correct) {
+            Ok(c) => {
+                prop_assert!(is_finite(&c));
+                for fp in &c.report.footprints {
+                    if fp.max_placement_error_m.is_some_and(|d| d > tol) {
+                        let tag = format!("footprint {}: its foot cannot be placed", fp.index);
+                        prop_assert!(
+                            c.report.notes.iter().any(|n| n.starts_with(&tag)),
+                            "{tag} is not in the notes {:?}",
+                            c.report.notes
+                        );
+                    }
+                }
+            }
+            Err(e) => prop_assert!(e.to_string().contains("footprint"), "{e}"),
+        }
+        match run(&f, &composers[set], CorrectionMode::Strict) {
+            Ok(c) => {
+                for fp in &c.report.footprints {
+                    let d = fp.max_placement_error_m.unwrap_or(0.0);
+                    prop_assert!(d <= tol, "strict mode left footprint {} {d} m off", fp.index);
+                }
+            }
+            Err(e) => prop_assert!(e.to_string().contains("footprint"), "{e}"),
+        }
+    }
+}
