@@ -100,16 +100,22 @@ fn standing(c: DVec3, h: f64) -> Vec<Footprint> {
         .to_vec()
 }
 
-fn plausible(seed: u64, steps: usize, stairs: bool) -> Vec<Footprint> {
-    let mut r = Rng::new(seed);
-    let mut h = r.range(-180.0, 180.0);
-    let mut c = DVec3::new(r.range(-5.0, 5.0), 0.0, r.range(-5.0, 5.0));
-    let mut out = standing(c, h);
-    let mut foot = if r.chance(0.5) {
+/// A random heading and place, the standing pair there, and the foot that
+/// steps first.
+fn start(r: &mut Rng) -> (f64, DVec3, Vec<Footprint>, Side) {
+    let h = r.range(-180.0, 180.0);
+    let c = DVec3::new(r.range(-5.0, 5.0), 0.0, r.range(-5.0, 5.0));
+    let foot = if r.chance(0.5) {
         Side::Left
     } else {
         Side::Right
     };
+    (h, c, standing(c, h), foot)
+}
+
+fn plausible(seed: u64, steps: usize, stairs: bool) -> Vec<Footprint> {
+    let mut r = Rng::new(seed);
+    let (mut h, mut c, mut out, mut foot) = start(&mut r);
     let (mut left, mut first) = (steps, true);
     while left > 0 {
         let run = !first && r.chance(0.4);
@@ -151,14 +157,7 @@ fn plausible(seed: u64, steps: usize, stairs: bool) -> Vec<Footprint> {
 
 fn arbitrary(seed: u64, steps: usize) -> Vec<Footprint> {
     let mut r = Rng::new(seed);
-    let mut h = r.range(-180.0, 180.0);
-    let mut c = DVec3::new(r.range(-5.0, 5.0), 0.0, r.range(-5.0, 5.0));
-    let mut out = standing(c, h);
-    let mut foot = if r.chance(0.5) {
-        Side::Left
-    } else {
-        Side::Right
-    };
+    let (mut h, mut c, mut out, mut foot) = start(&mut r);
     let usual = r.range(0.3, 2.2);
     for _ in 0..steps {
         let d = match r.unit() {
