@@ -628,9 +628,12 @@ fn a_footprint_its_foot_cannot_reach_is_noted_or_refused() {
         .collect();
     assert!(unplaced.contains(&3), "{unplaced:?}");
     for i in &unplaced {
-        let tag = format!("footprint {i}: its foot cannot be placed");
+        let tag = format!("footprint {i} ");
         assert!(
-            c.report.notes.iter().any(|n| n.starts_with(&tag)),
+            c.report
+                .notes
+                .iter()
+                .any(|n| n.starts_with(&tag) && n.contains("cannot be reached")),
             "{tag} not in {:?}",
             c.report.notes
         );
@@ -642,7 +645,7 @@ fn a_footprint_its_foot_cannot_reach_is_noted_or_refused() {
             index, distance_m, ..
         }) => {
             assert_eq!(index, unplaced[0]);
-            assert!(distance_m > tol, "{distance_m}");
+            assert!(distance_m.is_some_and(|d| d > tol), "{distance_m:?}");
         }
         Err(e) => panic!("another error: {e}"),
         Ok(_) => panic!("strict mode composed a path it cannot place"),
@@ -660,7 +663,7 @@ fn a_footprint_its_foot_cannot_reach_is_noted_or_refused() {
         raw.report
             .notes
             .iter()
-            .all(|n| !n.contains("cannot be placed"))
+            .all(|n| !n.contains("cannot be reached"))
     );
     rejects(
         ComposeOptions {
@@ -780,11 +783,14 @@ fn compose_command_refuses_bad_input_and_writes_nothing() {
             names_out: false,
         },
         Bad {
-            what: "a footprint its foot cannot be placed on (strict)",
+            what: "a footprint its foot cannot reach (strict)",
             input: ("unplaced.json", Some(UNPLACED.to_owned())),
             extra: &["--strict"],
             out: "out.bvh",
-            mentions: &["footprint 3", "cannot be placed"],
+            mentions: &[
+                "footprint 3 (left foot) cannot be reached",
+                "tolerance 1.0 cm",
+            ],
             names_out: false,
         },
         Bad {

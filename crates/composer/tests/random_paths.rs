@@ -10,9 +10,9 @@
 //! - **Arbitrary paths** — strides of 0–3 m, turns of up to 30°, 0.17 m
 //!   height changes anywhere, hops and two-feet landings at random — never
 //!   panic; a composition either fails with an error that names a
-//!   footprint or succeeds, and then every footprint its foot stays more
-//!   than `placement_tolerance_m` from is named in a note; in strict mode
-//!   no composition leaves a footprint unplaced.
+//!   footprint or succeeds, and then every footprint its foot never stands
+//!   on or stays more than `placement_tolerance_m` from is named in a
+//!   note; in strict mode no composition leaves a footprint unplaced.
 //!
 //! Without the shared captures every property prints a notice and passes.
 
@@ -229,7 +229,7 @@ proptest! {
             prop_assert!(d < 1e-3, "footprint {} is {d} m off\n{}", fp.index, c.report.table());
         }
         prop_assert!(
-            c.report.notes.iter().all(|n| !n.contains("cannot be placed")),
+            c.report.notes.iter().all(|n| !n.contains("cannot be reached")),
             "{:?}",
             c.report.notes
         );
@@ -248,12 +248,21 @@ proptest! {
             Ok(c) => {
                 prop_assert!(is_finite(&c));
                 for fp in &c.report.footprints {
-                    if fp.max_placement_error_m.is_some_and(|d| d > tol) {
-                        let tag = format!("footprint {}: its foot cannot be placed", fp.index);
+                    // Every footprint is stood on but the first of each foot
+                    // of a path that begins in motion (a correction can move
+                    // the standing pair apart).
+                    let first_of_foot = !c.report.footprints[..fp.index].iter().any(|g| g.foot == fp.foot);
+                    let exempt = c.report.start == "in motion" && first_of_foot;
+                    let never = fp.planted_frames.is_none() && !exempt;
+                    if never || fp.max_placement_error_m.is_some_and(|d| d > tol) {
+                        let tag = format!("footprint {} ", fp.index);
                         prop_assert!(
-                            c.report.notes.iter().any(|n| n.starts_with(&tag)),
-                            "{tag} is not in the notes {:?}",
-                            c.report.notes
+                            c.report.notes.iter().any(|n| n.starts_with(&tag) && n.contains("cannot be reached")),
+                            "{tag}is not in the notes {:?}\n{}\nstart {}, footprints {:?}",
+                            c.report.notes,
+                            c.report.table(),
+                            c.report.start,
+                            f.iter().map(|x| (x.foot, x.position)).collect::<Vec<_>>()
                         );
                     }
                 }
@@ -265,6 +274,11 @@ proptest! {
                 for fp in &c.report.footprints {
                     let d = fp.max_placement_error_m.unwrap_or(0.0);
                     prop_assert!(d <= tol, "strict mode left footprint {} {d} m off", fp.index);
+                    prop_assert!(
+                        fp.planted_frames.is_some(),
+                        "strict mode never stands on footprint {}",
+                        fp.index
+                    );
                 }
             }
             Err(e) => prop_assert!(e.to_string().contains("footprint"), "{e}"),

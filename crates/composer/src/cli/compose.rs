@@ -42,7 +42,9 @@ pub struct Args {
     /// Also write the offline HTML viewer of the result (one self-contained file).
     #[arg(long, value_name = "FILE")]
     html: Option<PathBuf>,
-    /// Refuse footprints the database cannot reach instead of correcting them.
+    /// Refuse footprints the database cannot reach instead of correcting
+    /// them, and a path with a footprint its foot cannot be put on (with the
+    /// cleanup on; without `--strict` such a footprint is a note).
     #[arg(long)]
     strict: bool,
     /// Skip the footskate stage (the blended, stitched steps as they are).

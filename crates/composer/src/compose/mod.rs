@@ -105,20 +105,54 @@ pub enum ComposeError {
     Correction(#[from] CorrectionError),
     #[error("step to footprint {index} (corrected sequence): {source}")]
     Blend { index: usize, source: BlendError },
-    #[error(
-        "footprint {index}: its foot cannot be placed on it: the planted ankle stays up to {distance_m:.3} m away{}",
-        blend_miss_m.map(|m| format!(" (the step onto it lands {m:.2} m off: a stride or jump beyond the database's steps, or both feet planted farther apart than the legs span)")).unwrap_or_default()
-    )]
+    /// A footprint its foot is not put on (strict mode; otherwise the
+    /// same sentence is a report note).
+    #[error("{}", unreached_message(*index, "", *foot, *distance_m, *blend_miss_m, *tolerance_m))]
     Unreached {
         index: usize,
-        distance_m: f64,
+        foot: Side,
+        /// The largest horizontal distance of its planted ankle from it
+        /// (m); `None`: the foot never stands on it.
+        distance_m: Option<f64>,
+        /// How far the blended step onto it lands off it (before the
+        /// landing warp and the cleanup), when by more than the tolerance.
         blend_miss_m: Option<f64>,
+        tolerance_m: f64,
     },
     #[error("{stage}: {message}")]
     Stage {
         stage: &'static str,
         message: String,
     },
+}
+
+/// The sentence of [`ComposeError::Unreached`] and of its report note;
+/// `origin` says where a footprint of the corrected sequence came from
+/// (", input 5", ", inserted by correction"; empty when it is the input's).
+fn unreached_message(
+    index: usize,
+    origin: &str,
+    foot: Side,
+    distance_m: Option<f64>,
+    blend_miss_m: Option<f64>,
+    tolerance_m: f64,
+) -> String {
+    let foot = match foot {
+        Side::Left => "left",
+        Side::Right => "right",
+    };
+    let what = format!("footprint {index} ({foot} foot{origin}) cannot be reached");
+    let Some(d) = distance_m else {
+        return format!("{what}: the foot never stands on it in the composed motion");
+    };
+    let blend = blend_miss_m
+        .map(|m| format!("; the blended step onto it lands {m:.2} m off"))
+        .unwrap_or_default();
+    format!(
+        "{what}: while planted, its ankle stays up to {:.1} cm from it (tolerance {:.1} cm), beyond the leg's reach from where the body is (a stride, jump or height change longer than the database's steps, or both feet planted farther apart than the legs span){blend}",
+        d * 100.0,
+        tolerance_m * 100.0
+    )
 }
 
 /// Settings of a composition.
@@ -214,7 +248,9 @@ pub struct ComposeOptions {
     /// off).
     pub landing_warp: f64,
     /// A footprint whose planted ankle stays farther than this (m,
-    /// horizontally, at any planted frame) from it is not reached: with
+    /// horizontally, at any planted frame) from it, or that its foot never
+    /// stands on (but the first of each foot when the path begins in
+    /// motion), is not reached: with
     /// `CorrectionMode::Strict` the composition fails naming it, otherwise
     /// the report notes it. Checked only with the cleanup on (without it
     /// the feet are where the blends put them). Every held-out composition
@@ -415,13 +451,15 @@ fn to_blend(f: &Footprint) -> blend::Footprint {
     blend::Footprint::new(f.position(), f.heading_deg)
 }
 
-/// The report's list of what a blend used, heaviest first.
-fn sources_of(selection: &blend::Selection, candidates: &CandidateSet) -> Vec<SourceStep> {
+/// The report's list of what a blend used, heaviest first: the database's
+/// records of the step ids the solver names (independent of which
+/// candidate set, full or filtered, it chose them from).
+fn sources_of(selection: &blend::Selection, db: &step_db::db::StepDatabase) -> Vec<SourceStep> {
     let mut out: Vec<SourceStep> = selection
         .examples
         .iter()
         .filter_map(|e| {
-            let st = &candidates.candidates().get(e.candidate)?.step;
+            let st = db.steps.get(e.step).filter(|st| st.id == e.step)?;
             Some(SourceStep {
                 step: st.id,
                 clip: st.clip.clone(),
@@ -655,7 +693,7 @@ impl ComposeJob<'_> {
                 match job.run(solver.as_ref()) {
                     Ok(r) => {
                         label = l;
-                        sources = sources_of(&r.selection, candidates);
+                        sources = sources_of(&r.selection, &db.steps);
                         result = Some(r);
                         break;
                     }
@@ -816,12 +854,17 @@ impl ComposeJob<'_> {
             });
         }
         let last_before = |k: usize, side: Side| (0..k).rev().find(|&j| f[j].foot == side);
-        let leg_length = {
-            let joints = rig.skeleton.joints();
-            let ankle = rig.feet.left.ankle;
-            let knee = joints[ankle].parent;
-            joints[ankle].offset.length() + knee.map_or(0.0, |k| joints[k].offset.length())
-        };
+        // Thigh plus shank (the rest offsets of ankle and knee, as the IK
+        // chains take them), the longer leg.
+        let leg_length = [rig.feet.left.ankle, rig.feet.right.ankle]
+            .map(|ankle| {
+                let joints = rig.skeleton.joints();
+                let knee = joints[ankle].parent;
+                joints[ankle].offset.length() + knee.map_or(0.0, |k| joints[k].offset.length())
+            })
+            .into_iter()
+            .fold(0.0, f64::max);
+
         for (i, (s, step)) in steps.iter().zip(&timed).enumerate() {
             let frames = step.clip.frame_count();
             let other = s.action.other();
@@ -836,13 +879,15 @@ impl ComposeJob<'_> {
             } else {
                 last_before(s.end, other)
             };
-            // The action foot stands on its start footprint before lift-off
-            // only if it is still there. When it is not on it at the join
-            // (it left it in an earlier flight, or was held up while the
-            // other foot hopped) and the blend, whose examples start in
-            // double support, puts it more than a leg's length from that
-            // footprint, a plant there would pin it out of reach: it stays
-            // in the air. Measured on random paths with hops, leaps and
+            // Before lift-off the action foot stands on its start footprint,
+            // unless it is not on it at the join (it left it in an earlier
+            // flight, or was held up while the other foot hopped) and the
+            // blend, whose examples start in double support, puts it more
+            // than a leg's length away: a plant there would pin it out of
+            // reach, so it stays in the air. (Should that leave a footprint
+            // never stood on, the placement check below names it; keeping
+            // such a plant instead was measured: 168 → 205 of the random
+            // paths below with a footprint not reached.) Measured on random paths with hops, leaps and
             // strides of 0–3 m (1,000 on cmu-deepmimic, 500 on
             // bandai-namco), with the rule for the other foot below: paths
             // with a footprint more than 5 mm from its planted ankle
@@ -862,14 +907,14 @@ impl ComposeJob<'_> {
             let on_start = !(airborne
                 && step.liftoff > 0
                 && beyond_reach(s.action, step.liftoff - 1, s.start));
-            // Likewise the other foot, when it comes down after the step's
-            // flight farther than a leg's length from its last footprint
-            // (a long one-foot jump's trailing foot): it lands somewhere
-            // new, where no footprint asks it to stand.
+            // Likewise the other foot, when it first comes down after the
+            // step's flight farther than a leg's length from its last
+            // footprint (a long one-foot jump's trailing foot): it lands
+            // somewhere new, where no footprint asks it to stand.
             let other_left = match (main_flight_end, other_fp) {
-                (Some(e), Some(o)) if e + 1 < frames && !s.is_hop() => {
-                    beyond_reach(other, e + 1, o)
-                }
+                (Some(e), Some(o)) => ((e + 1)..frames)
+                    .find(|&fr| step.contact[fr][side_index(other)])
+                    .is_some_and(|fr| beyond_reach(other, fr, o)),
                 _ => false,
             };
             let planted = (0..frames)
@@ -1082,31 +1127,45 @@ impl ComposeJob<'_> {
             }
         }
         if self.options.cleanup {
+            let tolerance_m = self.options.placement_tolerance_m;
             for fp in &footprints {
-                let Some(d) = fp
-                    .max_placement_error_m
-                    .filter(|&d| d > self.options.placement_tolerance_m)
-                else {
-                    continue;
+                // The first footprint of each foot of a path that begins
+                // in motion has no planted frame (the path starts at its
+                // lift-off or on it), as `eval::held_out` allows.
+                let first_of_foot = !footprints[..fp.index].iter().any(|g| g.foot == fp.foot);
+                let distance_m = match fp.max_placement_error_m {
+                    Some(d) if d > tolerance_m => Some(d),
+                    Some(_) => continue,
+                    None if !stands_start && first_of_foot => continue,
+                    None => None,
                 };
                 let blend_miss_m = step_reports
                     .iter()
-                    .find(|s| s.footprint == fp.index || s.also == Some(fp.index))
-                    .map(|s| s.blend_ankle_error_m);
-                let unreached = ComposeError::Unreached {
-                    index: fp.index,
-                    distance_m: d,
-                    blend_miss_m,
-                };
+                    .find(|s| s.footprint == fp.index)
+                    .map(|s| s.blend_ankle_error_m)
+                    .filter(|&m| m > tolerance_m);
                 if self.options.correction == CorrectionMode::Strict {
-                    return Err(unreached);
+                    return Err(ComposeError::Unreached {
+                        index: fp.index,
+                        foot: fp.foot,
+                        distance_m,
+                        blend_miss_m,
+                        tolerance_m,
+                    });
                 }
-                let inserted = if fp.original_index.is_none() {
-                    " (inserted by correction)"
-                } else {
-                    ""
+                let origin = match fp.original_index {
+                    Some(o) if o == fp.index => String::new(),
+                    Some(o) => format!(", input {o}"),
+                    None => ", inserted by correction".to_owned(),
                 };
-                notes.push(format!("{unreached}{inserted}"));
+                notes.push(unreached_message(
+                    fp.index,
+                    &origin,
+                    fp.foot,
+                    distance_m,
+                    blend_miss_m,
+                    tolerance_m,
+                ));
             }
         }
         timings.push(("report", ms(t)));
