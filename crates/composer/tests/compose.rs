@@ -11,7 +11,7 @@
 
 mod common;
 
-use common::{check_in_threejs, joint_names, text};
+use common::{UNPLACED, check_in_threejs, joint_names, text};
 use composer::compose::{ComposeJob, ComposeOptions, Composer, Composition};
 use composer::database::Database;
 use glam::DVec3;
@@ -591,18 +591,6 @@ struct Bad {
     mentions: &'static [&'static str],
     names_out: bool,
 }
-
-/// A path (found by composing random ones) whose feet cannot all be
-/// placed: a 1.7 m hop from standing, a short run, then a 2.5 m stair step
-/// (an adapted walk cannot stride that far) — no stride beyond the
-/// database's longest step, so strict mode's correction lets it through.
-const UNPLACED: &str = r#"{"footprints": [
-  {"foot": "left", "position": [-0.39658100510016164, 0.0, 2.7203624626958307], "heading_deg": -109.23273581587344},
-  {"foot": "right", "position": [-0.3306997730270867, 0.0, 2.531524798919418], "heading_deg": -109.23273581587344},
-  {"foot": "right", "position": [-1.4696242938560824, 0.0, 1.2266472933900334], "heading_deg": -124.39045455996681},
-  {"foot": "left", "position": [-1.8504804597794238, 0.0, 1.4242780770971446], "heading_deg": -100.45848474366571},
-  {"foot": "right", "position": [-3.566397862255489, 0.17, -0.3883051143666766], "heading_deg": -146.90895610803145}
-]}"#;
 
 /// A footprint whose planted ankle stays more than
 /// `placement_tolerance_m` from it is noted in the report (the clip is

@@ -299,6 +299,32 @@ fn compose_then_download() {
     }
 }
 
+/// A footprint its foot cannot be put on comes back as a report note (the
+/// page lists the notes under the composition), or in strict mode as a
+/// 422 naming it.
+#[test]
+fn a_footprint_the_foot_cannot_reach_is_a_note_or_a_strict_error() {
+    let Some(s) = shared() else { return };
+    let addr = s.server.addr;
+    let mut body: Value = serde_json::from_str(common::UNPLACED).unwrap();
+    let a = post(addr, "/api/compose", &body);
+    assert_eq!(a.status, 200, "{}", common::text(&a.body));
+    let notes = a.json()["report"]["notes"].clone();
+    assert!(
+        notes.as_array().unwrap().iter().any(|n| n
+            .as_str()
+            .is_some_and(|n| n.starts_with("footprint 3 (left foot) cannot be reached"))),
+        "{notes}"
+    );
+    body["options"] = json!({"strict": true});
+    assert_error(
+        &post(addr, "/api/compose", &body),
+        422,
+        Some(3),
+        "strict, unreached",
+    );
+}
+
 #[test]
 fn bad_bodies_are_refused_with_json_errors() {
     let Some(s) = shared() else { return };
