@@ -864,7 +864,6 @@ impl ComposeJob<'_> {
             })
             .into_iter()
             .fold(0.0, f64::max);
-
         for (i, (s, step)) in steps.iter().zip(&timed).enumerate() {
             let frames = step.clip.frame_count();
             let other = s.action.other();
@@ -884,14 +883,15 @@ impl ComposeJob<'_> {
             // flight, or was held up while the other foot hopped) and the
             // blend, whose examples start in double support, puts it more
             // than a leg's length away: a plant there would pin it out of
-            // reach, so it stays in the air. (Should that leave a footprint
-            // never stood on, the placement check below names it; keeping
-            // such a plant instead was measured: 168 → 205 of the random
-            // paths below with a footprint not reached.) Measured on random paths with hops, leaps and
-            // strides of 0–3 m (1,000 on cmu-deepmimic, 500 on
-            // bandai-namco), with the rule for the other foot below: paths
-            // with a footprint more than 5 mm from its planted ankle
-            // 375 → 71 and 85 → 24; the held-out table is unchanged.
+            // reach, so it stays in the air. Measured on random paths with
+            // hops, leaps and strides of 0–3 m (1,000 on cmu-deepmimic, 500
+            // on bandai-namco), with the rule for the other foot below:
+            // paths with a footprint more than 5 mm from its planted ankle
+            // 375 → 71 and 85 → 24; the held-out table is unchanged. Should
+            // this leave a footprint never stood on, the placement check
+            // names it (keeping the plant when the footprint has not been
+            // stood on yet was measured: paths with a footprint not
+            // reached 168 → 205 of the 1,000).
             let beyond_reach = |side: Side, fr: usize, footprint: usize| {
                 let mut pose = mocap_io::fk::Pose::for_skeleton(step.clip.skeleton());
                 pose.compute(&step.clip, fr.min(frames - 1));

@@ -154,8 +154,9 @@ pub struct StepReport {
     pub enclosed: bool,
     pub examples: usize,
     /// The captured steps blended, heaviest first: which clip and frames
-    /// each comes from and its weight (weights sum to 1; the paper solver
-    /// may give a negative weight outside its polygons).
+    /// each comes from and its weight (weights sum to 1; some may be
+    /// negative, as the default solver's exact-heading completion allows
+    /// down to −0.25).
     #[serde(default)]
     pub sources: Vec<SourceStep>,
     /// Landing error of the blended step, before the landing warp
