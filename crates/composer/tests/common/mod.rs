@@ -125,9 +125,10 @@ pub fn check_in_threejs(bvh: &Path) -> Option<serde_json::Value> {
 }
 
 /// A path (found by composing random ones) whose feet cannot all be
-/// placed: a 1.7 m hop from standing, a short run, then a 2.5 m stair step
-/// (an adapted walk cannot stride that far) — no stride beyond the
-/// database's longest step, so strict mode's correction lets it through.
+/// placed: a 1.7 m hop from standing, a short run, then a 2.65 m stride up
+/// a 0.17 m step (an adapted walk cannot stride that far) — no stride
+/// beyond the database's longest step (3.32 m), so strict mode's
+/// correction lets it through.
 pub const UNPLACED: &str = r#"{"footprints": [
   {"foot": "left", "position": [-0.39658100510016164, 0.0, 2.7203624626958307], "heading_deg": -109.23273581587344},
   {"foot": "right", "position": [-0.3306997730270867, 0.0, 2.531524798919418], "heading_deg": -109.23273581587344},
