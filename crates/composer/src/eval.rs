@@ -265,16 +265,10 @@ pub fn held_out(
         .collect();
     // A path that starts in motion may begin with a foot already leaving
     // its first footprint: that footprint has no planted frame.
-    let first_of_foot = |i: usize| {
-        !r.footprints[..i]
-            .iter()
-            .any(|g| g.foot == r.footprints[i].foot)
-    };
     let unplanted = r
         .footprints
         .iter()
-        .filter(|f| f.placement_error_m.is_none())
-        .filter(|f| !(r.start == "in motion" && first_of_foot(f.index)))
+        .filter(|f| f.placement_error_m.is_none() && !r.may_be_unplanted(f.index))
         .count();
     let n = planted.len().max(1) as f64;
     let mean = |g: &dyn Fn(&&crate::compose::FootprintReport) -> f64| {

@@ -251,9 +251,7 @@ proptest! {
                     // Every footprint is stood on but the first of each foot
                     // of a path that begins in motion (a correction can move
                     // the standing pair apart).
-                    let first_of_foot = !c.report.footprints[..fp.index].iter().any(|g| g.foot == fp.foot);
-                    let exempt = c.report.start == "in motion" && first_of_foot;
-                    let never = fp.planted_frames.is_none() && !exempt;
+                    let never = fp.planted_frames.is_none() && !c.report.may_be_unplanted(fp.index);
                     if never || fp.max_placement_error_m.is_some_and(|d| d > tol) {
                         let tag = format!("footprint {} ", fp.index);
                         prop_assert!(

@@ -54,6 +54,14 @@ impl Side {
             Side::Right => Side::Left,
         }
     }
+
+    /// `"left"` or `"right"`, as serialized.
+    pub fn name(self) -> &'static str {
+        match self {
+            Side::Left => "left",
+            Side::Right => "right",
+        }
+    }
 }
 
 /// An explicit mapping by joint name. A missing toe name means "the ankle's

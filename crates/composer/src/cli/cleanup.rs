@@ -108,13 +108,6 @@ fn detect_plants(clip: &Clip, feet: FootJoints) -> Vec<Plant> {
     plants(&k, &contacts, [&l, &r])
 }
 
-fn side_name(side: Side) -> &'static str {
-    match side {
-        Side::Left => "left",
-        Side::Right => "right",
-    }
-}
-
 fn horizontal_distance(a: [f64; 3], b: [f64; 3]) -> f64 {
     (a[0] - b[0]).hypot(a[2] - b[2])
 }
@@ -159,7 +152,7 @@ fn match_footprints(
                 .min_by(|x, y| x.1.total_cmp(&y.1))
                 .map(|(p, d)| (p, d, MATCH_DISTANCE_M, "m")),
         };
-        let foot = side_name(fp.foot);
+        let foot = fp.foot.name();
         match best {
             Some((p, gap, limit, _)) if gap <= limit => {
                 used[p] = true;

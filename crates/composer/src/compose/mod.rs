@@ -137,11 +137,10 @@ fn unreached_message(
     blend_miss_m: Option<f64>,
     tolerance_m: f64,
 ) -> String {
-    let foot = match foot {
-        Side::Left => "left",
-        Side::Right => "right",
-    };
-    let what = format!("footprint {index} ({foot} foot{origin}) cannot be reached");
+    let what = format!(
+        "footprint {index} ({} foot{origin}) cannot be reached",
+        foot.name()
+    );
     let Some(d) = distance_m else {
         return format!("{what}: the foot never stands on it in the composed motion");
     };
@@ -1129,14 +1128,12 @@ impl ComposeJob<'_> {
         if self.options.cleanup {
             let tolerance_m = self.options.placement_tolerance_m;
             for fp in &footprints {
-                // The first footprint of each foot of a path that begins
-                // in motion has no planted frame (the path starts at its
-                // lift-off or on it), as `eval::held_out` allows.
-                let first_of_foot = !footprints[..fp.index].iter().any(|g| g.foot == fp.foot);
                 let distance_m = match fp.max_placement_error_m {
                     Some(d) if d > tolerance_m => Some(d),
                     Some(_) => continue,
-                    None if !stands_start && first_of_foot => continue,
+                    None if report::may_be_unplanted(&footprints, fp.index, stands_start) => {
+                        continue;
+                    }
                     None => None,
                 };
                 let blend_miss_m = step_reports

@@ -215,7 +215,27 @@ pub struct Report {
     pub timings_ms: BTreeMap<String, f64>,
 }
 
+/// Whether footprint `index` may have no planted frame: the first of its
+/// foot on a path that does not begin standing (the path starts at that
+/// foot's lift-off, or in the air above it). Every other footprint is
+/// stood on.
+pub fn may_be_unplanted(
+    footprints: &[FootprintReport],
+    index: usize,
+    starts_standing: bool,
+) -> bool {
+    !starts_standing
+        && footprints
+            .get(index)
+            .is_some_and(|f| !footprints[..index].iter().any(|g| g.foot == f.foot))
+}
+
 impl Report {
+    /// [`may_be_unplanted`] of this report's footprint `index`.
+    pub fn may_be_unplanted(&self, index: usize) -> bool {
+        may_be_unplanted(&self.footprints, index, self.start == "standing")
+    }
+
     /// A short per-step table: behaviour, corrections, placement error.
     pub fn table(&self) -> String {
         use std::fmt::Write as _;
