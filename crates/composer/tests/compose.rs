@@ -1363,6 +1363,61 @@ fn a_run_sets_off_from_a_standing_foot() {
     assert!(checked > 0, "no walk → run change in the example paths");
 }
 
+/// Long runs from standing (2.1–2.9 m strides, which correction splits)
+/// stand on every footprint. A blend's negative weights can extrapolate its
+/// examples' timings until the support foot's stance before lift-off
+/// vanishes; such a blend is now used only when no other candidate set or
+/// behaviour gives one that stands. Before, footprint 4 of the first path
+/// and 6 of the second had no planted frame (random paths: 125 unstood
+/// footprints in 1,000 became 41).
+#[test]
+fn a_blend_that_never_stands_on_its_support_footprint_is_a_last_resort() {
+    let Some(s) = shared() else { return };
+    let fp = |foot: Side, p: [f64; 3], heading_deg: f64| Footprint {
+        foot,
+        position: p,
+        heading_deg,
+        behaviour: None,
+        time: None,
+    };
+    use Side::{Left as L, Right as R};
+    let paths = [
+        vec![
+            fp(L, [-0.648, 0.0, 0.338], 69.0),
+            fp(R, [-0.720, 0.0, 0.525], 69.0),
+            fp(L, [1.359, 0.0, 0.766], 72.0),
+            fp(R, [2.679, 0.0, 2.224], 66.0),
+            fp(L, [5.034, 0.0, 2.505], 58.0),
+            fp(R, [6.253, 0.0, 3.672], 45.0),
+        ],
+        vec![
+            fp(R, [-3.786, 0.0, -3.167], 152.0),
+            fp(L, [-2.844, 0.0, -3.968], 127.0),
+            fp(R, [0.079, 0.0, -4.632], 110.0),
+            fp(L, [1.117, 0.0, -5.796], 145.0),
+            fp(R, [3.641, 0.0, -6.944], 99.0),
+        ],
+    ];
+    for (k, f) in paths.iter().enumerate() {
+        let c = compose(f, &s.composer);
+        for x in &c.report.footprints {
+            assert!(
+                x.planted_frames.is_some() || c.report.may_be_unplanted(x.index),
+                "path {k}: footprint {} is never stood on\n{}",
+                x.index,
+                c.report.table()
+            );
+        }
+        let max = c
+            .report
+            .footprints
+            .iter()
+            .filter_map(|x| x.max_placement_error_m)
+            .fold(0.0, f64::max);
+        assert!(max < 1e-3, "path {k}: a footprint is {max} m off");
+    }
+}
+
 /// A path that begins mid-run (the footprints of real running clips, held
 /// out of the database) begins at its first step's lift-off: the stance
 /// before it, which the blend squeezes from the examples' 0 to several

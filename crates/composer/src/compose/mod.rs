@@ -32,7 +32,12 @@
 //!    turns it off). Where the blend lands the foot beside its footprint
 //!    (a target beyond its examples), the body travels three quarters of
 //!    the miss during the swing ([`warp`]), so the next step, placed by
-//!    that footprint, finds it there.
+//!    that footprint, finds it there. A blend in which the support foot
+//!    never stands before the touch-down (negative weights can extrapolate
+//!    the examples' timings until that stance is gone) is a last resort:
+//!    the whole candidate set and the behaviour's substitutes are tried
+//!    first (random cmu-deepmimic paths with 0–3 m strides: footprints
+//!    never stood on fell from 125 to 41 in 1,000 paths).
 //! 6. **Stairs.** When the database has no step of the stair behaviour a
 //!    step asks for, or a walking or running step changes height by the
 //!    database's stair threshold or more (0.10 m on the shared data), a
@@ -476,9 +481,10 @@ fn is_stair(l: StepLabel) -> bool {
     matches!(l, StepLabel::StairUp | StepLabel::StairDown)
 }
 
-/// What a behaviour without examples is blended from, in order: other
-/// jumps for a jump, running for a leap, the other gait family for walking
-/// and running (stairs are adapted walking steps, see the module docs).
+/// What a behaviour without examples (or whose blend has no support
+/// stance) is blended from, in order: other jumps for a jump, running for
+/// a leap, the other gait family for walking and running (stairs are
+/// adapted walking steps, see the module docs).
 fn substitutes(l: StepLabel) -> &'static [StepLabel] {
     use StepLabel::*;
     match l {
@@ -659,7 +665,18 @@ impl ComposeJob<'_> {
             let mut result = None;
             let mut sources = Vec::new();
             let mut first_error = None;
-            for &l in std::iter::once(&label).chain(substitutes(label)) {
+            // A blend whose support foot never comes down before the
+            // touch-down would leave the support footprint unstood (its
+            // examples' timings, extrapolated by negative weights, can
+            // collapse the stance to nothing). Such a result is kept only
+            // if no other candidate set or substitute behaviour does better.
+            let support_side = support.foot;
+            let stands_on_support = |b: &blend::BlendedStep| {
+                (0..b.touchdown.min(b.clip.frame_count()))
+                    .any(|fr| b.contacts.in_contact(support_side, fr))
+            };
+            let mut unsupported = None;
+            'labels: for &l in std::iter::once(&label).chain(substitutes(label)) {
                 let mut candidates = &comp.candidates;
                 // Decided per behaviour tried: a run substituted by a walk
                 // is a walk.
@@ -681,31 +698,49 @@ impl ComposeJob<'_> {
                         candidates = landed;
                     }
                 }
-                let mut job = BlendJob::new(
-                    TargetStep {
-                        behaviour: l,
-                        ..target
-                    },
-                    candidates,
-                );
-                job.options = self.options.blend;
-                match job.run(solver.as_ref()) {
-                    Ok(r) => {
-                        label = l;
-                        sources = sources_of(&r.selection, &db.steps);
-                        result = Some(r);
-                        break;
-                    }
-                    Err(e @ BlendError::NoCandidates { .. }) => {
-                        first_error.get_or_insert(e);
-                    }
-                    Err(source) => {
-                        return Err(ComposeError::Blend {
-                            index: s.end,
-                            source,
-                        });
+                // The filtered set first, then (if the blend from it has no
+                // support stance) the whole one.
+                let sets = [
+                    Some(candidates),
+                    (!std::ptr::eq(candidates, &comp.candidates)).then_some(&comp.candidates),
+                ];
+                for candidates in sets.into_iter().flatten() {
+                    let mut job = BlendJob::new(
+                        TargetStep {
+                            behaviour: l,
+                            ..target
+                        },
+                        candidates,
+                    );
+                    job.options = self.options.blend;
+                    match job.run(solver.as_ref()) {
+                        Ok(r) if stands_on_support(&r.step) => {
+                            label = l;
+                            sources = sources_of(&r.selection, &db.steps);
+                            result = Some(r);
+                            break 'labels;
+                        }
+                        Ok(r) => {
+                            unsupported.get_or_insert((l, r));
+                        }
+                        Err(e @ BlendError::NoCandidates { .. }) => {
+                            first_error.get_or_insert(e);
+                        }
+                        Err(source) => {
+                            return Err(ComposeError::Blend {
+                                index: s.end,
+                                source,
+                            });
+                        }
                     }
                 }
+            }
+            if result.is_none()
+                && let Some((l, r)) = unsupported
+            {
+                label = l;
+                sources = sources_of(&r.selection, &db.steps);
+                result = Some(r);
             }
             let Some(mut result) = result else {
                 return Err(ComposeError::Blend {
