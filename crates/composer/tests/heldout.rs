@@ -105,12 +105,14 @@ fn held_out_clips_land_on_their_footprints() {
                     h.plant_height_m * 1e3
                 ),
             );
-            // Swinging feet stay out of the floor: at most 20 mm below the
-            // nearer footprint (these clips: at most 11.4 mm; blended
-            // swings went up to 131 mm through it before the cleanup lifted
-            // them, the real clips up to 26 mm on their sloping floors).
+            // Swinging feet stay out of the floor: at most 1 mm below the
+            // nearer footprint (these clips: 0.0 mm; blended swings went up
+            // to 131 mm through it before the cleanup lifted them, toes
+            // 11.4 mm in the frame after a toe-off before the lift counted
+            // the toe-off lag's release; the real clips go up to 26 mm on
+            // their sloping floors).
             check(
-                h.swing_below_m <= 0.02,
+                h.swing_below_m <= 0.001,
                 format!(
                     "a swinging foot {:.1} mm below the ground",
                     h.swing_below_m * 1e3

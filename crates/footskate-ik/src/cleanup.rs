@@ -67,8 +67,9 @@
 //!    Height offsets spreading into a swing never push the foot's lowest
 //!    sole point below the ground of the nearer plant, or below the
 //!    source's when that is lower; with [`PlantHeight::OnGround`] a
-//!    swinging foot that the source itself carries below that ground is
-//!    lifted onto it (a smooth envelope over `lift_release_s`).
+//!    swinging foot that the source itself carries below that ground, or
+//!    that the toe-off lag's release (step 2) lowers below it, is lifted
+//!    onto it (a smooth envelope over `lift_release_s`).
 //! 6. **Solve.** Per frame and leg: two-bone IK to the target (pole from the
 //!    input pose), then the ankle's local rotation that gives the foot its
 //!    source world orientation turned by the blended correction
@@ -528,10 +529,12 @@ fn blend_out_offsets(planted: &[Option<usize>], values: &mut [DVec3], window: us
 /// real clips go at most 26 mm below their nearest footprint, on sloping
 /// floors) is lifted onto it, by a smooth envelope of the shortfall that
 /// eases in and out over `lift_window` frames and tapers to nothing at the
-/// plants, and never less than the frame's own shortfall (as far as the
-/// offset goes: the heel-lift lag and the foot's turn, blended later, can
-/// still lower the sole by a few millimetres); `None`
-/// leaves the source's swings as they are (captured motion).
+/// plants, and never less than the frame's own shortfall, counting the
+/// heel-lift lag still being released (`plan.lift`, blended before this:
+/// uncounted, it took toes up to 11 mm below the floor in the frame after
+/// a toe-off on the held-out compositions). The foot's turn, blended
+/// later, is not counted. `None` leaves the source's swings as they are
+/// (captured motion).
 fn keep_above_ground(
     leg: &LegChain,
     poses: &WorldPoses,
@@ -578,7 +581,7 @@ fn keep_above_ground(
                 plan.offset[f].y = floor;
             }
         }
-        need[f] = (ground - sole - plan.offset[f].y).max(0.0);
+        need[f] = (ground - sole - plan.offset[f].y - plan.lift[f]).max(0.0);
     }
     let Some(w) = lift_window else { return };
     // A smooth envelope over the needs: at least each frame's own, easing
@@ -916,6 +919,16 @@ impl FootskateCleaner for KovarCleaner {
             }
             // (Captured motion's swings are its own: lifted only for
             // synthesised motion.)
+            // The heel-lift lag's height is released first: it lowers the
+            // ankle in the frames after a plant, which the swing's lift
+            // below must count.
+            blend_out(
+                &plan.planted,
+                &mut plan.lift,
+                lift_window,
+                0.0,
+                |a, b, t| a + (b - a) * t,
+            );
             let lift = (self.options.plant_height == PlantHeight::OnGround).then_some(lift_window);
             keep_above_ground(leg, &poses, constraints, plan, lift);
             blend_out(&plan.planted, &mut plan.yaw, window, DQuat::IDENTITY, slerp);
@@ -925,13 +938,6 @@ impl FootskateCleaner for KovarCleaner {
                 window,
                 DQuat::IDENTITY,
                 slerp,
-            );
-            blend_out(
-                &plan.planted,
-                &mut plan.lift,
-                lift_window,
-                0.0,
-                |a, b, t| a + (b - a) * t,
             );
         }
 

@@ -97,6 +97,8 @@ struct Motion {
     knee: f64,
     phase: f64,
     frames: usize,
+    /// Amplitude of the feet's pitch (rad).
+    foot_pitch: f64,
 }
 
 impl Motion {
@@ -112,6 +114,7 @@ impl Motion {
             knee: 0.5,
             phase: 0.0,
             frames: 40,
+            foot_pitch: 0.2,
         }
     }
 }
@@ -137,6 +140,7 @@ fn motion() -> impl Strategy<Value = Motion> {
                 knee,
                 phase,
                 frames,
+                foot_pitch: 0.2,
             },
         )
 }
@@ -174,7 +178,10 @@ fn clip_of(m: &Motion, all_positions: bool) -> (Clip, FootJoints) {
                     // Knees bend backwards (+X rotation swings the shank back).
                     q = DQuat::from_rotation_x(0.1 + m.knee * (0.5 + 0.5 * (w * sgn + 1.0).sin()));
                 }
-                4 | 8 => q = DQuat::from_rotation_x(-0.2 * w.cos()) * DQuat::from_rotation_y(0.05),
+                4 | 8 => {
+                    q = DQuat::from_rotation_x(-m.foot_pitch * w.cos())
+                        * DQuat::from_rotation_y(0.05)
+                }
                 _ => q = DQuat::from_rotation_x(0.1 * w.sin()),
             }
             translations.push(tr);
@@ -640,4 +647,62 @@ fn pivot_tolerance_holds_small_turns_and_follows_large_ones() {
     .clean(&clip, &feet, &[held])
     .unwrap_err();
     assert!(bad.to_string().contains("pivot_tolerance_deg"), "{bad}");
+}
+
+/// A foot whose heel rises faster than its toe may slide is held back
+/// during the plant (the toe-off lag lowers the ankle so that the toe
+/// keeps its height); released after the plant, that lag must not carry
+/// the foot below the ground. Plants of the left foot ending at every
+/// phase of a fast-pitching stationary foot (0.9 rad): the lowest sole
+/// point in the frames after each plant stays on or above the plant's
+/// ground (measured before the lag's release was counted in the swing's
+/// lift: 0.91 mm below here, with lags of up to 44 mm; 11.4 mm on held-out
+/// cmu 127_03).
+#[test]
+fn a_foot_leaving_its_plant_does_not_dip_below_the_ground() {
+    let m = Motion {
+        foot_pitch: 0.9,
+        ..Motion::fixed(0.0)
+    };
+    let (clip, feet) = clip_of(&m, false);
+    let poses = WorldPoses::compute(&clip);
+    let legs = Legs::with_poses(clip.skeleton(), &feet, &poses).unwrap();
+    // (A toe allowed to slide at 0.1 m/s, not 0.4: a longer lag.)
+    let cleaner = KovarCleaner::new(CleanupOptions {
+        plant_height: PlantHeight::OnGround,
+        toe_slide_m_s: Some(0.1),
+        ..CleanupOptions::default()
+    });
+    let free = KovarCleaner::new(CleanupOptions {
+        toe_slide_m_s: None,
+        ..cleaner.options
+    });
+    let mut worst: f64 = 0.0;
+    let mut lagged = 0;
+    for first in 2..26 {
+        let last = first + 6;
+        let c = constraint_near(&poses, &legs, Side::Left, first, last, (0.0, 0.0), 0.0);
+        let cleaned = cleaner.clean(&clip, &feet, &[c]).unwrap();
+        let out = WorldPoses::compute(&cleaned.clip);
+        let leg = legs.side(Side::Left);
+        // The lag is at work when, without it, the ankle at the plant's
+        // end would be higher.
+        let unlagged = WorldPoses::compute(&free.clean(&clip, &feet, &[c]).unwrap().clip);
+        if out.position(last, leg.ankle).y < unlagged.position(last, leg.ankle).y - 0.005 {
+            lagged += 1;
+        }
+        for f in last + 1..(last + 6).min(clip.frame_count()) {
+            worst = worst.max(c.position.y - leg.sole_height(&out, f));
+        }
+    }
+    println!(
+        "plants with a toe-off lag of 5 mm or more: {lagged}; deepest sole after a plant {:.2} mm",
+        worst * 1000.0
+    );
+    assert!(lagged > 0, "no plant exercised the toe-off lag");
+    assert!(
+        worst < 1e-4,
+        "a sole went {:.2} mm below the ground",
+        worst * 1000.0
+    );
 }
