@@ -22,6 +22,8 @@
 //! `HELDOUT_KEEP_SOURCE_HEIGHT=1` keeps the source's vertical foot motion in
 //! plants (`footskate_ik::PlantHeight::KeepSourceMotion`);
 //! `HELDOUT_SOLVER=NAME` blends with another solver (`blend::SOLVER_NAMES`);
+//! `HELDOUT_NO_CLEARANCE=1` turns off swing clearance
+//! (`ComposeOptions::swing_clearance`);
 //! `HELDOUT_CLIPS=A,B` evaluates only the clips whose path contains `A` or `B`
 //! (the p99 is still over the whole set).
 #![allow(clippy::unwrap_used, clippy::expect_used)] // a measuring script
@@ -48,6 +50,9 @@ fn main() {
     }
     if std::env::var_os("HELDOUT_KEEP_SOURCE_HEIGHT").is_some() {
         options.footskate.plant_height = footskate_ik::PlantHeight::KeepSourceMotion;
+    }
+    if std::env::var_os("HELDOUT_NO_CLEARANCE").is_some() {
+        options.swing_clearance = false;
     }
     if let Ok(h) = std::env::var("HELDOUT_HALF_LIFE") {
         options.step_half_life_s = h.parse().expect("HELDOUT_HALF_LIFE in seconds");

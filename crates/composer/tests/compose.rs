@@ -1366,10 +1366,14 @@ fn a_run_sets_off_from_a_standing_foot() {
 /// Long runs from standing (2.1–2.9 m strides, which correction splits)
 /// stand on every footprint. A blend's negative weights can extrapolate its
 /// examples' timings until the support foot's stance before lift-off
-/// vanishes; such a blend is now used only when no other candidate set or
-/// behaviour gives one that stands. Before, footprint 4 of the first path
-/// and 6 of the second had no planted frame (random paths: 125 unstood
-/// footprints in 1,000 became 41).
+/// vanishes, and a run after a two-feet landing blended from running
+/// examples (which start in the flight) lifts the foot that has just
+/// landed at once; such a blend is now used only when no other candidate
+/// set or behaviour gives one that stands. Before, footprint 4 of the
+/// first path, 6 of the second and 9 of the third (one of the two-feet
+/// landing of a one-foot jump, followed by a run) had no planted frame
+/// (random cmu-deepmimic paths with 0–3 m strides: 125 unstood footprints
+/// in 1,000 became 41, then 7).
 #[test]
 fn a_blend_that_never_stands_on_its_support_footprint_is_a_last_resort() {
     let Some(s) = shared() else { return };
@@ -1396,6 +1400,15 @@ fn a_blend_that_never_stands_on_its_support_footprint_is_a_last_resort() {
             fp(R, [0.079, 0.0, -4.632], 110.0),
             fp(L, [1.117, 0.0, -5.796], 145.0),
             fp(R, [3.641, 0.0, -6.944], 99.0),
+        ],
+        vec![
+            fp(L, [0.251, 0.0, -4.606], 84.0),
+            fp(R, [2.188, 0.0, -4.973], 115.0),
+            fp(L, [4.602, 0.0, -5.186], 88.0),
+            fp(R, [6.455, 0.0, -5.071], 113.0),
+            fp(L, [8.678, 0.0, -4.624], 96.0),
+            fp(R, [11.068, 0.0, -4.913], 117.0),
+            fp(L, [13.078, 0.0, -6.173], 122.0),
         ],
     ];
     for (k, f) in paths.iter().enumerate() {

@@ -34,10 +34,12 @@
 //!    the miss during the swing ([`warp`]), so the next step, placed by
 //!    that footprint, finds it there. A blend in which the support foot
 //!    never stands before the touch-down (negative weights can extrapolate
-//!    the examples' timings until that stance is gone) is a last resort:
-//!    the whole candidate set and the behaviour's substitutes are tried
+//!    the examples' timings until that stance is gone), or that lifts a
+//!    foot that has just landed at once (a run after a two-feet landing,
+//!    from running examples, which start in the flight), is a last resort:
+//!    the other candidate sets and the behaviour's substitutes are tried
 //!    first (random cmu-deepmimic paths with 0–3 m strides: footprints
-//!    never stood on fell from 125 to 41 in 1,000 paths).
+//!    never stood on fell from 125 to 7 in 1,000 paths).
 //! 6. **Stairs.** When the database has no step of the stair behaviour a
 //!    step asks for, or a walking or running step changes height by the
 //!    database's stair threshold or more (0.10 m on the shared data), a
@@ -281,11 +283,12 @@ pub struct ComposeOptions {
     /// 3–24 mm) → 0–12 mm; skating ≤ real 50 → 51, over the same span
     /// 54 → 55; joins ≤ 1.2× p99 47 → 48. The same mode lifts a swinging
     /// foot that the blend carries through the floor (up to 131 mm on
-    /// those clips, now at most 11 mm below the nearer footprint; the real
-    /// clips up to 26 mm on their sloping floors): skating and join counts
-    /// unchanged (127_04 skating 0.183 → 0.134 now passes, 127_21 0.221 →
-    /// 0.494 now fails: its left foot, which was under the floor, shuffles
-    /// along it at the path's start).
+    /// those clips, then at most 11 mm below the nearer footprint, and
+    /// none since the lift counts the toe-off lag's release; the real
+    /// clips go up to 26 mm below on their sloping floors): skating and
+    /// join counts unchanged (127_04 skating 0.183 → 0.134 now passes,
+    /// 127_21 0.221 → 0.494 now fails: its left foot, which was under the
+    /// floor, shuffles along it at the path's start).
     pub footskate: footskate_ik::CleanupOptions,
 }
 
@@ -668,42 +671,51 @@ impl ComposeJob<'_> {
             // A blend whose support foot never comes down before the
             // touch-down would leave the support footprint unstood (its
             // examples' timings, extrapolated by negative weights, can
-            // collapse the stance to nothing). Such a result is kept only
-            // if no other candidate set or substitute behaviour does better.
+            // collapse the stance to nothing), as would one that lifts a
+            // foot that has just landed at once (running examples start in
+            // the flight). Such a result is kept only if no other candidate
+            // set or substitute behaviour does better.
             let support_side = support.foot;
-            let stands_on_support = |b: &blend::BlendedStep| {
+            let stands = |b: &blend::BlendedStep| {
                 (0..b.touchdown.min(b.clip.frame_count()))
                     .any(|fr| b.contacts.in_contact(support_side, fr))
+                    && (!just_landed || b.contacts.in_contact(s.action, 0))
             };
             let mut unsupported = None;
             'labels: for &l in std::iter::once(&label).chain(substitutes(label)) {
-                let mut candidates = &comp.candidates;
                 // Decided per behaviour tried: a run substituted by a walk
                 // is a walk.
                 let sets_off_running = stood && Behaviour::of_label(l) == Behaviour::Run;
                 let least = if sets_off_running { 3 } else { 8 };
-                if landing_stance > 0.0 && (just_landed || sets_off_running) {
-                    let landed = landed_candidates.get_or_insert_with(|| {
+                let landed = if landing_stance > 0.0 && (just_landed || sets_off_running) {
+                    Some(&*landed_candidates.get_or_insert_with(|| {
                         comp.candidates.filtered(|st| {
                             let k =
                                 (landing_stance / st.motion.frame_time).round().max(1.0) as usize;
                             st.label != StepLabel::Stand
                                 && (0..k).all(|fr| st.contacts.in_contact(st.action, fr))
                         })
-                    });
-                    let enough = landed
-                        .pool(l, s.action, self.options.blend.labels)
-                        .is_ok_and(|p| p.len() >= least);
-                    if enough {
-                        candidates = landed;
-                    }
-                }
-                // The filtered set first, then (if the blend from it has no
-                // support stance) the whole one.
-                let sets = [
-                    Some(candidates),
-                    (!std::ptr::eq(candidates, &comp.candidates)).then_some(&comp.candidates),
-                ];
+                    }))
+                } else {
+                    None
+                };
+                let landed_pool = landed.map_or(0, |c| {
+                    c.pool(l, s.action, self.options.blend.labels)
+                        .map_or(0, |p| p.len())
+                });
+                // The examples that start on the action foot when there are
+                // enough of them, else the whole set; then (if the blend
+                // has no stance where it needs one) the whole set, and those
+                // examples however few.
+                let sets = if landed_pool >= least {
+                    [landed, Some(&comp.candidates), None]
+                } else {
+                    [
+                        Some(&comp.candidates),
+                        None,
+                        landed.filter(|_| just_landed && landed_pool > 0),
+                    ]
+                };
                 for candidates in sets.into_iter().flatten() {
                     let mut job = BlendJob::new(
                         TargetStep {
@@ -714,7 +726,7 @@ impl ComposeJob<'_> {
                     );
                     job.options = self.options.blend;
                     match job.run(solver.as_ref()) {
-                        Ok(r) if stands_on_support(&r.step) => {
+                        Ok(r) if stands(&r.step) => {
                             label = l;
                             sources = sources_of(&r.selection, &db.steps);
                             result = Some(r);
