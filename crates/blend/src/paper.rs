@@ -53,7 +53,7 @@
 
 use crate::candidates::{Candidate, Pool};
 use crate::error::BlendError;
-use crate::geometry::{closest_on_hull, encloses, mean_value_weights};
+use crate::geometry::{closest_on_hull, encloses, in_triangle, mean_value_weights};
 use crate::solver::{BlendSolver, ExampleWeight, Polygon, PolygonJoint, Selection, Tolerance};
 use crate::target::LocalTarget;
 use glam::{DVec2, DVec3};
@@ -123,6 +123,9 @@ struct Search<'a> {
     need: usize,
     heading: bool,
     best: Option<(f64, Vec<usize>)>,
+    /// Whether the triangle of the three points chosen so far encloses
+    /// the target, while the fourth is being chosen.
+    first: Option<bool>,
     visited: usize,
     max: usize,
 }
@@ -139,15 +142,31 @@ impl Search<'_> {
         let left = self.size - chosen.len();
         if left == 0 {
             self.visited += 1;
-            let mut pts = [DVec2::ZERO; 4];
-            for (k, &i) in chosen.iter().enumerate() {
-                pts[k] = self.items[i].p;
-            }
-            if encloses(&pts[..chosen.len()], self.x) {
+            let p = |k: usize| self.items[chosen[k]].p;
+            let enclosed = if let ([_, _, _, _], Some(first)) = (chosen.as_slice(), self.first) {
+                // `encloses` of four points, its first triangle known.
+                first
+                    || in_triangle(self.x, p(0), p(1), p(3))
+                    || in_triangle(self.x, p(0), p(2), p(3))
+                    || in_triangle(self.x, p(1), p(2), p(3))
+            } else {
+                let mut pts = [DVec2::ZERO; 4];
+                for (k, &i) in chosen.iter().enumerate() {
+                    pts[k] = self.items[i].p;
+                }
+                encloses(&pts[..chosen.len()], self.x)
+            };
+            if enclosed {
                 self.best = Some((cost, chosen.clone()));
             }
             return;
         }
+        // Every polygon of four completing three chosen points shares their
+        // triangle: tested once here, not once per fourth point.
+        self.first = (self.size == 4 && left == 1).then(|| {
+            let p = |k: usize| self.items[chosen[k]].p;
+            in_triangle(self.x, p(0), p(1), p(2))
+        });
         let n = self.items.len();
         let cap = self.size - self.need;
         for i in start..n {
@@ -304,6 +323,7 @@ impl MousasSolver {
             need: if size == 1 { 1 } else { need },
             heading,
             best: None,
+            first: None,
             visited: 0,
             max: self.max_subsets,
         };
