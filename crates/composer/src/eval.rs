@@ -140,28 +140,27 @@ pub fn plant_height(soles: &SoleTracks, plants: &[PlantSpan]) -> f64 {
 
 /// The deepest (m) a foot's lowest sole point goes below the ground while
 /// it swings: over the frames outside its plants in `plants`, against the
-/// ground of the plant of that foot nearest in time; 0 when it never goes
+/// ground of the plant of that foot nearest in time (the earlier on a tie,
+/// `footskate_ik::metrics::nearest_plant`); 0 when it never goes
 /// below.
 pub fn swing_penetration(soles: &SoleTracks, plants: &[PlantSpan]) -> f64 {
     let mut deepest: f64 = 0.0;
     for side in [mocap_io::Side::Left, mocap_io::Side::Right] {
         let heights = lowest(soles, side);
-        let mine: Vec<&PlantSpan> = plants.iter().filter(|p| p.0 == side).collect();
-        for (f, h) in heights.iter().enumerate() {
-            let distance = |p: &&&PlantSpan| {
-                if f < p.1 {
-                    p.1 - f
-                } else {
-                    f.saturating_sub(p.2)
-                }
-            };
-            let Some(nearest) = mine.iter().min_by_key(distance) else {
-                break;
-            };
-            if distance(&nearest) == 0 {
-                continue;
+        let mut grounds: Vec<Option<f64>> = vec![None; heights.len()];
+        for &(_, first, last, ground) in plants.iter().filter(|p| p.0 == side) {
+            for g in grounds.iter_mut().take(last + 1).skip(first) {
+                *g = Some(ground);
             }
-            deepest = deepest.max(nearest.3 - h);
+        }
+        // (The cleanup's rule for the nearer plant.)
+        let nearest = footskate_ik::metrics::nearest_plant(&grounds);
+        for (h, near) in heights.iter().zip(nearest) {
+            if let Some((d, ground)) = near
+                && d > 0
+            {
+                deepest = deepest.max(ground - h);
+            }
         }
     }
     deepest

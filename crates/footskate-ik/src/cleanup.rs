@@ -545,27 +545,12 @@ fn keep_above_ground(
     let n = plan.planted.len();
     // Per frame, the nearest planted frame of this leg: (distance in
     // frames, that plant's ground); the earlier plant on a tie.
-    let ground_of = |f: usize| plan.planted[f].map(|ci| constraints[ci].position.y);
-    let mut last = None;
-    let mut nearest: Vec<Option<(usize, f64)>> = (0..n)
-        .map(|f| {
-            if let Some(g) = ground_of(f) {
-                last = Some((f, g));
-            }
-            last.map(|(p, g)| (f - p, g))
-        })
+    let grounds: Vec<Option<f64>> = plan
+        .planted
+        .iter()
+        .map(|p| p.map(|ci| constraints[ci].position.y))
         .collect();
-    let mut next = None;
-    for (f, near) in nearest.iter_mut().enumerate().rev() {
-        if let Some(g) = ground_of(f) {
-            next = Some((f, g));
-        }
-        if let Some((p, g)) = next
-            && near.is_none_or(|(d, _)| p - f < d)
-        {
-            *near = Some((p - f, g));
-        }
-    }
+    let nearest = crate::metrics::nearest_plant(&grounds);
     // Limit the offsets, and note how far each swinging frame's sole is
     // still below the ground (for the lift below).
     let mut need = vec![0.0; n];

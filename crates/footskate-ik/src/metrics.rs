@@ -25,6 +25,9 @@
 //!   [`boundary_jump`] takes it where a plant's correction fades in and out
 //!   (its blend windows, its leg's joints and the root);
 //!   [`max_introduced_jump`] over any set of frame pairs.
+//! - **Nearest plant** of each frame of a foot ([`nearest_plant`]): the
+//!   rule by which the cleanup keeps a swinging foot above the ground, for
+//!   measures of the same.
 
 use crate::constraint::PlantConstraint;
 use crate::ik::{wrap_deg, yaw_deg};
@@ -141,6 +144,38 @@ pub struct Skating {
 
 fn horizontal(v: DVec3) -> f64 {
     v.x.hypot(v.z)
+}
+
+/// Per frame, the planted frame nearest in time — its distance in frames
+/// (0 at a planted frame) and its value — from one foot's per-frame plants
+/// (`Some(value)` where planted, e.g. the plant's ground height); the
+/// earlier one on a tie; `None` for every frame when nothing is planted.
+/// The swing's "nearer plant" of the cleanup ([`crate::KovarCleaner`]
+/// keeps a swinging foot above its ground) and of measures of it.
+pub fn nearest_plant<T: Copy>(planted: &[Option<T>]) -> Vec<Option<(usize, T)>> {
+    let mut last = None;
+    let mut nearest: Vec<Option<(usize, T)>> = planted
+        .iter()
+        .enumerate()
+        .map(|(f, p)| {
+            if let Some(v) = *p {
+                last = Some((f, v));
+            }
+            last.map(|(q, v)| (f - q, v))
+        })
+        .collect();
+    let mut next = None;
+    for (f, near) in nearest.iter_mut().enumerate().rev() {
+        if let Some(v) = planted[f] {
+            next = Some((f, v));
+        }
+        if let Some((q, v)) = next
+            && near.is_none_or(|(d, _)| q - f < d)
+        {
+            *near = Some((q - f, v));
+        }
+    }
+    nearest
 }
 
 /// The `p` quantile (0..=1) of `values`: the sorted value at index
@@ -419,6 +454,35 @@ mod tests {
     #![allow(clippy::unwrap_used, clippy::expect_used)] // test code
 
     use super::*;
+
+    #[test]
+    fn nearest_plant_is_the_closer_in_time_and_the_earlier_on_a_tie() {
+        let planted = [
+            None,
+            Some('a'),
+            None,
+            None,
+            Some('b'),
+            None,
+            Some('c'),
+            None,
+        ];
+        let got: Vec<Option<(usize, char)>> = nearest_plant(&planted);
+        assert_eq!(
+            got,
+            [
+                Some((1, 'a')),
+                Some((0, 'a')),
+                Some((1, 'a')),
+                Some((1, 'b')),
+                Some((0, 'b')),
+                Some((1, 'b')),
+                Some((0, 'c')),
+                Some((1, 'c')),
+            ]
+        );
+        assert_eq!(nearest_plant::<char>(&[None, None]), [None, None]);
+    }
 
     fn track(points: Vec<DVec3>) -> FootTrack {
         FootTrack {
