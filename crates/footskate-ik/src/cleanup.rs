@@ -902,8 +902,6 @@ impl FootskateCleaner for KovarCleaner {
             for (o, s) in plan.offset.iter_mut().zip(&plan.settle) {
                 o.y += s;
             }
-            // (Captured motion's swings are its own: lifted only for
-            // synthesised motion.)
             // The heel-lift lag's height is released first: it lowers the
             // ankle in the frames after a plant, which the swing's lift
             // below must count.
@@ -914,6 +912,8 @@ impl FootskateCleaner for KovarCleaner {
                 0.0,
                 |a, b, t| a + (b - a) * t,
             );
+            // (Captured motion's swings are its own: lifted only for
+            // synthesised motion.)
             let lift = (self.options.plant_height == PlantHeight::OnGround).then_some(lift_window);
             keep_above_ground(leg, &poses, constraints, plan, lift);
             blend_out(&plan.planted, &mut plan.yaw, window, DQuat::IDENTITY, slerp);

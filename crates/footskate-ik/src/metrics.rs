@@ -25,9 +25,9 @@
 //!   [`boundary_jump`] takes it where a plant's correction fades in and out
 //!   (its blend windows, its leg's joints and the root);
 //!   [`max_introduced_jump`] over any set of frame pairs.
-//! - **Nearest plant** of each frame of a foot ([`nearest_plant`]): the
-//!   rule by which the cleanup keeps a swinging foot above the ground, for
-//!   measures of the same.
+//! - **Nearest plant** of each frame of a foot ([`nearest_plant`]): whose
+//!   ground a swinging foot is kept above by the cleanup, and measured
+//!   against.
 
 use crate::constraint::PlantConstraint;
 use crate::ik::{wrap_deg, yaw_deg};
