@@ -16,10 +16,21 @@ pub fn orient(a: DVec2, b: DVec2, c: DVec2) -> f64 {
 pub fn in_triangle(p: DVec2, a: DVec2, b: DVec2, c: DVec2) -> bool {
     // Orientation tolerance relative to the squared size (no square roots
     // on the fast path: this is the inner test of the polygon search).
-    let tol = EPS * ((b - a).length_squared() + (c - a).length_squared() + 1.0);
-    let d1 = orient(a, b, p);
-    let d2 = orient(b, c, p);
-    let d3 = orient(c, a, p);
+    let sizes = [(b - a).length_squared(), (c - a).length_squared()];
+    let sides = [orient(a, b, p), orient(b, c, p), orient(c, a, p)];
+    in_triangle_from(p, [a, b, c], sides, sizes)
+}
+
+/// [`in_triangle`] from its parts, which the polygon search shares between
+/// the triangles it tests: `sides` = `orient(a, b, p)`, `orient(b, c, p)`,
+/// `orient(c, a, p)`; `sizes` = `|b − a|²`, `|c − a|²`.
+pub(crate) fn in_triangle_from(
+    p: DVec2,
+    [a, b, c]: [DVec2; 3],
+    [d1, d2, d3]: [f64; 3],
+    sizes: [f64; 2],
+) -> bool {
+    let tol = EPS * (sizes[0] + sizes[1] + 1.0);
     let neg = d1 < -tol || d2 < -tol || d3 < -tol;
     let pos = d1 > tol || d2 > tol || d3 > tol;
     if neg && pos {

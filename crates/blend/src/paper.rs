@@ -53,7 +53,9 @@
 
 use crate::candidates::{Candidate, Pool};
 use crate::error::BlendError;
-use crate::geometry::{closest_on_hull, encloses, in_triangle, mean_value_weights};
+use crate::geometry::{
+    closest_on_hull, encloses, in_triangle, in_triangle_from, mean_value_weights, orient,
+};
 use crate::solver::{BlendSolver, ExampleWeight, Polygon, PolygonJoint, Selection, Tolerance};
 use crate::target::LocalTarget;
 use glam::{DVec2, DVec3};
@@ -115,6 +117,21 @@ struct Item {
     high: bool,
 }
 
+/// What every polygon of four completing three chosen points `a b c`
+/// shares: whether their triangle encloses the target `x`, and the parts of
+/// the other three triangle tests (`geometry::in_triangle`) that do not
+/// depend on the fourth point: `orient(a, b, x)`, `orient(a, c, x)`,
+/// `orient(b, c, x)`, `|b − a|²`, `|c − a|²`, `|c − b|²`.
+struct First {
+    abc: bool,
+    ab: f64,
+    ac: f64,
+    bc: f64,
+    ab2: f64,
+    ac2: f64,
+    bc2: f64,
+}
+
 struct Search<'a> {
     items: &'a [Item],
     prefix: Vec<f64>,
@@ -123,9 +140,8 @@ struct Search<'a> {
     need: usize,
     heading: bool,
     best: Option<(f64, Vec<usize>)>,
-    /// Whether the triangle of the three points chosen so far encloses
-    /// the target, while the fourth is being chosen.
-    first: Option<bool>,
+    /// The three points chosen so far, while the fourth is being chosen.
+    first: Option<First>,
     visited: usize,
     max: usize,
 }
@@ -143,12 +159,24 @@ impl Search<'_> {
         if left == 0 {
             self.visited += 1;
             let p = |k: usize| self.items[chosen[k]].p;
-            let enclosed = if let ([_, _, _, _], Some(first)) = (chosen.as_slice(), self.first) {
-                // `encloses` of four points, its first triangle known.
-                first
-                    || in_triangle(self.x, p(0), p(1), p(3))
-                    || in_triangle(self.x, p(0), p(2), p(3))
-                    || in_triangle(self.x, p(1), p(2), p(3))
+            let enclosed = if let ([_, _, _, _], Some(t)) = (chosen.as_slice(), &self.first) {
+                // `encloses` of four points: its triangles (0 1 2), (0 1 3),
+                // (0 2 3), (1 2 3) with the parts they share computed once.
+                let (a, b, c, d, x) = (p(0), p(1), p(2), p(3), self.x);
+                t.abc || {
+                    let da = orient(d, a, x);
+                    let ad = (d - a).length_squared();
+                    in_triangle_from(x, [a, b, d], [t.ab, orient(b, d, x), da], [t.ab2, ad]) || {
+                        let cd = orient(c, d, x);
+                        in_triangle_from(x, [a, c, d], [t.ac, cd, da], [t.ac2, ad])
+                            || in_triangle_from(
+                                x,
+                                [b, c, d],
+                                [t.bc, cd, orient(d, b, x)],
+                                [t.bc2, (d - b).length_squared()],
+                            )
+                    }
+                }
             } else {
                 let mut pts = [DVec2::ZERO; 4];
                 for (k, &i) in chosen.iter().enumerate() {
@@ -162,10 +190,21 @@ impl Search<'_> {
             return;
         }
         // Every polygon of four completing three chosen points shares their
-        // triangle: tested once here, not once per fourth point.
+        // triangle and the parts of its other triangle tests that do not
+        // involve the fourth point: computed once here, not once per fourth
+        // point.
         self.first = (self.size == 4 && left == 1).then(|| {
             let p = |k: usize| self.items[chosen[k]].p;
-            in_triangle(self.x, p(0), p(1), p(2))
+            let (a, b, c, x) = (p(0), p(1), p(2), self.x);
+            First {
+                abc: in_triangle(x, a, b, c),
+                ab: orient(a, b, x),
+                ac: orient(a, c, x),
+                bc: orient(b, c, x),
+                ab2: (b - a).length_squared(),
+                ac2: (c - a).length_squared(),
+                bc2: (c - b).length_squared(),
+            }
         });
         let n = self.items.len();
         let cap = self.size - self.need;
