@@ -1363,8 +1363,8 @@ fn a_run_sets_off_from_a_standing_foot() {
     assert!(checked > 0, "no walk → run change in the example paths");
 }
 
-/// Long runs from standing (2.1–2.9 m strides, which correction splits)
-/// stand on every footprint. A blend's negative weights can extrapolate its
+/// Long runs from standing (1.6–3.0 m from footprint to footprint, which
+/// correction splits where too long) stand on every footprint. A blend's negative weights can extrapolate its
 /// examples' timings until the support foot's stance before lift-off
 /// vanishes, and a run after a two-feet landing blended from running
 /// examples (which start in the flight) lifts the foot that has just
