@@ -140,7 +140,8 @@ struct Search<'a> {
     need: usize,
     heading: bool,
     best: Option<(f64, Vec<usize>)>,
-    /// The three points chosen so far, while the fourth is being chosen.
+    /// What the three points chosen so far share with every polygon they
+    /// start, while its fourth point is being chosen.
     first: Option<First>,
     visited: usize,
     max: usize,

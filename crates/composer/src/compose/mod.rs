@@ -484,8 +484,8 @@ fn is_stair(l: StepLabel) -> bool {
     matches!(l, StepLabel::StairUp | StepLabel::StairDown)
 }
 
-/// What a behaviour without examples (or whose blend has no support
-/// stance) is blended from, in order: other jumps for a jump, running for
+/// What a behaviour without examples (or whose blends lack a stance they
+/// need, see `ComposeJob::run`) is blended from, in order: other jumps for a jump, running for
 /// a leap, the other gait family for walking and running (stairs are
 /// adapted walking steps, see the module docs).
 fn substitutes(l: StepLabel) -> &'static [StepLabel] {
@@ -665,8 +665,6 @@ impl ComposeJob<'_> {
             };
             // A behaviour the database has no example of is blended from
             // the closest one it has (reported as `blended_as`).
-            let mut result = None;
-            let mut sources = Vec::new();
             let mut first_error = None;
             // A blend whose support foot never comes down before the
             // touch-down would leave the support footprint unstood (its
@@ -681,6 +679,9 @@ impl ComposeJob<'_> {
                     .any(|fr| b.contacts.in_contact(support_side, fr))
                     && (!just_landed || b.contacts.in_contact(s.action, 0))
             };
+            // (behaviour blended as, result): the first that stands, else the
+            // first that does not.
+            let mut chosen = None;
             let mut unsupported = None;
             'labels: for &l in std::iter::once(&label).chain(substitutes(label)) {
                 // Decided per behaviour tried: a run substituted by a walk
@@ -708,11 +709,10 @@ impl ComposeJob<'_> {
                 // has no stance where it needs one) the whole set, and those
                 // examples however few.
                 let sets = if landed_pool >= least {
-                    [landed, Some(&comp.candidates), None]
+                    [landed, Some(&comp.candidates)]
                 } else {
                     [
                         Some(&comp.candidates),
-                        None,
                         landed.filter(|_| just_landed && landed_pool > 0),
                     ]
                 };
@@ -727,9 +727,7 @@ impl ComposeJob<'_> {
                     job.options = self.options.blend;
                     match job.run(solver.as_ref()) {
                         Ok(r) if stands(&r.step) => {
-                            label = l;
-                            sources = sources_of(&r.selection, &db.steps);
-                            result = Some(r);
+                            chosen = Some((l, r));
                             break 'labels;
                         }
                         Ok(r) => {
@@ -747,19 +745,14 @@ impl ComposeJob<'_> {
                     }
                 }
             }
-            if result.is_none()
-                && let Some((l, r)) = unsupported
-            {
-                label = l;
-                sources = sources_of(&r.selection, &db.steps);
-                result = Some(r);
-            }
-            let Some(mut result) = result else {
+            let Some((l, mut result)) = chosen.or(unsupported) else {
                 return Err(ComposeError::Blend {
                     index: s.end,
                     source: first_error.unwrap_or(BlendError::EmptyCandidates),
                 });
             };
+            label = l;
+            let sources = sources_of(&result.selection, &db.steps);
             // What was blended, not what was planned, leaves the foot
             // standing or not.
             stood = matches!(
