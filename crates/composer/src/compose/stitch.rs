@@ -31,7 +31,22 @@
 //! peak speed at the walk → run change falls from 4.9 to 4.1 m/s) while
 //! ordinary joins (offsets of a few centimetres) keep 0.1 s: longer
 //! half-lives there were measured to raise the joint accelerations at
-//! the following joins.
+//! the following joins. That longer half-life is at most half of the time
+//! from the join to the segment's own join (its touch-down), and never
+//! below the segment's half-life: what is left of the offset when the step
+//! lands is in its landing, which then misses its footprint by that much,
+//! and the offset left over is carried into the next join, so one large
+//! disagreement became the next one's too. With a 0.4 s half-life, 76 % of
+//! an offset (without velocity) is left after an 8-frame (0.27 s) running
+//! step; at half the step's time, 24 %. Measured leave-one-clip-out
+//! without the footskate stage, the stitched landings missed their
+//! footprints by a mean of 93.9 → 81.7 mm per clip (cmu 49_04 190 → 80
+//! mm, 127_21 252 → 104 mm). With it, joins ≤ 1.2× the real p99 went from
+//! 50 to 51 of 59 clips (49_04 1.37 → 0.91×; 127_22 1.48 → 1.76× and
+//! bandai-namco run 001 1.32 → 1.51×, both failing before), the worst
+//! stayed 1.95×, mean skating 0.291 → 0.286, and the clips with skating
+//! ≤ the real clip's stayed 53 of 63. A share of a third: 127_22 2.20×;
+//! without the floor, half-lives of 0.03 s and lurches of up to 3.4×.
 //!
 //! **Time scaling.** [`retime`] resamples a step by a factor (positions
 //! linearly, rotations by normalised linear interpolation between
@@ -94,6 +109,8 @@ const SMALL_OFFSET_M: f64 = 0.1;
 const SLOW_S_PER_M: f64 = 2.0;
 /// The longest half-life a large offset gets (s).
 const MAX_HALF_LIFE_S: f64 = 0.4;
+/// ... and at most this share of the time to the segment's own join.
+const MAX_SHARE_OF_STEP: f64 = 0.5;
 
 struct Offsets {
     rot: Vec<(DVec3, DVec3)>,
@@ -185,9 +202,13 @@ pub fn stitch(segments: &[Segment]) -> Result<Stitched, String> {
             // more slowly, so that the speed it adds stays below about
             // 0.5 m/s: the offset's peak rate is ≈ 0.74 · x₀ / half-life.
             let largest = pos.iter().map(|(x0, _)| x0.length()).fold(0.0, f64::max);
-            let half_life = seg
-                .half_life_s
-                .max(((largest - SMALL_OFFSET_M).max(0.0) * SLOW_S_PER_M).min(MAX_HALF_LIFE_S));
+            let mut slow =
+                ((largest - SMALL_OFFSET_M).max(0.0) * SLOW_S_PER_M).min(MAX_HALF_LIFE_S);
+            if si + 1 != segments.len() {
+                // Mostly gone before the step lands (see the module docs).
+                slow = slow.min(MAX_SHARE_OF_STEP * (seg.emit - seg.first) as f64 * dt);
+            }
+            let half_life = seg.half_life_s.max(slow);
             let y = 2.0 * std::f64::consts::LN_2 / half_life.max(1e-3);
             Offsets { rot, pos, y }
         });
@@ -305,4 +326,75 @@ pub fn retime(step: &Timed, factor: f64) -> Result<Timed, String> {
             })
             .collect(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, clippy::expect_used)]
+    use super::*;
+
+    const DT: f64 = 1.0 / 30.0;
+
+    fn skeleton() -> mocap_io::Skeleton {
+        let bvh = "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n  End Site\n  {\n    OFFSET 0 1 0\n  }\n}\nMOTION\nFrames: 1\nFrame Time: 0.0333333\n0 0 0 0 0 0\n";
+        mocap_io::bvh::read_str(bvh)
+            .expect("test BVH")
+            .clip
+            .skeleton()
+            .clone()
+    }
+
+    /// A root walking along +Z at 0.1 m per frame from `from`.
+    fn segment(from: DVec3, frames: usize, emit: usize, half_life_s: f64) -> Segment {
+        let t = (0..frames)
+            .map(|f| from + DVec3::Z * (0.1 * f as f64))
+            .collect();
+        let clip = Clip::from_poses(skeleton(), DT, frames, t, vec![DQuat::IDENTITY; frames])
+            .expect("clip");
+        Segment {
+            clip,
+            first: 0,
+            emit,
+            half_life_s,
+            planted: vec![[None, None]; frames],
+        }
+    }
+
+    fn root(s: &Stitched, f: usize) -> DVec3 {
+        s.clip.frame_translations(f)[0]
+    }
+
+    #[test]
+    fn a_join_keeps_the_pose_and_velocity_of_the_step_before_it() {
+        // The second step is 5 cm to the side of where the first one goes.
+        let a = segment(DVec3::ZERO, 10, 9, 0.1);
+        let b = segment(DVec3::new(0.05, 0.0, 0.9), 10, 9, 0.1);
+        let out = stitch(&[a.clone(), b]).unwrap();
+        assert_eq!(out.starts, vec![0, 9]);
+        // At the join the output is where the first step would have been…
+        assert!((root(&out, 9) - a.clip.frame_translations(9)[0]).length() < 1e-12);
+        // …and moves on at about its speed: the 5 cm fade out over a few
+        // frames instead of in one.
+        let v = root(&out, 10) - root(&out, 9);
+        assert!((v - DVec3::Z * 0.1).length() < 0.01, "{v:?}");
+        // Three half-lives on, under a tenth of the offset is left.
+        let left = (root(&out, 18) - DVec3::new(0.05, 0.0, 1.8)).length();
+        assert!(left < 0.005, "{left}");
+    }
+
+    #[test]
+    fn a_large_offset_is_mostly_gone_when_the_step_lands() {
+        // A 0.5 m disagreement at the join into an 8-frame step; the step
+        // after it continues the second step's own path.
+        let a = segment(DVec3::ZERO, 10, 9, 0.1);
+        let b = segment(DVec3::new(0.5, 0.0, 0.9), 9, 8, 0.1);
+        let c = segment(DVec3::new(0.5, 0.0, 1.7), 5, 5, 0.1);
+        let out = stitch(&[a, b, c]).unwrap();
+        assert_eq!(out.starts, vec![0, 9, 17]);
+        // What is left of the offset where the second step lands (at the
+        // 0.4 s half-life a large offset gets otherwise: 76 %).
+        let left = (root(&out, 17) - DVec3::new(0.5, 0.0, 1.7)).length();
+        assert!(left < 0.3 * 0.5, "{left:.3} m of 0.5 m left at the landing");
+        assert!(left > 0.0);
+    }
 }
