@@ -201,6 +201,7 @@ impl Rig {
                 translations: Vec::with_capacity(frames * n),
                 rotations: Vec::with_capacity(frames * n),
                 action_sole: Vec::with_capacity(frames),
+                support_sole: Vec::with_capacity(frames),
             };
             let mut pose = Pose::for_skeleton(&self.skeleton);
             for f in 0..frames {
@@ -208,6 +209,8 @@ impl Rig {
                 compute_local(&self.skeleton, &t, &r, &mut pose);
                 let (ankle, toe) = self.foot_points(&pose, c.step.action);
                 m.action_sole.push(ankle.y.min(toe.y));
+                let (ankle, toe) = self.foot_points(&pose, c.step.support);
+                m.support_sole.push(ankle.y.min(toe.y));
                 m.translations.extend_from_slice(&t);
                 m.rotations.extend_from_slice(&r);
             }
@@ -293,6 +296,8 @@ pub struct CanonicalMotion {
     /// toe, support frame): what the blended step's swing clearance is
     /// compared with ([`crate::BlendedStep::action_sole_height`]).
     pub action_sole: Vec<f64>,
+    /// The same for the support foot ([`crate::BlendedStep::support_sole_height`]).
+    pub support_sole: Vec<f64>,
 }
 
 impl CanonicalMotion {

@@ -79,6 +79,10 @@ pub struct BlendedStep {
     /// examples' knee and hip bends are out of phase; comparing the
     /// blended foot with this shows by how much.
     pub action_sole_height: Vec<f64>,
+    /// The same for the support foot: before its touch-down, in a step that
+    /// starts with it in the air (running steps start in the flight), its
+    /// clearance.
+    pub support_sole_height: Vec<f64>,
 }
 
 impl BlendedStep {
@@ -342,6 +346,7 @@ impl<'a> Plan<'a> {
         let mut right = vec![false; self.frames];
         let total: f64 = self.examples.iter().map(|e| e.1.abs()).sum();
         let mut action_sole = vec![0.0; self.frames];
+        let mut support_sole = vec![0.0; self.frames];
         for f in 0..self.frames {
             let (t, r) = (
                 &mut translations[f * n..(f + 1) * n],
@@ -350,9 +355,11 @@ impl<'a> Plan<'a> {
             self.pose(f, &mut scratch, t, r);
             // The examples' action-foot clearance at the same times.
             for (i, (c, w)) in self.examples.iter().enumerate() {
-                let sole = &self.rig.canonical_motion(c).action_sole;
-                let (f0, f1, b) = bracket(scratch.times[i], sole.len());
-                action_sole[f] += w * (sole[f0] + b * (sole[f1] - sole[f0]));
+                let m = self.rig.canonical_motion(c);
+                let (f0, f1, b) = bracket(scratch.times[i], m.action_sole.len());
+                let at = |sole: &[f64]| sole[f0] + b * (sole[f1] - sole[f0]);
+                action_sole[f] += w * at(&m.action_sole);
+                support_sole[f] += w * at(&m.support_sole);
             }
             // Contacts by weighted vote at the matching example frames.
             let (mut vl, mut vr) = (0.0, 0.0);
@@ -402,6 +409,7 @@ impl<'a> Plan<'a> {
             touchdown: self.touchdown,
             carrier: (self.rig.carrier(), self.rig.carrier_base()),
             action_sole_height: action_sole,
+            support_sole_height: support_sole,
         })
     }
 }

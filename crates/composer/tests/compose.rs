@@ -1112,6 +1112,81 @@ fn swing_clearance_raises_low_swings_to_the_examples_clearance() {
     );
 }
 
+/// Swing clearance of the support foot: running steps start in the flight,
+/// with the support foot coming down to its touch-down. Blended running
+/// steps along the walk → run → walk path, lifted by `lift_swing`, keep that
+/// foot's frames from its touch-down on, never lower it, and before the
+/// fade put its lowest point at the examples' clearance wherever the blend
+/// was lower; at least one such frame is lifted.
+#[test]
+fn swing_clearance_raises_a_running_steps_support_foot_before_it_lands() {
+    let Some(s) = shared() else { return };
+    let composer = &s.composer;
+    let rig = composer.candidates.rig();
+    let f = example("walk-run-walk.json").footprints;
+    let mut checked = 0;
+    for k in 2..f.len() {
+        let bf = |x: &Footprint| blend::Footprint::new(x.position(), x.heading_deg);
+        let target = blend::TargetStep {
+            action: f[k].foot,
+            support: bf(&f[k - 1]),
+            start: bf(&f[k - 2]),
+            end: bf(&f[k]),
+            behaviour: step_db::steps::StepLabel::Run,
+        };
+        let job = blend::BlendJob::new(target, &composer.candidates);
+        let step = job.run(&blend::MousasSolver::default()).unwrap().step;
+        let frames = step.clip.frame_count();
+        // (A hop's support foot is its action foot.)
+        let Some(down) = (0..frames)
+            .find(|&fr| step.contacts.in_contact(step.support, fr))
+            .filter(|_| step.support != step.action)
+        else {
+            continue;
+        };
+        let Some((lifted, _)) = composer::compose::clearance::lift_swing(&step, &rig.feet).unwrap()
+        else {
+            continue;
+        };
+        let (before, after) = (
+            ClipPositions::compute(&step.clip),
+            ClipPositions::compute(&lifted),
+        );
+        let foot = rig.feet.side(step.support);
+        let sole = |p: &ClipPositions, fr: usize| {
+            let toe = match foot.toe {
+                mocap_io::ToePoint::Joint(j) => p.joint(fr, j),
+                mocap_io::ToePoint::EndSite(e) => p.end_site(fr, e),
+            };
+            p.joint(fr, foot.ankle).y.min(toe.y)
+        };
+        let fade = (composer::compose::clearance::FADE_S / step.clip.frame_time()).max(1.0);
+        for fr in 0..frames {
+            let (a, b) = (before.joint(fr, foot.ankle), after.joint(fr, foot.ankle));
+            if fr >= down {
+                let moved = (b - a).length();
+                assert!(
+                    moved < 1e-12,
+                    "step {k}: support frame {fr} moved {moved} m"
+                );
+                continue;
+            }
+            assert!(b.y - a.y > -1e-9, "step {k}: support frame {fr} lowered");
+            let (was, wanted) = (sole(&before, fr), step.support_sole_height[fr]);
+            if (down - fr) as f64 >= fade && wanted > was + 1e-4 {
+                let now = sole(&after, fr);
+                checked += 1;
+                assert!(
+                    (now - wanted).abs() < 1e-6,
+                    "step {k}: support frame {fr} sole {now} m, examples' {wanted} m"
+                );
+            }
+        }
+    }
+    assert!(checked > 0, "no running step's support foot was lifted");
+    eprintln!("{checked} support-foot frames lifted to the examples' clearance");
+}
+
 /// `ComposeOptions::swing_clearance` is applied by the composition (and
 /// `false` turns it off): the straight walk's feet swing higher with it.
 #[test]

@@ -24,8 +24,9 @@
 //!    extracted and blended so the foot lands on its footprint; the clip is
 //!    placed in the world by its support footprint. Where blending the
 //!    examples' joint rotations swings the foot lower than the examples'
-//!    own feet go (their weighted mean clearance), the swinging foot is
-//!    raised to it by leg IK ([`clearance`]; measured leave-one-clip-out:
+//!    own feet go (their weighted mean clearance), the swinging foot (and
+//!    in a step that starts in the flight, the support foot coming down)
+//!    is raised to it by leg IK ([`clearance`]; measured leave-one-clip-out:
 //!    cmu-deepmimic clips composed with a skating ratio no higher than the
 //!    real clip's rose from 20 to 25 of 39, bandai-namco stayed at 23 of
 //!    24, both with 0.25 s cleanup fades; `ComposeOptions::swing_clearance`
