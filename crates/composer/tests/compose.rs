@@ -1027,6 +1027,34 @@ fn composed_bandai_motion_is_on_the_root_only() {
     }
 }
 
+/// A blended step lifted by `compose::clearance::lift_swing`: the largest
+/// lift, joint positions before and after, and the fade in frames.
+struct Lifted {
+    most: f64,
+    before: ClipPositions,
+    after: ClipPositions,
+    fade: f64,
+}
+
+fn lifted(step: &blend::BlendedStep, feet: &mocap_io::FootJoints) -> Option<Lifted> {
+    let (clip, most) = composer::compose::clearance::lift_swing(step, feet).unwrap()?;
+    Some(Lifted {
+        most,
+        before: ClipPositions::compute(&step.clip),
+        after: ClipPositions::compute(&clip),
+        fade: (composer::compose::clearance::FADE_S / step.clip.frame_time()).max(1.0),
+    })
+}
+
+/// Height of a foot's lowest point (ankle or toe) at frame `fr`.
+fn lowest_sole(p: &ClipPositions, foot: mocap_io::Foot, fr: usize) -> f64 {
+    let toe = match foot.toe {
+        mocap_io::ToePoint::Joint(j) => p.joint(fr, j),
+        mocap_io::ToePoint::EndSite(e) => p.end_site(fr, e),
+    };
+    p.joint(fr, foot.ankle).y.min(toe.y)
+}
+
 /// Swing clearance: blended walking steps of the straight and curved
 /// example paths, lifted by `compose::clearance::lift_swing`, keep every
 /// frame outside the swing, are never lowered, and in the middle of the
@@ -1052,25 +1080,18 @@ fn swing_clearance_raises_low_swings_to_the_examples_clearance() {
             };
             let job = blend::BlendJob::new(target, &composer.candidates);
             let step = job.run(&blend::MousasSolver::default()).unwrap().step;
-            let Some((lifted, most)) =
-                composer::compose::clearance::lift_swing(&step, &rig.feet).unwrap()
+            let Some(Lifted {
+                most,
+                before,
+                after,
+                fade,
+            }) = lifted(&step, &rig.feet)
             else {
                 continue;
             };
             largest = largest.max(most);
-            let (before, after) = (
-                ClipPositions::compute(&step.clip),
-                ClipPositions::compute(&lifted),
-            );
             let foot = rig.feet.side(step.action);
-            let sole = |p: &ClipPositions, fr: usize| {
-                let toe = match foot.toe {
-                    mocap_io::ToePoint::Joint(j) => p.joint(fr, j),
-                    mocap_io::ToePoint::EndSite(e) => p.end_site(fr, e),
-                };
-                p.joint(fr, foot.ankle).y.min(toe.y)
-            };
-            let fade = (composer::compose::clearance::FADE_S / step.clip.frame_time()).max(1.0);
+            let sole = |p: &ClipPositions, fr: usize| lowest_sole(p, foot, fr);
             for fr in 0..step.clip.frame_count() {
                 let moved = (after.joint(fr, foot.ankle) - before.joint(fr, foot.ankle)).length();
                 if fr < step.liftoff || fr >= step.touchdown {
@@ -1144,23 +1165,17 @@ fn swing_clearance_raises_a_running_steps_support_foot_before_it_lands() {
         else {
             continue;
         };
-        let Some((lifted, _)) = composer::compose::clearance::lift_swing(&step, &rig.feet).unwrap()
+        let Some(Lifted {
+            before,
+            after,
+            fade,
+            ..
+        }) = lifted(&step, &rig.feet)
         else {
             continue;
         };
-        let (before, after) = (
-            ClipPositions::compute(&step.clip),
-            ClipPositions::compute(&lifted),
-        );
         let foot = rig.feet.side(step.support);
-        let sole = |p: &ClipPositions, fr: usize| {
-            let toe = match foot.toe {
-                mocap_io::ToePoint::Joint(j) => p.joint(fr, j),
-                mocap_io::ToePoint::EndSite(e) => p.end_site(fr, e),
-            };
-            p.joint(fr, foot.ankle).y.min(toe.y)
-        };
-        let fade = (composer::compose::clearance::FADE_S / step.clip.frame_time()).max(1.0);
+        let sole = |p: &ClipPositions, fr: usize| lowest_sole(p, foot, fr);
         for fr in 0..frames {
             let (a, b) = (before.joint(fr, foot.ankle), after.joint(fr, foot.ankle));
             if fr >= down {
