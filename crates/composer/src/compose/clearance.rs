@@ -20,20 +20,52 @@
 //! that touch-down). Measured leave-one-clip-out, it changed two clips:
 //! skating of cmu 09_02 0.462 → 0.423 (real 0.419, over the same span
 //! 0.429) and 49_04 0.475 → 0.450, nothing else.
+//!
+//! **After the joins** ([`keep_swing_heights`]). Inertialization adds each
+//! join's pose difference to the next step as *local joint rotations*
+//! that decay over a few tenths of a second. For a swinging leg that
+//! difference (say a straight standing leg against a bent swinging one)
+//! straightens the leg while it decays, and the foot swings lower than its
+//! own step carries it, down to the floor: held-out 127_03's first running
+//! swing, after the standing start, went 5 cm below the ground before the
+//! footskate stage, which then held it on the ground, skimming it forward
+//! at up to 36 cm per frame. So after stitching, wherever a foot is not
+//! planted, its lowest point is raised back to its own step's height at
+//! that frame (the step's clip before the offsets, which already has the
+//! examples' clearance), by the same leg IK, faded in over [`FADE_S`]
+//! after a plant and out before one, and over [`JOIN_FADE_S`] on both
+//! sides of every join (the output there is the previous step's pose,
+//! which the inertialization keeps; without that fade the lift jumps at
+//! the join: joins ≤ 1.2× the real p99 fell from 51 to 41 of 59 clips).
+//! Measured leave-one-clip-out (63 clips): skating ≤ the real clip's 53 →
+//! 57 (over the same span 55 → 57), mean skating 0.285 → 0.262, joins ≤
+//! 1.2× p99 51 of 59 before and after (median 0.83 → 0.84×, worst 1.95×).
+//! Fades of 0.05–0.15 s after plants and 0.15–0.3 s at joins all gave 55–57
+//! and 51. The swings' peak clearance (the foot's lowest point above its
+//! plants' ground, median over 338 swings) went 0.115 → 0.118 m, p90
+//! 0.509 → 0.531 m (the real clips': 0.105 and 0.444 m over 361 swings),
+//! so this restores the steps' own swings, it does not make new ones.
 
 use super::smoothstep;
+use super::stitch::{Segment, Stitched};
 use blend::BlendedStep;
 use footskate_ik::ik::corrected_local_rotation;
-use footskate_ik::leg::WorldPoses;
+use footskate_ik::leg::{LegChain, WorldPoses};
+use footskate_ik::metrics::nearest_plant;
 use footskate_ik::{JointTransform, Legs, TwoBoneIkJob};
 use glam::{DQuat, DVec3};
-use mocap_io::{Clip, FootJoints};
+use mocap_io::{Clip, FootJoints, Side, ToePoint};
 
 /// Seconds over which the lift fades in after lift-off and out before
 /// touch-down. Measured leave-one-clip-out (63 clips): 0.05 s against
 /// 0.1 s keeps the skating passes (52) and mean skating 0.327 → 0.324,
 /// joins ≤ 1.2× p99 46 → 47 of 59 (49_04's largest join 1.53 → 1.01×).
 pub const FADE_S: f64 = 0.05;
+
+/// Seconds over which the lift after a join ([`keep_swing_heights`]) fades
+/// in after the join's frame and out before it: there the output is the
+/// previous step's pose, which the inertialization keeps.
+pub const JOIN_FADE_S: f64 = 0.2;
 
 /// The step's clip with the action foot raised, during its swing, to the
 /// examples' clearance (see the module docs), and the support foot before
@@ -85,35 +117,247 @@ pub fn lift_swing(b: &BlendedStep, feet: &FootJoints) -> Result<Option<(Clip, f6
             if !(lift.is_finite() && lift > 1e-6) {
                 continue;
             }
-            let job = TwoBoneIkJob {
-                target: ankle + DVec3::new(0.0, lift, 0.0),
-                mid_axis: leg.hinge_axis,
-                pole_vector: None,
-                soften: 1.0,
-                weight: 1.0,
-                start: JointTransform {
-                    position: poses.position(f, leg.hip),
-                    rotation: poses.rotation(f, leg.hip),
-                },
-                mid: JointTransform {
-                    position: poses.position(f, leg.knee),
-                    rotation: poses.rotation(f, leg.knee),
-                },
-                end: ankle,
-            };
-            let solved = job
-                .run()
-                .map_err(|e| format!("swing clearance, frame {f}: {e}"))?;
-            let (_, r) = clip.get_or_insert_with(|| b.clip.clone()).frame_mut(f);
-            r[leg.hip] = (r[leg.hip] * solved.start_correction).normalize();
-            r[leg.knee] = (r[leg.knee] * solved.mid_correction).normalize();
-            r[leg.ankle] = corrected_local_rotation(
-                solved.mid_rotation,
-                poses.rotation(f, leg.ankle),
-                DQuat::IDENTITY,
-            );
-            most = most.max(solved.end_position.y - ankle.y);
+            let out = clip.get_or_insert_with(|| b.clip.clone());
+            most = most.max(raise(out, &poses, leg, f, lift)?);
         }
     }
     Ok(clip.map(|c| (c, most)))
+}
+
+/// Raises the ankle of `leg` at frame `f` of `clip` (world poses `poses`
+/// of the unchanged clip) by `lift` metres with two-bone IK, the foot's
+/// world orientation kept; returns the rise reached.
+fn raise(
+    clip: &mut Clip,
+    poses: &WorldPoses,
+    leg: &LegChain,
+    f: usize,
+    lift: f64,
+) -> Result<f64, String> {
+    let ankle = poses.position(f, leg.ankle);
+    let job = TwoBoneIkJob {
+        target: ankle + DVec3::new(0.0, lift, 0.0),
+        mid_axis: leg.hinge_axis,
+        pole_vector: None,
+        soften: 1.0,
+        weight: 1.0,
+        start: JointTransform {
+            position: poses.position(f, leg.hip),
+            rotation: poses.rotation(f, leg.hip),
+        },
+        mid: JointTransform {
+            position: poses.position(f, leg.knee),
+            rotation: poses.rotation(f, leg.knee),
+        },
+        end: ankle,
+    };
+    let solved = job
+        .run()
+        .map_err(|e| format!("swing clearance, frame {f}: {e}"))?;
+    let (_, r) = clip.frame_mut(f);
+    r[leg.hip] = (r[leg.hip] * solved.start_correction).normalize();
+    r[leg.knee] = (r[leg.knee] * solved.mid_correction).normalize();
+    r[leg.ankle] = corrected_local_rotation(
+        solved.mid_rotation,
+        poses.rotation(f, leg.ankle),
+        DQuat::IDENTITY,
+    );
+    Ok(solved.end_position.y - ankle.y)
+}
+
+/// The joined clip with every swinging foot kept at least as high as its
+/// own step swings it (see the module docs); `None` when nothing needs to
+/// change. Returns the largest lift (m) with it.
+pub fn keep_swing_heights(
+    stitched: &Stitched,
+    segments: &[Segment],
+    feet: &FootJoints,
+) -> Result<Option<(Clip, f64)>, String> {
+    let clip = &stitched.clip;
+    let frames = clip.frame_count();
+    if stitched.starts.len() != segments.len() || stitched.planted.len() != frames {
+        return Err(format!(
+            "{} segments joined into {} starts and {} contact rows of {frames} frames",
+            segments.len(),
+            stitched.starts.len(),
+            stitched.planted.len()
+        ));
+    }
+    // Per output frame and foot (left, right): the height of the foot's
+    // lowest point (ankle or toe) in the step played there, before the
+    // join's offsets; `None` where the foot is planted.
+    let mut own: Vec<[Option<f64>; 2]> = vec![[None, None]; frames];
+    let mut pose = mocap_io::Pose::for_skeleton(clip.skeleton());
+    for (si, seg) in segments.iter().enumerate() {
+        let a = stitched.starts[si];
+        let b = stitched.starts.get(si + 1).copied().unwrap_or(frames);
+        for (o, row) in own.iter_mut().enumerate().take(b).skip(a) {
+            let f = seg.first + (o - a);
+            if f >= seg.clip.frame_count() {
+                return Err(format!("segment {si} has no frame {f}"));
+            }
+            pose.compute(&seg.clip, f);
+            for (k, side) in [Side::Left, Side::Right].into_iter().enumerate() {
+                if stitched.planted[o][k].is_none() {
+                    let foot = feet.side(side);
+                    let toe = match foot.toe {
+                        ToePoint::Joint(j) => pose.positions[j],
+                        ToePoint::EndSite(e) => pose.end_sites[e],
+                    };
+                    row[k] = Some(pose.positions[foot.ankle].y.min(toe.y));
+                }
+            }
+        }
+    }
+    let joins = stitched.starts.get(1..).unwrap_or_default();
+    let poses = WorldPoses::compute(clip);
+    let legs = Legs::with_poses(clip.skeleton(), feet, &poses).map_err(|e| e.to_string())?;
+    let plant_fade = (FADE_S / clip.frame_time()).max(1.0);
+    let join_fade = (JOIN_FADE_S / clip.frame_time()).max(1.0);
+    let mut out: Option<Clip> = None;
+    let mut most: f64 = 0.0;
+    for (si, side) in [Side::Left, Side::Right].into_iter().enumerate() {
+        let leg = legs.side(side);
+        // Plants: where the foot has no swing height.
+        let planted: Vec<Option<()>> = own
+            .iter()
+            .map(|o| if o[si].is_none() { Some(()) } else { None })
+            .collect();
+        let near = nearest_plant(&planted);
+        for (f, o) in own.iter().enumerate() {
+            let Some(wanted) = o[si] else { continue };
+            let sole = poses
+                .position(f, leg.ankle)
+                .y
+                .min(leg.toe_position(&poses, f).y);
+            let from_plant = near[f].map_or(f64::INFINITY, |(d, ())| d as f64);
+            let from_join = joins
+                .iter()
+                .map(|&j| f.abs_diff(j) as f64)
+                .fold(f64::INFINITY, f64::min);
+            let lift = (wanted - sole)
+                * smoothstep(from_plant / plant_fade)
+                * smoothstep(from_join / join_fade);
+            if lift.is_finite() && lift > 1e-6 {
+                let c = out.get_or_insert_with(|| clip.clone());
+                most = most.max(raise(c, &poses, leg, f, lift)?);
+            }
+        }
+    }
+    Ok(out.map(|c| (c, most)))
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, clippy::expect_used)]
+    use super::*;
+    use crate::compose::stitch::stitch;
+
+    const DT: f64 = 1.0 / 30.0;
+
+    /// Hips, and per side a thigh, shank and foot with a toe End Site.
+    fn legs_skeleton() -> mocap_io::Skeleton {
+        let leg = |side: &str, x: f64| {
+            format!(
+                "  JOINT {side}UpLeg\n  {{\n    OFFSET {x} 0 0\n    CHANNELS 3 Zrotation Xrotation Yrotation\n    JOINT {side}Leg\n    {{\n      OFFSET 0 -0.45 0\n      CHANNELS 3 Zrotation Xrotation Yrotation\n      JOINT {side}Foot\n      {{\n        OFFSET 0 -0.45 0\n        CHANNELS 3 Zrotation Xrotation Yrotation\n        End Site\n        {{\n          OFFSET 0 -0.05 0.15\n        }}\n      }}\n    }}\n  }}\n"
+            )
+        };
+        let bvh = format!(
+            "HIERARCHY\nROOT Hips\n{{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n{}{}}}\nMOTION\nFrames: 1\nFrame Time: 0.0333333\n{}\n",
+            leg("Left", 0.1),
+            leg("Right", -0.1),
+            vec!["0"; 6 + 18].join(" ")
+        );
+        mocap_io::bvh::read_str(&bvh)
+            .expect("test BVH")
+            .clip
+            .skeleton()
+            .clone()
+    }
+
+    /// A still body, the right hip and knee bent by `hip`, `knee` degrees
+    /// (the right foot off the ground when bent).
+    fn segment(frames: usize, emit: usize, hip: f64, knee: f64, right_planted: bool) -> Segment {
+        let skeleton = legs_skeleton();
+        let n = skeleton.joint_count();
+        let index = |name: &str| {
+            skeleton
+                .joints()
+                .iter()
+                .position(|j| j.name == name)
+                .unwrap()
+        };
+        let (rh, rk) = (index("RightUpLeg"), index("RightLeg"));
+        let mut t = Vec::with_capacity(frames * n);
+        let mut r = Vec::with_capacity(frames * n);
+        for _ in 0..frames {
+            for (j, joint) in skeleton.joints().iter().enumerate() {
+                t.push(if j == 0 {
+                    DVec3::new(0.0, 0.95, 0.0)
+                } else {
+                    joint.offset
+                });
+                r.push(if j == rh {
+                    DQuat::from_rotation_x(-hip.to_radians())
+                } else if j == rk {
+                    DQuat::from_rotation_x(knee.to_radians())
+                } else {
+                    DQuat::IDENTITY
+                });
+            }
+        }
+        Segment {
+            clip: Clip::from_poses(skeleton, DT, frames, t, r).unwrap(),
+            first: 0,
+            emit,
+            half_life_s: 0.1,
+            planted: vec![[Some(0), right_planted.then_some(1)]; frames],
+        }
+    }
+
+    fn right_sole(clip: &Clip, f: usize) -> f64 {
+        let feet = FootJoints::detect(clip.skeleton()).unwrap();
+        let mut pose = mocap_io::Pose::for_skeleton(clip.skeleton());
+        pose.compute(clip, f);
+        let foot = feet.side(Side::Right);
+        let ToePoint::EndSite(e) = foot.toe else {
+            panic!("toe End Site")
+        };
+        pose.positions[foot.ankle].y.min(pose.end_sites[e].y)
+    }
+
+    #[test]
+    fn a_join_does_not_lower_a_swinging_foot_below_its_own_step() {
+        // Standing on both feet, then a step whose right leg swings bent:
+        // the join's rotation offsets straighten that leg for a while,
+        // which lowers the foot below where its step carries it.
+        let a = segment(10, 9, 0.0, 0.0, true);
+        let b = segment(30, 30, 40.0, 80.0, false);
+        let segments = [a, b.clone()];
+        let stitched = stitch(&segments).unwrap();
+        let feet = FootJoints::detect(stitched.clip.skeleton()).unwrap();
+        let (lifted, most) = keep_swing_heights(&stitched, &segments, &feet)
+            .unwrap()
+            .expect("a lift");
+        assert!(most > 0.01, "largest lift {most} m");
+        let own = right_sole(&b.clip, 0);
+        let join = stitched.starts[1];
+        let fade = (JOIN_FADE_S / DT).ceil() as usize;
+        let mut lowered = 0;
+        for f in 0..lifted.frame_count() {
+            let (before, after) = (right_sole(&stitched.clip, f), right_sole(&lifted, f));
+            assert!(after >= before - 1e-9, "frame {f} lowered");
+            if f <= join {
+                // The standing frames and the join's own pose are kept.
+                assert!((after - before).abs() < 1e-12, "frame {f} moved");
+            } else if f >= join + fade {
+                lowered += usize::from(before < own - 1e-3);
+                assert!(
+                    after >= own - 1e-6,
+                    "frame {f}: sole {after} m, its step's {own} m"
+                );
+            }
+        }
+        assert!(lowered > 0, "the join never lowered the swinging foot");
+    }
 }

@@ -52,7 +52,10 @@
 //! 7. **Stitching** ([`stitch`](mod@stitch)): the standing pose from the data
 //!    ([`standing`]) placed on the first two footprints, the steps, and the
 //!    standing pose on the last footprint of each foot, joined by
-//!    inertialization at every touch-down.
+//!    inertialization at every touch-down; then every swinging foot is
+//!    raised back to where its own step swings it wherever a join's
+//!    decaying offsets lower it ([`clearance::keep_swing_heights`], with
+//!    `ComposeOptions::swing_clearance`).
 //! 8. **Footskate cleanup** (`footskate_ik::KovarCleaner`, Kovar et al.
 //!    2002): every output frame in which a foot stands on a footprint is a
 //!    plant constraint at that footprint; corrections fade over 0.5 s, so
@@ -238,7 +241,8 @@ pub struct ComposeOptions {
     /// shared data; smaller changes are left to the footskate stage).
     pub stair_min_m: Option<f64>,
     /// Raise each blended step's swinging foot to the clearance of its
-    /// examples ([`clearance`]); off: the blend's own swing.
+    /// examples, and after stitching to its own step's swing where a join
+    /// lowers it ([`clearance`]); off: the blend's own swing, as joined.
     pub swing_clearance: bool,
     /// Share (0–1) of a blended step's landing miss — the horizontal
     /// distance from where its action foot lands to its footprint — that
@@ -1053,10 +1057,23 @@ impl ComposeJob<'_> {
                 planted: vec![[Some(l1), Some(r1)]; ef],
             });
         }
-        let stitched = stitch(&segments).map_err(|m| ComposeError::Stage {
+        let mut stitched = stitch(&segments).map_err(|m| ComposeError::Stage {
             stage: "stitching",
             message: m,
         })?;
+        // The joins' offsets must not lower a swinging foot below where its
+        // own step swings it.
+        if self.options.swing_clearance
+            && let Some((clip, _)) =
+                clearance::keep_swing_heights(&stitched, &segments, &db.steps.feet).map_err(
+                    |m| ComposeError::Stage {
+                        stage: "stitching",
+                        message: m,
+                    },
+                )?
+        {
+            stitched.clip = clip;
+        }
         for (i, r) in step_reports.iter_mut().enumerate() {
             r.first_frame = stitched.starts[i + usize::from(stands_start)];
         }
