@@ -146,10 +146,9 @@ fn held_out_clips_land_on_their_footprints() {
     // this guard was set (`cargo run --release -p composer --example
     // heldout` prints every clip): joins ≤ 1.2× the set's p99 on 21 of the
     // 25 (every one has a join), skating ≤ the real clip's over the same
-    // span on 21 (22 before runs set off from a standing foot with its
-    // push-off: 127_04's join 1.45 → 0.79× p99, its skating 0.134 → 0.176
-    // against the real clip's 0.149 over the span; see
-    // `ComposeOptions::landing_stance_s`).
+    // span on 23 (21 before the swing clearance covered a running step's
+    // support foot and the frames after a join,
+    // `compose::clearance::keep_swing_heights`: 09_02 and 127_04 now pass).
     eprintln!(
         "joins ≤ 1.2× p99 on {smooth} of {joined}; skating ≤ real (same span) on {skating_ok}"
     );
@@ -158,9 +157,9 @@ fn held_out_clips_land_on_their_footprints() {
             "joins ≤ 1.2× p99 on {smooth} of {joined} clips (was 21)"
         ));
     }
-    if skating_ok < 21 {
+    if skating_ok < 23 {
         failures.push(format!(
-            "skating ≤ real over the same span on {skating_ok} clips (was 21)"
+            "skating ≤ real over the same span on {skating_ok} clips (was 23)"
         ));
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
