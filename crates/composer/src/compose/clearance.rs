@@ -36,7 +36,7 @@
 //! after a plant and out before one, and over [`JOIN_FADE_S`] on both
 //! sides of every join (the output there is the previous step's pose,
 //! which the inertialization keeps; without that fade the lift jumps at
-//! the join: joins ≤ 1.2× the real p99 fell from 51 to 41 of 59 clips).
+//! the join: joins ≤ 1.2× the real p99 fell from 51 to 40 of 59 clips).
 //! Measured leave-one-clip-out (63 clips): skating ≤ the real clip's 53 →
 //! 57 (over the same span 55 → 57), mean skating 0.285 → 0.262, joins ≤
 //! 1.2× p99 51 of 59 before and after (median 0.83 → 0.84×, worst 1.95×).
