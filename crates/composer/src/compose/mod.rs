@@ -1062,17 +1062,16 @@ impl ComposeJob<'_> {
             message: m,
         })?;
         // The joins' offsets must not lower a swinging foot below where its
-        // own step swings it.
-        if self.options.swing_clearance
-            && let Some((clip, _)) =
-                clearance::keep_swing_heights(&stitched, &segments, &db.steps.feet).map_err(
-                    |m| ComposeError::Stage {
-                        stage: "stitching",
-                        message: m,
-                    },
-                )?
-        {
-            stitched.clip = clip;
+        // own step swings it. A refinement, like the steps' swing
+        // clearance: if it cannot be done, the joined swings are kept.
+        if self.options.swing_clearance {
+            match clearance::keep_swing_heights(&stitched, &segments, &db.steps.feet) {
+                Ok(Some((clip, _))) => stitched.clip = clip,
+                Ok(None) => {}
+                Err(m) => notes.push(format!(
+                    "swing heights after the joins skipped ({m}); the joined swings are kept"
+                )),
+            }
         }
         for (i, r) in step_reports.iter_mut().enumerate() {
             r.first_frame = stitched.starts[i + usize::from(stands_start)];
