@@ -1027,6 +1027,26 @@ fn composed_bandai_motion_is_on_the_root_only() {
     }
 }
 
+/// Footprint `k` of `f` blended as `behaviour` (paper solver), from
+/// footprint `k − 2` with support `k − 1`.
+fn blended(
+    composer: &Composer,
+    f: &[Footprint],
+    k: usize,
+    behaviour: step_db::steps::StepLabel,
+) -> blend::BlendedStep {
+    let bf = |x: &Footprint| blend::Footprint::new(x.position(), x.heading_deg);
+    let target = blend::TargetStep {
+        action: f[k].foot,
+        support: bf(&f[k - 1]),
+        start: bf(&f[k - 2]),
+        end: bf(&f[k]),
+        behaviour,
+    };
+    let job = blend::BlendJob::new(target, &composer.candidates);
+    job.run(&blend::MousasSolver::default()).unwrap().step
+}
+
 /// A blended step lifted by `compose::clearance::lift_swing`: the largest
 /// lift, joint positions before and after, and the fade in frames.
 struct Lifted {
@@ -1070,16 +1090,7 @@ fn swing_clearance_raises_low_swings_to_the_examples_clearance() {
     for name in ["straight-walk.json", "curved-walk.json"] {
         let f = example(name).footprints;
         for k in 2..f.len() {
-            let bf = |x: &Footprint| blend::Footprint::new(x.position(), x.heading_deg);
-            let target = blend::TargetStep {
-                action: f[k].foot,
-                support: bf(&f[k - 1]),
-                start: bf(&f[k - 2]),
-                end: bf(&f[k]),
-                behaviour: step_db::steps::StepLabel::Walk,
-            };
-            let job = blend::BlendJob::new(target, &composer.candidates);
-            let step = job.run(&blend::MousasSolver::default()).unwrap().step;
+            let step = blended(composer, &f, k, step_db::steps::StepLabel::Walk);
             let Some(Lifted {
                 most,
                 before,
@@ -1147,16 +1158,7 @@ fn swing_clearance_raises_a_running_steps_support_foot_before_it_lands() {
     let f = example("walk-run-walk.json").footprints;
     let mut checked = 0;
     for k in 2..f.len() {
-        let bf = |x: &Footprint| blend::Footprint::new(x.position(), x.heading_deg);
-        let target = blend::TargetStep {
-            action: f[k].foot,
-            support: bf(&f[k - 1]),
-            start: bf(&f[k - 2]),
-            end: bf(&f[k]),
-            behaviour: step_db::steps::StepLabel::Run,
-        };
-        let job = blend::BlendJob::new(target, &composer.candidates);
-        let step = job.run(&blend::MousasSolver::default()).unwrap().step;
+        let step = blended(composer, &f, k, step_db::steps::StepLabel::Run);
         let frames = step.clip.frame_count();
         // (A hop's support foot is its action foot.)
         let Some(down) = (0..frames)

@@ -277,13 +277,17 @@ fn hinge_from_bends(leg: &LegChain, poses: &WorldPoses) -> Option<DVec3> {
 impl Legs {
     /// The legs of `feet`, with hinge axes estimated from `clip`.
     pub fn from_clip(clip: &Clip, feet: &FootJoints) -> Result<Legs, LegError> {
+        Ok(Legs::with_leg_poses(clip, feet)?.0)
+    }
+
+    /// Like [`Legs::from_clip`], and the clip's world poses of the joints
+    /// and End Sites the legs read ([`Legs::joints_used`],
+    /// [`Legs::sites_used`]), for callers that go on to use them.
+    pub fn with_leg_poses(clip: &Clip, feet: &FootJoints) -> Result<(Legs, WorldPoses), LegError> {
         let mut legs = Legs::topology(clip.skeleton(), feet)?;
-        legs.estimate_hinges(&WorldPoses::compute_for(
-            clip,
-            &legs.joints_used(),
-            &legs.sites_used(),
-        ))?;
-        Ok(legs)
+        let poses = WorldPoses::compute_for(clip, &legs.joints_used(), &legs.sites_used());
+        legs.estimate_hinges(&poses)?;
+        Ok((legs, poses))
     }
 
     /// Like [`Legs::from_clip`], with the clip's world poses already computed

@@ -54,7 +54,7 @@ use footskate_ik::leg::{LegChain, WorldPoses};
 use footskate_ik::metrics::nearest_plant;
 use footskate_ik::{JointTransform, Legs, TwoBoneIkJob};
 use glam::{DQuat, DVec3};
-use mocap_io::{Clip, FootJoints, Side, ToePoint};
+use mocap_io::{Clip, FootJoints, Side};
 
 /// Seconds over which the lift fades in after lift-off and out before
 /// touch-down. Measured leave-one-clip-out (63 clips): 0.05 s against
@@ -92,8 +92,7 @@ pub fn lift_swing(b: &BlendedStep, feet: &FootJoints) -> Result<Option<(Clip, f6
         // touch-down only.
         swings.push((b.support, 0, td, &b.support_sole_height, false));
     }
-    let poses = WorldPoses::compute(&b.clip);
-    let legs = Legs::with_poses(b.clip.skeleton(), feet, &poses).map_err(|e| e.to_string())?;
+    let (legs, poses) = Legs::with_leg_poses(&b.clip, feet).map_err(|e| e.to_string())?;
     let fade = (FADE_S / b.clip.frame_time()).max(1.0);
     let mut clip: Option<Clip> = None;
     let mut most: f64 = 0.0;
@@ -103,9 +102,7 @@ pub fn lift_swing(b: &BlendedStep, feet: &FootJoints) -> Result<Option<(Clip, f6
         }
         let leg = legs.side(side);
         for (f, &want) in wanted.iter().enumerate().take(hi).skip(lo) {
-            let ankle = poses.position(f, leg.ankle);
-            let sole = ankle.y.min(leg.toe_position(&poses, f).y);
-            let deficit = want - sole;
+            let deficit = want - lowest(leg, &poses, f);
             // Distance in frames from the nearer plant (lift-off frame and
             // touch-down frame are 0).
             let from_plant = if fade_in {
@@ -122,6 +119,15 @@ pub fn lift_swing(b: &BlendedStep, feet: &FootJoints) -> Result<Option<(Clip, f6
         }
     }
     Ok(clip.map(|c| (c, most)))
+}
+
+/// Height of the lowest of `leg`'s ankle and toe point at frame `f`: the
+/// foot's clearance, as the blend's sole heights measure it.
+fn lowest(leg: &LegChain, poses: &WorldPoses, f: usize) -> f64 {
+    poses
+        .position(f, leg.ankle)
+        .y
+        .min(leg.toe_position(poses, f).y)
 }
 
 /// Raises the ankle of `leg` at frame `f` of `clip` (world poses `poses`
@@ -183,35 +189,36 @@ pub fn keep_swing_heights(
             stitched.planted.len()
         ));
     }
+    let (legs, poses) = Legs::with_leg_poses(clip, feet).map_err(|e| e.to_string())?;
     // Per output frame and foot (left, right): the height of the foot's
-    // lowest point (ankle or toe) in the step played there, before the
-    // join's offsets; `None` where the foot is planted.
+    // lowest point in the step played there, before the join's offsets;
+    // `None` where the foot is planted.
     let mut own: Vec<[Option<f64>; 2]> = vec![[None, None]; frames];
-    let mut pose = mocap_io::Pose::for_skeleton(clip.skeleton());
+    let (joints, sites) = (legs.joints_used(), legs.sites_used());
     for (si, seg) in segments.iter().enumerate() {
         let a = stitched.starts[si];
         let b = stitched.starts.get(si + 1).copied().unwrap_or(frames);
+        let seg_poses = WorldPoses::compute_for(&seg.clip, &joints, &sites);
         for (o, row) in own.iter_mut().enumerate().take(b).skip(a) {
             let f = seg.first + (o - a);
             if f >= seg.clip.frame_count() {
                 return Err(format!("segment {si} has no frame {f}"));
             }
-            pose.compute(&seg.clip, f);
             for (k, side) in [Side::Left, Side::Right].into_iter().enumerate() {
                 if stitched.planted[o][k].is_none() {
-                    let foot = feet.side(side);
-                    let toe = match foot.toe {
-                        ToePoint::Joint(j) => pose.positions[j],
-                        ToePoint::EndSite(e) => pose.end_sites[e],
-                    };
-                    row[k] = Some(pose.positions[foot.ankle].y.min(toe.y));
+                    row[k] = Some(lowest(legs.side(side), &seg_poses, f));
                 }
             }
         }
     }
-    let joins = stitched.starts.get(1..).unwrap_or_default();
-    let poses = WorldPoses::compute(clip);
-    let legs = Legs::with_poses(clip.skeleton(), feet, &poses).map_err(|e| e.to_string())?;
+    // Per output frame, the distance in frames to the nearest join.
+    let mut at_join: Vec<Option<()>> = vec![None; frames];
+    for &j in stitched.starts.get(1..).unwrap_or_default() {
+        if let Some(x) = at_join.get_mut(j) {
+            *x = Some(());
+        }
+    }
+    let from_join = nearest_plant(&at_join);
     let plant_fade = (FADE_S / clip.frame_time()).max(1.0);
     let join_fade = (JOIN_FADE_S / clip.frame_time()).max(1.0);
     let mut out: Option<Clip> = None;
@@ -226,16 +233,9 @@ pub fn keep_swing_heights(
         let near = nearest_plant(&planted);
         for (f, o) in own.iter().enumerate() {
             let Some(wanted) = o[si] else { continue };
-            let sole = poses
-                .position(f, leg.ankle)
-                .y
-                .min(leg.toe_position(&poses, f).y);
             let from_plant = near[f].map_or(f64::INFINITY, |(d, ())| d as f64);
-            let from_join = joins
-                .iter()
-                .map(|&j| f.abs_diff(j) as f64)
-                .fold(f64::INFINITY, f64::min);
-            let lift = (wanted - sole)
+            let from_join = from_join[f].map_or(f64::INFINITY, |(d, ())| d as f64);
+            let lift = (wanted - lowest(leg, &poses, f))
                 * smoothstep(from_plant / plant_fade)
                 * smoothstep(from_join / join_fade);
             if lift.is_finite() && lift > 1e-6 {
@@ -252,6 +252,7 @@ mod tests {
     #![allow(clippy::unwrap_used, clippy::expect_used)]
     use super::*;
     use crate::compose::stitch::stitch;
+    use mocap_io::ToePoint;
 
     const DT: f64 = 1.0 / 30.0;
 
