@@ -19,6 +19,8 @@
 //! Environment: `HELDOUT_WHERE=1` prints which
 //! joint and frame; `HELDOUT_DUMP=DIR` writes each composed clip and report;
 //! `HELDOUT_HALF_LIFE=S` overrides the join half-life (seconds);
+//! `HELDOUT_TIME_SCALE=LO,HI` and `HELDOUT_RUN_TIME_SCALE=LO,HI` override
+//! the time-scaling ranges (`ComposeOptions::time_scale`, `run_time_scale`);
 //! `HELDOUT_KEEP_SOURCE_HEIGHT=1` keeps the source's vertical foot motion in
 //! plants (`footskate_ik::PlantHeight::KeepSourceMotion`);
 //! `HELDOUT_SOLVER=NAME` blends with another solver (`blend::SOLVER_NAMES`);
@@ -53,6 +55,21 @@ fn main() {
     }
     if std::env::var_os("HELDOUT_NO_CLEARANCE").is_some() {
         options.swing_clearance = false;
+    }
+    let range = |name: &str| {
+        std::env::var(name).ok().map(|v| {
+            let (a, b) = v.split_once(',').expect("a time-scale range is LO,HI");
+            (
+                a.trim().parse().expect("LO is a number"),
+                b.trim().parse().expect("HI is a number"),
+            )
+        })
+    };
+    if let Some(r) = range("HELDOUT_TIME_SCALE") {
+        options.time_scale = r;
+    }
+    if let Some(r) = range("HELDOUT_RUN_TIME_SCALE") {
+        options.run_time_scale = r;
     }
     if let Ok(h) = std::env::var("HELDOUT_HALF_LIFE") {
         options.step_half_life_s = h.parse().expect("HELDOUT_HALF_LIFE in seconds");

@@ -1455,6 +1455,75 @@ fn a_run_sets_off_from_a_standing_foot() {
     assert!(checked > 0, "no walk → run change in the example paths");
 }
 
+/// Running steps in a transition window are slowed towards the planned
+/// speed but never played faster (`run_time_scale`); walking steps still
+/// are. The paths: the example files, and the footprints of cmu 127_21
+/// (run → walk → hop) composed without that clip's steps, as the held-out
+/// evaluation does; two of its runs are quickened with the walking range,
+/// so the default is what keeps them at their pace.
+#[test]
+fn running_steps_are_never_played_faster() {
+    let Some(s) = shared() else { return };
+    let clip = "cmu-deepmimic/127_21.bvh";
+    let captured = composer::eval::read_metres(&s.mocap.join(clip)).unwrap();
+    let rest = composer::eval::without_clip(&s.composer.database.steps, clip);
+    let held_out = Composer::new(Database::from_steps(rest).unwrap()).unwrap();
+    let mut paths: Vec<(String, Vec<Footprint>, &Composer)> = example_files()
+        .iter()
+        .map(|path| {
+            let name = path.file_name().unwrap().to_string_lossy().into_owned();
+            (
+                name,
+                FootprintFile::read(path).unwrap().footprints,
+                &s.composer,
+            )
+        })
+        .collect();
+    let feet = s.composer.database.steps.feet;
+    let f = composer::eval::footprints_of(&captured, feet);
+    paths.push((clip.into(), f, &held_out));
+    let runs = |options: &ComposeOptions| -> Vec<(String, usize, f64)> {
+        paths
+            .iter()
+            .flat_map(|(name, f, composer)| {
+                let c = compose_with(f, composer, options.clone());
+                c.report
+                    .steps
+                    .into_iter()
+                    .filter(|st| st.blended_as.starts_with("run"))
+                    .map(move |st| (name.clone(), st.footprint, st.time_scale))
+                    .collect::<Vec<_>>()
+            })
+            .collect()
+    };
+    let default = ComposeOptions::default();
+    let ours = runs(&default);
+    assert!(!ours.is_empty(), "no running step in the example paths");
+    for (name, fp, scale) in &ours {
+        assert!(
+            *scale >= 1.0,
+            "{name}: the run to footprint {fp} is played at {scale}"
+        );
+    }
+    let quickened = runs(&ComposeOptions {
+        run_time_scale: default.time_scale,
+        ..default.clone()
+    });
+    let faster: Vec<_> = quickened.iter().filter(|(_, _, sc)| *sc < 1.0).collect();
+    println!("runs quickened with the walking range: {faster:?}");
+    assert!(
+        !faster.is_empty(),
+        "no run is quickened with the walking range either"
+    );
+    rejects(
+        ComposeOptions {
+            run_time_scale: (1.1, 1.25),
+            ..ComposeOptions::default()
+        },
+        "run_time_scale",
+    );
+}
+
 /// Long runs from standing (1.6–3.0 m from footprint to footprint, which
 /// correction splits where too long) stand on every footprint. A blend's negative weights can extrapolate its
 /// examples' timings until the support foot's stance before lift-off

@@ -18,8 +18,10 @@
 //! 4. **Speeds** (`transitions::speed_profile`, Section 4.2): a target root
 //!    speed per step; inside a transition window a walking or running step
 //!    is time-scaled towards it (by at most 0.8–1.25×, so the motion keeps
-//!    its character; steps with a flight are never scaled: a ballistic
-//!    flight has one duration).
+//!    its character; a running step is slowed but never played faster,
+//!    which would raise its touch-downs' accelerations by up to 1.56×;
+//!    jumps and leaps are never scaled: a ballistic flight has one
+//!    duration).
 //! 5. **Blending** (`blend`, Sections 3.2–3.3): each step's examples are
 //!    extracted and blended so the foot lands on its footprint; the clip is
 //!    placed in the world by its support footprint. Where blending the
@@ -178,8 +180,24 @@ pub struct ComposeOptions {
     pub step_half_life_s: f64,
     /// Inertialization half-life into and out of the standing pose (s).
     pub stand_half_life_s: f64,
-    /// Range of time scaling inside transition windows.
+    /// Range of time scaling inside transition windows (below 1: played
+    /// faster).
     pub time_scale: (f64, f64),
+    /// The same for running steps, which by default are slowed but never
+    /// played faster (1.0, 1.25). Playing a step `s`× as long multiplies
+    /// its accelerations by `1/s²`: at 0.8, 1.56×. A run's touch-downs
+    /// already have the largest accelerations of any step (the real
+    /// bandai-namco runs reach 80–120 mm/frame² there, against a p99 of
+    /// 82 over all the set's frames), and runners go faster mainly by
+    /// longer strides, not a quicker cadence, which footprints fix.
+    /// Measured leave-one-clip-out (9 of 76 running steps were quickened):
+    /// joins ≤ 1.2× the real p99 51 → 52 of 59 clips (bandai-namco run 001
+    /// 1.51 → 1.19×; run 020 1.32 → 1.201×, cmu 127_21 1.63 → 1.39×, both
+    /// still over), skating ≤ the real clip's on 57 of 63 either way (mean
+    /// 0.262 → 0.263). Not scaling runs at all: skating 55, joins 50, the
+    /// worst 1.95 → 2.64×; not quickening walks either: joins 52 and
+    /// skating 57, as here, so walks keep the transition's speed-up.
+    pub run_time_scale: (f64, f64),
     /// A plant ends once the blended motion moves the ankle faster than
     /// this (m/s) as the foot rolls onto its toe. 1.2 m/s was chosen by
     /// measurement (leave-one-clip-out, both sets): lower thresholds
@@ -310,6 +328,7 @@ impl Default for ComposeOptions {
             step_half_life_s: 0.1,
             stand_half_life_s: 0.15,
             time_scale: (0.8, 1.25),
+            run_time_scale: (1.0, 1.25),
             stair_min_m: None,
             plant_speed_m_s: 1.2,
             plant_trim_max_share: 1.0 / 3.0,
@@ -341,11 +360,15 @@ impl ComposeOptions {
                 return Err(bad(format!("{name} = {v} must be in 0.005–2 s")));
             }
         }
-        let (lo, hi) = self.time_scale;
-        if !((0.25..=1.0).contains(&lo) && (1.0..=4.0).contains(&hi)) {
-            return Err(bad(format!(
-                "time_scale = ({lo}, {hi}) must satisfy 0.25 ≤ lo ≤ 1 ≤ hi ≤ 4"
-            )));
+        for (name, (lo, hi)) in [
+            ("time_scale", self.time_scale),
+            ("run_time_scale", self.run_time_scale),
+        ] {
+            if !((0.25..=1.0).contains(&lo) && (1.0..=4.0).contains(&hi)) {
+                return Err(bad(format!(
+                    "{name} = ({lo}, {hi}) must satisfy 0.25 ≤ lo ≤ 1 ≤ hi ≤ 4"
+                )));
+            }
         }
         if !(self.landing_stance_s.is_finite() && (0.0..=1.0).contains(&self.landing_stance_s)) {
             return Err(bad(format!(
@@ -816,7 +839,11 @@ impl ComposeJob<'_> {
                     let c1 = step.clip.frame_translations(step.touchdown)[carrier];
                     let d = (c1 - c0).with_y(0.0).length();
                     let blended_v = d / (step.touchdown as f64 * step.clip.frame_time());
-                    let (lo, hi) = self.options.time_scale;
+                    let (lo, hi) = if Behaviour::of_label(label) == Behaviour::Run {
+                        self.options.run_time_scale
+                    } else {
+                        self.options.time_scale
+                    };
                     scale = (blended_v / target_v).clamp(lo, hi);
                     step = retime(&step, scale).map_err(|m| ComposeError::Stage {
                         stage: "time scaling",
