@@ -21,9 +21,8 @@ pub fn in_triangle(p: DVec2, a: DVec2, b: DVec2, c: DVec2) -> bool {
     in_triangle_from(p, [a, b, c], sides, sizes)
 }
 
-/// [`in_triangle`] from its parts, which the polygon search shares between
-/// the triangles it tests: `sides` = `orient(a, b, p)`, `orient(b, c, p)`,
-/// `orient(c, a, p)`; `sizes` = `|b − a|²`, `|c − a|²`.
+/// [`in_triangle`] from its parts: `sides` = `orient(a, b, p)`,
+/// `orient(b, c, p)`, `orient(c, a, p)`; `sizes` = `|b − a|²`, `|c − a|²`.
 pub(crate) fn in_triangle_from(
     p: DVec2,
     [a, b, c]: [DVec2; 3],

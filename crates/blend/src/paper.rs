@@ -12,7 +12,8 @@
 //! Among them the solver picks the four examples — two with end heading ≤
 //! the target heading (θ_l) and two with heading ≥ it (θ_k) — whose landing
 //! positions enclose the target, with the minimum sum of costs (branch and
-//! bound over the sorted list, cutting branches that cannot beat the best
+//! bound over the enclosing triangles of the sorted list, each completed by
+//! its cheapest fourth vertex, cutting branches that cannot beat the best
 //! polygon or that break the heading criterion). Then the same, separately,
 //! for the toe: its target is the footprint plus the foot length (the ankle
 //! polygon's weighted examples') along the target heading. When no polygon
@@ -53,9 +54,7 @@
 
 use crate::candidates::{Candidate, Pool};
 use crate::error::BlendError;
-use crate::geometry::{
-    closest_on_hull, encloses, in_triangle, in_triangle_from, mean_value_weights, orient,
-};
+use crate::geometry::{closest_on_hull, encloses, in_triangle, mean_value_weights};
 use crate::solver::{BlendSolver, ExampleWeight, Polygon, PolygonJoint, Selection, Tolerance};
 use crate::target::LocalTarget;
 use glam::{DVec2, DVec3};
@@ -76,15 +75,18 @@ pub struct MousasSolver {
     /// Cost of a vertex in metres per degree of heading difference (0 =
     /// the paper).
     pub heading_weight_m_per_deg: f64,
-    /// At most this many vertex subsets are examined per polygon search.
-    /// A target inside its candidates' hull whose heading no
-    /// heading-balanced polygon meets is searched exhaustively up to this
-    /// bound, once per neighbour doubling; 20,000 (was 200,000) leaves
-    /// every held-out blend table unchanged (one figure by 0.01 cm) and
-    /// makes examples/mixed.json on bandai-namco, whose walking footprints
-    /// are all outside that set's walking examples, 2.84 → 0.86 ms per
-    /// step (one core, same run; 2,000: 0.47 ms, with landings up to
-    /// 0.1 cm worse on cmu-deepmimic).
+    /// At most this many vertex subsets are examined per polygon search:
+    /// triangles, for polygons of four (the cheapest polygon is an
+    /// enclosing triangle plus the cheapest fourth vertex, see
+    /// `Search::quads`), so with the default 48 neighbours (17,296
+    /// triangles) the search is exact. It was a bound on polygons of four,
+    /// searched depth-first: 20,000 (of 194,580) made examples/mixed.json
+    /// on bandai-namco, whose walking footprints are all outside that
+    /// set's walking examples, 2.84 → 0.86 ms per step. The search over
+    /// triangles gives the same polygons (the same held-out tables and
+    /// example outputs, byte for byte) and halves that again: the whole
+    /// composition of mixed.json on bandai-namco 1.46 → 0.77 ms per step,
+    /// two alternating runs of `examples/bench_compose.rs`, one core.
     pub max_subsets: usize,
     /// After Eq. (1)–(3), move the weights of the (up to eight) examples by
     /// the smallest change that puts ankle *and* toe on their targets, no
@@ -117,21 +119,6 @@ struct Item {
     high: bool,
 }
 
-/// What every polygon of four completing three chosen points `a b c`
-/// shares: whether their triangle encloses the target `x`, and the parts of
-/// the other three triangle tests (`geometry::in_triangle`) that do not
-/// depend on the fourth point: `orient(a, b, x)`, `orient(a, c, x)`,
-/// `orient(b, c, x)`, `|b − a|²`, `|c − a|²`, `|c − b|²`.
-struct First {
-    abc: bool,
-    ab: f64,
-    ac: f64,
-    bc: f64,
-    ab2: f64,
-    ac2: f64,
-    bc2: f64,
-}
-
 struct Search<'a> {
     items: &'a [Item],
     prefix: Vec<f64>,
@@ -140,18 +127,107 @@ struct Search<'a> {
     need: usize,
     heading: bool,
     best: Option<(f64, Vec<usize>)>,
-    /// What the three points chosen so far share with every polygon they
-    /// start, while its fourth point is being chosen.
-    first: Option<First>,
     visited: usize,
     max: usize,
 }
 
 impl Search<'_> {
+    /// The cheapest polygon of four (`size == 4`), exactly the one the
+    /// depth-first search [`Search::run`] finds without its bound on
+    /// subsets, from triangles: four points enclose the target exactly when
+    /// one of their four triangles does (`geometry::encloses`), so the
+    /// cheapest polygon is, over the triangles that enclose it, the
+    /// triangle plus the cheapest other item that keeps the heading
+    /// criterion. There are `C(n, 3)` triangles against `C(n, 4)` polygons
+    /// (17,296 against 194,580 for 48 items), and the cost bound cuts most
+    /// of them. Ties of cost go to the lexicographically first indices, as
+    /// in the depth-first search. `visited` counts triangles.
+    fn quads(&mut self) {
+        let items = self.items;
+        let n = items.len();
+        let cost = |i: usize| items[i].cost;
+        // (low only, high only) of an item.
+        let side = |i: usize| {
+            (
+                usize::from(items[i].low && !items[i].high),
+                usize::from(items[i].high && !items[i].low),
+            )
+        };
+        let cap = self.size - self.need;
+        // The cheapest item other than `a` and `b`: a lower bound on the
+        // fourth point's cost.
+        let cheapest_but = |a: usize, b: usize| {
+            (0..n)
+                .find(|&m| m != a && m != b)
+                .map_or(f64::INFINITY, cost)
+        };
+        // (With a margin for the rounding of sums taken in another order.)
+        let beaten = |best: &Option<(f64, Vec<usize>)>, bound: f64| {
+            best.as_ref()
+                .is_some_and(|b| bound > b.0 + 1e-12 * (1.0 + b.0.abs()))
+        };
+        for i in 0..n.saturating_sub(3) {
+            if beaten(
+                &self.best,
+                cost(i) + cost(i + 1) + cost(i + 2) + cheapest_but(i, i + 1),
+            ) {
+                break;
+            }
+            for j in i + 1..n - 1 {
+                let fourth = cheapest_but(i, j);
+                if beaten(&self.best, cost(i) + cost(j) + cost(j + 1) + fourth) {
+                    break;
+                }
+                for k in j + 1..n {
+                    let three = cost(i) + cost(j) + cost(k);
+                    if beaten(&self.best, three + fourth) {
+                        break;
+                    }
+                    if self.visited >= self.max {
+                        return;
+                    }
+                    self.visited += 1;
+                    let (lo, hi) = [i, j, k].iter().fold((0, 0), |(l, h), &t| {
+                        let (a, b) = side(t);
+                        (l + a, h + b)
+                    });
+                    if self.heading && (lo > cap || hi > cap) {
+                        continue;
+                    }
+                    if !in_triangle(self.x, items[i].p, items[j].p, items[k].p) {
+                        continue;
+                    }
+                    let Some(m) = (0..n).find(|&m| {
+                        let (a, b) = side(m);
+                        m != i
+                            && m != j
+                            && m != k
+                            && !(self.heading && (lo + a > cap || hi + b > cap))
+                    }) else {
+                        continue;
+                    };
+                    let mut q = vec![i, j, k, m];
+                    q.sort_unstable();
+                    // Summed in index order, as the depth-first search does.
+                    let total = q.iter().fold(0.0, |acc, &t| acc + cost(t));
+                    let better = match &self.best {
+                        None => true,
+                        Some((c, b)) => total < *c || (total == *c && q < *b),
+                    };
+                    if better {
+                        self.best = Some((total, q));
+                    }
+                }
+            }
+        }
+    }
+
     /// Depth-first over subsets of the cost-sorted items, cheapest first:
     /// a branch is cut when its cost bound (the cheapest completion) cannot
     /// beat the best polygon so far, or when it already holds more vertices
-    /// on one side of the target heading than the criterion allows.
+    /// on one side of the target heading than the criterion allows. Used
+    /// for polygons of fewer than four (pools that small), and by the tests
+    /// as the reference [`Search::quads`] must agree with.
     fn run(&mut self, start: usize, chosen: &mut Vec<usize>, cost: f64, only: (usize, usize)) {
         if self.visited >= self.max {
             return;
@@ -159,54 +235,16 @@ impl Search<'_> {
         let left = self.size - chosen.len();
         if left == 0 {
             self.visited += 1;
-            let p = |k: usize| self.items[chosen[k]].p;
-            let enclosed = if let ([_, _, _, _], Some(t)) = (chosen.as_slice(), &self.first) {
-                // `encloses` of four points: its triangles (0 1 2), (0 1 3),
-                // (0 2 3), (1 2 3) with the parts they share computed once.
-                let (a, b, c, d, x) = (p(0), p(1), p(2), p(3), self.x);
-                t.abc || {
-                    let da = orient(d, a, x);
-                    let ad = (d - a).length_squared();
-                    in_triangle_from(x, [a, b, d], [t.ab, orient(b, d, x), da], [t.ab2, ad]) || {
-                        let cd = orient(c, d, x);
-                        in_triangle_from(x, [a, c, d], [t.ac, cd, da], [t.ac2, ad])
-                            || in_triangle_from(
-                                x,
-                                [b, c, d],
-                                [t.bc, cd, orient(d, b, x)],
-                                [t.bc2, (d - b).length_squared()],
-                            )
-                    }
-                }
-            } else {
-                let mut pts = [DVec2::ZERO; 4];
-                for (k, &i) in chosen.iter().enumerate() {
-                    pts[k] = self.items[i].p;
-                }
-                encloses(&pts[..chosen.len()], self.x)
-            };
+            let mut pts = [DVec2::ZERO; 4];
+            for (k, &i) in chosen.iter().enumerate() {
+                pts[k] = self.items[i].p;
+            }
+            let enclosed = encloses(&pts[..chosen.len()], self.x);
             if enclosed {
                 self.best = Some((cost, chosen.clone()));
             }
             return;
         }
-        // Every polygon of four completing three chosen points shares their
-        // triangle and the parts of its other triangle tests that do not
-        // involve the fourth point: computed once here, not once per fourth
-        // point.
-        self.first = (self.size == 4 && left == 1).then(|| {
-            let p = |k: usize| self.items[chosen[k]].p;
-            let (a, b, c, x) = (p(0), p(1), p(2), self.x);
-            First {
-                abc: in_triangle(x, a, b, c),
-                ab: orient(a, b, x),
-                ac: orient(a, c, x),
-                bc: orient(b, c, x),
-                ab2: (b - a).length_squared(),
-                ac2: (c - a).length_squared(),
-                bc2: (c - b).length_squared(),
-            }
-        });
         let n = self.items.len();
         let cap = self.size - self.need;
         for i in start..n {
@@ -363,11 +401,14 @@ impl MousasSolver {
             need: if size == 1 { 1 } else { need },
             heading,
             best: None,
-            first: None,
             visited: 0,
             max: self.max_subsets,
         };
-        s.run(0, &mut Vec::with_capacity(size), 0.0, (0, 0));
+        if size == 4 {
+            s.quads();
+        } else {
+            s.run(0, &mut Vec::with_capacity(size), 0.0, (0, 0));
+        }
 
         let (_, chosen) = s.best?;
         let pts: Vec<DVec2> = chosen.iter().map(|&i| items[i].p).collect();
@@ -520,6 +561,88 @@ impl BlendSolver for MousasSolver {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
+
+    /// Items sorted by cost, as `polygon` gives them to the search.
+    fn items(points: &[(f64, f64, f64, i8)]) -> Vec<Item> {
+        let mut v: Vec<Item> = points
+            .iter()
+            .enumerate()
+            .map(|(idx, &(x, z, cost, side))| Item {
+                idx,
+                p: DVec2::new(x, z),
+                cost,
+                low: side <= 0,
+                high: side >= 0,
+            })
+            .collect();
+        v.sort_by(|a, b| a.cost.total_cmp(&b.cost).then(a.idx.cmp(&b.idx)));
+        v
+    }
+
+    fn best(items: &[Item], heading: bool, triangles: bool) -> Option<(f64, Vec<usize>)> {
+        let mut prefix = vec![0.0; items.len() + 1];
+        for (i, it) in items.iter().enumerate() {
+            prefix[i + 1] = prefix[i] + it.cost;
+        }
+        let mut s = Search {
+            items,
+            prefix,
+            x: DVec2::ZERO,
+            size: 4,
+            need: 2,
+            heading,
+            best: None,
+            visited: 0,
+            max: usize::MAX,
+        };
+        if triangles {
+            s.quads();
+        } else {
+            s.run(0, &mut Vec::with_capacity(4), 0.0, (0, 0));
+        }
+        s.best
+    }
+
+    proptest! {
+        /// The search over triangles finds the polygon the exhaustive
+        /// depth-first search over every subset of four finds: the same
+        /// vertices, the same cost, with and without the heading criterion.
+        #[test]
+        fn the_triangle_search_finds_the_cheapest_polygon(
+            points in prop::collection::vec(
+                (-1.0..1.0f64, -1.0..1.0f64, 0.0..2.0f64, -1i8..=1),
+                4..24,
+            ),
+            heading in any::<bool>(),
+        ) {
+            let items = items(&points);
+            prop_assert_eq!(best(&items, heading, true), best(&items, heading, false));
+        }
+    }
+
+    #[test]
+    fn the_triangle_search_keeps_the_heading_criterion() {
+        // The target at the origin; the cheapest enclosing four are all on
+        // the low side, so the criterion has to take the dearer high ones.
+        let pts = [
+            (1.0, 0.0, 0.1, -1),
+            (-1.0, 1.0, 0.2, -1),
+            (-1.0, -1.0, 0.3, -1),
+            (0.0, 1.0, 0.4, -1),
+            (2.0, 0.1, 1.0, 1),
+            (-2.0, 2.0, 1.1, 1),
+            (-2.0, -2.0, 1.2, 1),
+        ];
+        let items = items(&pts);
+        let (cost, q) = best(&items, false, true).unwrap();
+        assert_eq!((q.clone(), (cost * 10.0).round()), (vec![0, 1, 2, 3], 10.0));
+        let (cost, q) = best(&items, true, true).unwrap();
+        let low_only = q.iter().filter(|&&i| !items[i].high).count();
+        let high_only = q.iter().filter(|&&i| !items[i].low).count();
+        assert_eq!((low_only, high_only), (2, 2), "{q:?}");
+        assert_eq!(best(&items, true, false), Some((cost, q)));
+    }
 
     #[test]
     fn mix_prefers_the_blend_with_the_smaller_error() {
