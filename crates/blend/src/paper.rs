@@ -131,7 +131,34 @@ struct Search<'a> {
     max: usize,
 }
 
-impl Search<'_> {
+impl<'a> Search<'a> {
+    /// A search for polygons of `size` vertices around `x`, at least `need`
+    /// on each side of the target heading if `heading`, over `items`
+    /// sorted by cost, examining at most `max` vertex subsets.
+    fn new(
+        items: &'a [Item],
+        x: DVec2,
+        (size, need): (usize, usize),
+        heading: bool,
+        max: usize,
+    ) -> Search<'a> {
+        let mut prefix = vec![0.0; items.len() + 1];
+        for (i, it) in items.iter().enumerate() {
+            prefix[i + 1] = prefix[i] + it.cost;
+        }
+        Search {
+            items,
+            prefix,
+            x,
+            size,
+            need,
+            heading,
+            best: None,
+            visited: 0,
+            max,
+        }
+    }
+
     /// The cheapest polygon of four (`size == 4`), exactly the one the
     /// depth-first search [`Search::run`] finds without its bound on
     /// subsets, from triangles: four points enclose the target exactly when
@@ -389,21 +416,8 @@ impl MousasSolver {
                 return None;
             }
         }
-        let mut prefix = vec![0.0; items.len() + 1];
-        for (i, it) in items.iter().enumerate() {
-            prefix[i + 1] = prefix[i] + it.cost;
-        }
-        let mut s = Search {
-            items,
-            prefix,
-            x,
-            size,
-            need: if size == 1 { 1 } else { need },
-            heading,
-            best: None,
-            visited: 0,
-            max: self.max_subsets,
-        };
+        let need = if size == 1 { 1 } else { need };
+        let mut s = Search::new(items, x, (size, need), heading, self.max_subsets);
         if size == 4 {
             s.quads();
         } else {
@@ -581,21 +595,7 @@ mod tests {
     }
 
     fn best(items: &[Item], heading: bool, triangles: bool) -> Option<(f64, Vec<usize>)> {
-        let mut prefix = vec![0.0; items.len() + 1];
-        for (i, it) in items.iter().enumerate() {
-            prefix[i + 1] = prefix[i] + it.cost;
-        }
-        let mut s = Search {
-            items,
-            prefix,
-            x: DVec2::ZERO,
-            size: 4,
-            need: 2,
-            heading,
-            best: None,
-            visited: 0,
-            max: usize::MAX,
-        };
+        let mut s = Search::new(items, DVec2::ZERO, (4, 2), heading, usize::MAX);
         if triangles {
             s.quads();
         } else {
