@@ -144,17 +144,19 @@ fn held_out_clips_land_on_their_footprints() {
     }
     // The two criteria, counted over these clips, as measured when
     // this guard was set (`cargo run --release -p composer --example
-    // heldout` prints every clip): joins ≤ 1.2× the set's p99 on 21 of the
-    // 25 (every one has a join), skating ≤ the real clip's over the same
-    // span on 23 (21 before the swing clearance covered a running step's
-    // support foot and the frames after a join,
-    // `compose::clearance::keep_swing_heights`: 09_02 and 127_04 now pass).
+    // heldout` prints every clip): joins ≤ 1.2× the set's p99 on 22 of the
+    // 25 (every one has a join; 21 before running steps stopped being
+    // played faster, `ComposeOptions::run_time_scale`: bandai-namco run 001
+    // now passes), skating ≤ the real clip's over the same span on 23 (21
+    // before the swing clearance covered a running step's support foot and
+    // the frames after a join, `compose::clearance::keep_swing_heights`:
+    // 09_02 and 127_04 now pass).
     eprintln!(
         "joins ≤ 1.2× p99 on {smooth} of {joined}; skating ≤ real (same span) on {skating_ok}"
     );
-    if smooth < 21 {
+    if smooth < 22 {
         failures.push(format!(
-            "joins ≤ 1.2× p99 on {smooth} of {joined} clips (was 21)"
+            "joins ≤ 1.2× p99 on {smooth} of {joined} clips (was 22)"
         ));
     }
     if skating_ok < 23 {
