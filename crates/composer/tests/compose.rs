@@ -1455,6 +1455,17 @@ fn a_run_sets_off_from_a_standing_foot() {
     assert!(checked > 0, "no walk → run change in the example paths");
 }
 
+/// The shared database without the steps of `clip` (a path relative to the
+/// capture folder), and that clip's footprints: what the held-out
+/// evaluation composes (`composer::eval::held_out`).
+fn held_out(s: &Shared, clip: &str) -> (Composer, Vec<Footprint>) {
+    let captured = composer::eval::read_metres(&s.mocap.join(clip)).unwrap();
+    let rest = composer::eval::without_clip(&s.composer.database.steps, clip);
+    let composer = Composer::new(Database::from_steps(rest).unwrap()).unwrap();
+    let f = composer::eval::footprints_of(&captured, s.composer.database.steps.feet);
+    (composer, f)
+}
+
 /// Running steps in a transition window are slowed towards the planned
 /// speed but never played faster (`run_time_scale`); walking steps still
 /// are. The paths: the example files, and the footprints of cmu 127_21
@@ -1465,9 +1476,7 @@ fn a_run_sets_off_from_a_standing_foot() {
 fn running_steps_are_never_played_faster() {
     let Some(s) = shared() else { return };
     let clip = "cmu-deepmimic/127_21.bvh";
-    let captured = composer::eval::read_metres(&s.mocap.join(clip)).unwrap();
-    let rest = composer::eval::without_clip(&s.composer.database.steps, clip);
-    let held_out = Composer::new(Database::from_steps(rest).unwrap()).unwrap();
+    let (held_out, f) = held_out(s, clip);
     let mut paths: Vec<(String, Vec<Footprint>, &Composer)> = example_files()
         .iter()
         .map(|path| {
@@ -1479,8 +1488,6 @@ fn running_steps_are_never_played_faster() {
             )
         })
         .collect();
-    let feet = s.composer.database.steps.feet;
-    let f = composer::eval::footprints_of(&captured, feet);
     paths.push((clip.into(), f, &held_out));
     let runs = |options: &ComposeOptions| -> Vec<(String, usize, f64)> {
         paths
@@ -1521,6 +1528,75 @@ fn running_steps_are_never_played_faster() {
             ..ComposeOptions::default()
         },
         "run_time_scale",
+    );
+}
+
+/// Hops without hop examples (cmu 49_02, the only capture of hops, held
+/// out) are blended from the first substitute behaviour that lands within
+/// `substitute_miss_m` of the footprint, else the closest: they land
+/// 0.08–0.38 m off. The first substitute that merely stands (a running
+/// one-foot jump) landed them 1.2–2.0 m off. The free foot those two-feet
+/// jumps put down is held where it lands (`hold_free_contacts`).
+#[test]
+fn a_substitute_behaviour_lands_near_its_footprint() {
+    let Some(s) = shared() else { return };
+    let (held_out, f) = held_out(s, "cmu-deepmimic/49_02.bvh");
+    // (footprint, blended as, blend's miss) of every hop.
+    let hops = |options: ComposeOptions| -> Vec<(usize, String, f64)> {
+        let c = compose_with(&f, &held_out, options);
+        c.report
+            .steps
+            .iter()
+            .filter(|st| st.behaviour == "hop")
+            .map(|st| (st.footprint, st.blended_as.clone(), st.blend_ankle_error_m))
+            .collect()
+    };
+    let ours = hops(ComposeOptions::default());
+    println!("hops: {ours:?}");
+    assert!(ours.len() >= 10, "{} hops", ours.len());
+    for (fp, as_, miss) in &ours {
+        assert_ne!(as_, "hop", "footprint {fp}: blended from hop examples");
+        assert!(
+            *miss < 0.4,
+            "footprint {fp}: blended as {as_}, {miss:.3} m off"
+        );
+    }
+    let first = hops(ComposeOptions {
+        substitute_miss_m: 1e6,
+        ..ComposeOptions::default()
+    });
+    // The free foot, which the two-feet jumps put down, is held where it
+    // lands: much less skating than without.
+    let skating = |options: ComposeOptions| {
+        let c = compose_with(&f, &held_out, options);
+        let tracks =
+            footskate_ik::metrics::FootTracks::from_clip(&c.clip, &s.composer.database.steps.feet)
+                .unwrap();
+        footskate_ik::metrics::foot_skating(&tracks, &Default::default()).ratio
+    };
+    let (held, free) = (
+        skating(ComposeOptions::default()),
+        skating(ComposeOptions {
+            hold_free_contacts: false,
+            ..ComposeOptions::default()
+        }),
+    );
+    println!("skating {held:.3}, {free:.3} with the free foot not held");
+    assert!(
+        held < 0.75 * free,
+        "skating {held:.3}, {free:.3} with the free foot not held"
+    );
+    let worst = first.iter().map(|h| h.2).fold(0.0, f64::max);
+    assert!(
+        worst > 1.0,
+        "the first standing substitute lands at most {worst:.3} m off"
+    );
+    rejects(
+        ComposeOptions {
+            substitute_miss_m: f64::NAN,
+            ..ComposeOptions::default()
+        },
+        "substitute_miss_m",
     );
 }
 

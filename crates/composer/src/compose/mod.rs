@@ -42,7 +42,12 @@
 //!    from running examples, which start in the flight), is a last resort:
 //!    the other candidate sets and the behaviour's substitutes are tried
 //!    first (random cmu-deepmimic paths with 0–3 m strides: footprints
-//!    never stood on fell from 125 to 7 in 1,000 paths).
+//!    never stood on fell from 125 to 7 in 1,000 paths). A behaviour
+//!    without examples is blended from the first of its substitutes that
+//!    lands within 0.3 m of the footprint, else from the one that lands
+//!    closest (`ComposeOptions::substitute_miss_m`): hops in place without
+//!    hop examples become small two-feet jumps, not running one-foot jumps
+//!    that land 1.2–2.0 m off.
 //! 6. **Stairs.** When the database has no step of the stair behaviour a
 //!    step asks for, or a walking or running step changes height by the
 //!    database's stair threshold or more (0.10 m on the shared data), a
@@ -64,7 +69,10 @@
 //!    a foot's correction carries from one footprint to its next
 //!    (`ComposeOptions::footskate`). A foot that has left a footprint (in
 //!    a flight, or held up while the other foot hops) is not planted back
-//!    on it when the blend puts it more than a leg's length away. A
+//!    on it when the blend puts it more than a leg's length away; a foot
+//!    its step puts down where no footprint is (a hop's free foot in a
+//!    substitute's two-feet jump) is held where it lands
+//!    (`ComposeOptions::hold_free_contacts`). A
 //!    footprint the cleanup cannot put its foot on
 //!    (`ComposeOptions::placement_tolerance_m`) is noted in the report, or
 //!    refused in strict mode ([`ComposeError::Unreached`]).
@@ -180,6 +188,32 @@ pub struct ComposeOptions {
     pub step_half_life_s: f64,
     /// Inertialization half-life into and out of the standing pose (s).
     pub stand_half_life_s: f64,
+    /// Hold a foot that its step puts on the ground where no footprint asks
+    /// it to stand where it lands (for two frames or more; right after or
+    /// before a plant on a footprint, on that footprint), as a plant
+    /// constraint of the cleanup only (the report's footprints do not list
+    /// it). Such contacts: the free foot of a hop blended from two-feet
+    /// jumps (`substitute_miss_m`), a foot that lands beyond reach of its
+    /// footprint. Measured leave-one-clip-out: only cmu-deepmimic 49_02
+    /// changes (skating 0.139 → 0.062, the real clip's 0.139; joins
+    /// 1.16× either way); off, its free foot slid on every substituted hop.
+    pub hold_free_contacts: bool,
+    /// A behaviour blended from a substitute (it has no examples, or its
+    /// blends do not stand where they must) takes the first of its
+    /// substitutes (`substitutes`, in order) whose blend lands within this
+    /// distance (m) of the footprint, else the one that lands closest. On
+    /// cmu-deepmimic 49_02 held out, the only capture of hops, its 13 hops
+    /// in place were blended from the first substitute, running one-foot
+    /// jumps, whose blends landed 1.2–2.0 m off (offsets of about 0.9 m at
+    /// every join, the worst join acceleration of the held-out table,
+    /// 1.95× the real p99). At 0.3 m they are two-feet jumps in place
+    /// (10, landing 0.08–0.30 m off) or short runs (3, 0.27–0.38 m, the
+    /// closest when no jump lands near enough): joins 1.95 → 1.16×, and no
+    /// other held-out clip changes (0.5 m: the same). Skating went 0.089 →
+    /// 0.139, just above the real clip's 0.139 (98 of 706 frame pairs
+    /// against 72 of 519): those jumps put the free foot down, and it slid
+    /// until `hold_free_contacts` held it (0.062).
+    pub substitute_miss_m: f64,
     /// Range of time scaling inside transition windows (below 1: played
     /// faster).
     pub time_scale: (f64, f64),
@@ -329,6 +363,8 @@ impl Default for ComposeOptions {
             stand_half_life_s: 0.15,
             time_scale: (0.8, 1.25),
             run_time_scale: (1.0, 1.25),
+            substitute_miss_m: 0.3,
+            hold_free_contacts: true,
             stair_min_m: None,
             plant_speed_m_s: 1.2,
             plant_trim_max_share: 1.0 / 3.0,
@@ -369,6 +405,12 @@ impl ComposeOptions {
                     "{name} = ({lo}, {hi}) must satisfy 0.25 ≤ lo ≤ 1 ≤ hi ≤ 4"
                 )));
             }
+        }
+        if !(self.substitute_miss_m.is_finite() && self.substitute_miss_m >= 0.0) {
+            return Err(bad(format!(
+                "substitute_miss_m = {} must be a distance ≥ 0 (m)",
+                self.substitute_miss_m
+            )));
         }
         if !(self.landing_stance_s.is_finite() && (0.0..=1.0).contains(&self.landing_stance_s)) {
             return Err(bad(format!(
@@ -540,6 +582,125 @@ fn has_flight(l: StepLabel) -> bool {
     Behaviour::of_label(l) == Behaviour::Jump || l == StepLabel::Leap
 }
 
+/// Per output frame and foot (left, right): the foot is on the ground in
+/// its step's blend but stands on no footprint there (a hop's free foot put
+/// down by a substitute's examples, a foot that lands beyond reach of its
+/// footprint). `step_offset` is the number of segments before the first
+/// step (the standing start); `contacts` are the steps' contacts.
+fn free_contacts(
+    stitched: &stitch::Stitched,
+    segments: &[Segment],
+    step_offset: usize,
+    contacts: &[&[[bool; 2]]],
+) -> Vec<[bool; 2]> {
+    let n = stitched.planted.len();
+    let mut free = vec![[false; 2]; n];
+    for (i, contact) in contacts.iter().enumerate() {
+        let si = i + step_offset;
+        let (Some(seg), Some(&start)) = (segments.get(si), stitched.starts.get(si)) else {
+            continue;
+        };
+        let end = stitched.starts.get(si + 1).copied().unwrap_or(n).min(n);
+        for (out, fr) in (start..end).zip(seg.first..) {
+            let (Some(c), Some(p)) = (contact.get(fr), seg.planted.get(fr)) else {
+                break;
+            };
+            for k in 0..2 {
+                free[out][k] = c[k] && p[k].is_none();
+            }
+        }
+    }
+    free
+}
+
+/// Plant constraints for the runs of free contacts ([`free_contacts`]) of
+/// at least two frames: the foot is held where the stitched motion puts
+/// it (the mean ankle position and heading over the run), on the ground of
+/// the nearest footprint in time — Kovar et al.'s plants, for contacts no
+/// footprint covers.
+fn free_plants(
+    free: &[[bool; 2]],
+    planted: &[[Option<usize>; 2]],
+    raw: &mocap_io::fk::ClipPositions,
+    feet: &mocap_io::FootJoints,
+    f: &[Footprint],
+) -> Vec<PlantConstraint> {
+    let n = free.len();
+    // The ground of the foot's plant nearest in time (the cleanup's rule for
+    // a swinging foot's ground), else of the other foot's.
+    let ground_at = |fr: usize, k: usize| {
+        let near = |pick: &dyn Fn(&[Option<usize>; 2]) -> Option<usize>| {
+            (0..n)
+                .flat_map(|d| [fr.checked_sub(d), Some(fr + d).filter(|&x| x < n)])
+                .flatten()
+                .find_map(|x| pick(&planted[x]))
+        };
+        near(&|r| r[k])
+            .or_else(|| near(&|r| r[1 - k]))
+            .map_or(0.0, |idx| f[idx].position[1])
+    };
+    let mut out = Vec::new();
+    for side in [Side::Left, Side::Right] {
+        let k = side_index(side);
+        let foot = feet.side(side);
+        let mut fr = 0;
+        while fr < n {
+            if !free[fr][k] {
+                fr += 1;
+                continue;
+            }
+            let a = fr;
+            while fr < n && free[fr][k] {
+                fr += 1;
+            }
+            let b = fr - 1;
+            if b == a {
+                continue;
+            }
+            let len = (b - a + 1) as f64;
+            let (mut ankle, mut dir) = (DVec3::ZERO, DVec3::ZERO);
+            for x in a..=b {
+                let an = raw.joint(x, foot.ankle);
+                let toe = match foot.toe {
+                    mocap_io::ToePoint::Joint(j) => raw.joint(x, j),
+                    mocap_io::ToePoint::EndSite(e) => raw.end_site(x, e),
+                };
+                ankle += an / len;
+                dir += (toe - an).with_y(0.0).normalize_or_zero();
+            }
+            // Right after (or before) a plant on a footprint, the foot is
+            // still (already) on that footprint.
+            let next_to = a
+                .checked_sub(1)
+                .and_then(|x| planted[x][k])
+                .or_else(|| planted.get(b + 1).and_then(|r| r[k]));
+            let (position, heading_deg) = match next_to {
+                Some(idx) => (f[idx].position(), f[idx].heading_deg),
+                None => (
+                    // (The highest over the run, so that no frame of it is
+                    // below the ground its swing is measured against.)
+                    DVec3::new(
+                        ankle.x,
+                        (a..=b)
+                            .map(|x| ground_at(x, k))
+                            .fold(f64::NEG_INFINITY, f64::max),
+                        ankle.z,
+                    ),
+                    dir.x.atan2(dir.z).to_degrees(),
+                ),
+            };
+            out.push(PlantConstraint {
+                foot: side,
+                first_frame: a,
+                last_frame: b,
+                position,
+                heading_deg,
+            });
+        }
+    }
+    out
+}
+
 /// Two footprints of different feet that a person stands on: side by
 /// side (at most 0.3 m apart along their mean heading, 0.05–0.6 m across)
 /// and at about one height (within 5 cm).
@@ -692,7 +853,8 @@ impl ComposeJob<'_> {
                 behaviour: label,
             };
             // A behaviour the database has no example of is blended from
-            // the closest one it has (reported as `blended_as`).
+            // the closest one it has that lands near its footprint
+            // (`substitute_miss_m`; reported as `blended_as`).
             let mut first_error = None;
             // A blend whose support foot never comes down before the
             // touch-down would leave the support footprint unstood (its
@@ -708,8 +870,10 @@ impl ComposeJob<'_> {
                     && (!just_landed || b.contacts.in_contact(s.action, 0))
             };
             // (behaviour blended as, result): the first that stands, else the
-            // first that does not.
-            let mut chosen = None;
+            // first that does not. A substitute behaviour must also land
+            // within `substitute_miss_m` of the footprint; if none does, the
+            // one that lands closest is taken.
+            let mut chosen: Option<(StepLabel, blend::BlendResult)> = None;
             let mut unsupported = None;
             'labels: for &l in std::iter::once(&label).chain(substitutes(label)) {
                 // Decided per behaviour tried: a run substituted by a walk
@@ -755,8 +919,16 @@ impl ComposeJob<'_> {
                     job.options = self.options.blend;
                     match job.run(solver.as_ref()) {
                         Ok(r) if stands(&r.step) => {
-                            chosen = Some((l, r));
-                            break 'labels;
+                            let miss = r.residual.ankle_m;
+                            if chosen
+                                .as_ref()
+                                .is_none_or(|(_, c)| miss < c.residual.ankle_m)
+                            {
+                                chosen = Some((l, r));
+                            }
+                            if l == label || miss <= self.options.substitute_miss_m {
+                                break 'labels;
+                            }
                         }
                         Ok(r) => {
                             unsupported.get_or_insert((l, r));
@@ -1107,6 +1279,10 @@ impl ComposeJob<'_> {
 
         // Plant constraints: runs of frames with a foot on one footprint.
         let mut constraints: Vec<(usize, PlantConstraint)> = Vec::new();
+        // Frames in which a step's foot is on the ground where no footprint
+        // asks it to stand (see `free_plants`).
+        let contacts: Vec<&[[bool; 2]]> = timed.iter().map(|t| t.contact.as_slice()).collect();
+        let free = free_contacts(&stitched, &segments, usize::from(stands_start), &contacts);
         for side in [Side::Left, Side::Right] {
             let si = side_index(side);
             let mut run: Option<(usize, usize, usize)> = None;
@@ -1146,9 +1322,18 @@ impl ComposeJob<'_> {
         // `plant_trim_max_share` of it (trimming the start too, where the
         // heel strikes, was measured: smoother joins but more skating).
         let raw_positions = mocap_io::fk::ClipPositions::compute(&stitched.clip);
+        let mut free_constraints = if self.options.hold_free_contacts {
+            free_plants(&free, &stitched.planted, &raw_positions, &feet, f)
+        } else {
+            Vec::new()
+        };
         let dt = stitched.clip.frame_time();
         let vmax = self.options.plant_speed_m_s;
-        for (_, c) in &mut constraints {
+        for c in constraints
+            .iter_mut()
+            .map(|(_, c)| c)
+            .chain(free_constraints.iter_mut())
+        {
             let ankle = match c.foot {
                 Side::Left => feet.left.ankle,
                 Side::Right => feet.right.ankle,
@@ -1165,7 +1350,11 @@ impl ComposeJob<'_> {
         }
         let t = Instant::now();
         let clip = if self.options.cleanup {
-            let list: Vec<PlantConstraint> = constraints.iter().map(|(_, c)| *c).collect();
+            let list: Vec<PlantConstraint> = constraints
+                .iter()
+                .map(|(_, c)| *c)
+                .chain(free_constraints.iter().copied())
+                .collect();
             KovarCleaner::new(self.options.footskate)
                 .clean(&stitched.clip, &feet, &list)
                 .map_err(|e| ComposeError::Stage {
