@@ -614,10 +614,12 @@ fn free_contacts(
 }
 
 /// Plant constraints for the runs of free contacts ([`free_contacts`]) of
-/// at least two frames: the foot is held where the stitched motion puts
-/// it (the mean ankle position and heading over the run), on the ground of
-/// the nearest footprint in time — Kovar et al.'s plants, for contacts no
-/// footprint covers.
+/// at least two frames — Kovar et al.'s plants, for contacts no footprint
+/// covers. A run right after (or before) a plant of that foot on a
+/// footprint stays on (is already on) that footprint; any other is held
+/// where the stitched motion puts it (the mean ankle position and heading
+/// over the run), at the height of the foot's nearest plant in time (the
+/// highest such over the run; the other foot's when it has none).
 fn free_plants(
     free: &[[bool; 2]],
     planted: &[[Option<usize>; 2]],
