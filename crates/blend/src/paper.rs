@@ -193,6 +193,11 @@ impl<'a> Search<'a> {
             best.as_ref()
                 .is_some_and(|b| bound > b.0 + 1e-12 * (1.0 + b.0.abs()))
         };
+        // `i` stops at n − 4: the triangles of a polygon that contain its
+        // first (cheapest) vertex cover the polygon (a fan from it when it
+        // is on the hull, the triangles to the hull's edges when inside),
+        // so every enclosing polygon has an enclosing triangle that starts
+        // at an index with three larger ones after it.
         for i in 0..n.saturating_sub(3) {
             if beaten(
                 &self.best,
