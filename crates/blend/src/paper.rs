@@ -84,7 +84,7 @@ pub struct MousasSolver {
     /// on bandai-namco, whose walking footprints are all outside that
     /// set's walking examples, 2.84 → 0.86 ms per step. The search over
     /// triangles gives the same polygons (the same held-out tables and
-    /// example outputs, byte for byte) and halves that again: the whole
+    /// example outputs compared, byte for byte) and halves that again: the whole
     /// composition of mixed.json on bandai-namco 1.46 → 0.77 ms per step,
     /// two alternating runs of `examples/bench_compose.rs`, one core.
     pub max_subsets: usize,
@@ -166,9 +166,10 @@ impl<'a> Search<'a> {
     /// cheapest polygon is, over the triangles that enclose it, the
     /// triangle plus the cheapest other item that keeps the heading
     /// criterion. There are `C(n, 3)` triangles against `C(n, 4)` polygons
-    /// (17,296 against 194,580 for 48 items), and the cost bound cuts most
-    /// of them. Ties of cost go to the lexicographically first indices, as
-    /// in the depth-first search. `visited` counts triangles.
+    /// (17,296 against 194,580 for 48 items), and branches whose cost bound
+    /// cannot beat the best polygon so far are cut. Ties of cost go to the
+    /// lexicographically first indices, as in the depth-first search.
+    /// `visited` counts triangles.
     fn quads(&mut self) {
         let items = self.items;
         let n = items.len();
