@@ -1565,6 +1565,11 @@ fn a_substitute_behaviour_lands_near_its_footprint() {
         substitute_miss_m: 1e6,
         ..ComposeOptions::default()
     });
+    let worst = first.iter().map(|h| h.2).fold(0.0, f64::max);
+    assert!(
+        worst > 1.0,
+        "the first standing substitute lands at most {worst:.3} m off"
+    );
     // The free foot, which the two-feet jumps put down, is held where it
     // lands: much less skating than without.
     let skating = |options: ComposeOptions| {
@@ -1585,11 +1590,6 @@ fn a_substitute_behaviour_lands_near_its_footprint() {
     assert!(
         held < 0.75 * free,
         "skating {held:.3}, {free:.3} with the free foot not held"
-    );
-    let worst = first.iter().map(|h| h.2).fold(0.0, f64::max);
-    assert!(
-        worst > 1.0,
-        "the first standing substitute lands at most {worst:.3} m off"
     );
     rejects(
         ComposeOptions {
