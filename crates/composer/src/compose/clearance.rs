@@ -196,17 +196,14 @@ pub fn keep_swing_heights(
     let mut own: Vec<[Option<f64>; 2]> = vec![[None, None]; frames];
     let (joints, sites) = (legs.joints_used(), legs.sites_used());
     for (si, seg) in segments.iter().enumerate() {
-        let a = stitched.starts[si];
-        let b = stitched.starts.get(si + 1).copied().unwrap_or(frames);
         let seg_poses = WorldPoses::compute_for(&seg.clip, &joints, &sites);
-        for (o, row) in own.iter_mut().enumerate().take(b).skip(a) {
-            let f = seg.first + (o - a);
+        for (o, f) in stitched.frames_of(si).zip(seg.first..) {
             if f >= seg.clip.frame_count() {
                 return Err(format!("segment {si} has no frame {f}"));
             }
             for (k, side) in [Side::Left, Side::Right].into_iter().enumerate() {
                 if stitched.planted[o][k].is_none() {
-                    row[k] = Some(lowest(legs.side(side), &seg_poses, f));
+                    own[o][k] = Some(lowest(legs.side(side), &seg_poses, f));
                 }
             }
         }

@@ -98,7 +98,8 @@ use blend::{
     BlendError, BlendJob, BlendOptions, BlendSolver, CandidateSet, LabelMatch, TargetStep,
     solver_by_name,
 };
-use footskate_ik::metrics::{FootTracks, plant_metrics};
+use footskate_ik::ik::yaw_deg;
+use footskate_ik::metrics::{FootTracks, nearest_plant, plant_metrics};
 use footskate_ik::{FootskateCleaner, KovarCleaner, PlantConstraint};
 use glam::DVec3;
 use mocap_io::{Clip, Side};
@@ -597,11 +598,10 @@ fn free_contacts(
     let mut free = vec![[false; 2]; n];
     for (i, contact) in contacts.iter().enumerate() {
         let si = i + step_offset;
-        let (Some(seg), Some(&start)) = (segments.get(si), stitched.starts.get(si)) else {
+        let Some(seg) = segments.get(si) else {
             continue;
         };
-        let end = stitched.starts.get(si + 1).copied().unwrap_or(n).min(n);
-        for (out, fr) in (start..end).zip(seg.first..) {
+        for (out, fr) in stitched.frames_of(si).zip(seg.first..) {
             let (Some(c), Some(p)) = (contact.get(fr), seg.planted.get(fr)) else {
                 break;
             };
@@ -623,28 +623,29 @@ fn free_contacts(
 fn free_plants(
     free: &[[bool; 2]],
     planted: &[[Option<usize>; 2]],
-    raw: &mocap_io::fk::ClipPositions,
-    feet: &mocap_io::FootJoints,
+    tracks: &FootTracks,
     f: &[Footprint],
 ) -> Vec<PlantConstraint> {
     let n = free.len();
-    // The ground of the foot's plant nearest in time (the cleanup's rule for
-    // a swinging foot's ground), else of the other foot's.
+    // Per foot and frame, the ground of that foot's plant nearest in time
+    // (the cleanup's rule for a swinging foot's ground).
+    let nearest = [0, 1].map(|k| {
+        let grounds: Vec<Option<f64>> = planted
+            .iter()
+            .map(|r| r[k].map(|idx| f[idx].position[1]))
+            .collect();
+        nearest_plant(&grounds)
+    });
+    // ... else of the other foot's.
     let ground_at = |fr: usize, k: usize| {
-        let near = |pick: &dyn Fn(&[Option<usize>; 2]) -> Option<usize>| {
-            (0..n)
-                .flat_map(|d| [fr.checked_sub(d), Some(fr + d).filter(|&x| x < n)])
-                .flatten()
-                .find_map(|x| pick(&planted[x]))
-        };
-        near(&|r| r[k])
-            .or_else(|| near(&|r| r[1 - k]))
-            .map_or(0.0, |idx| f[idx].position[1])
+        nearest[k][fr]
+            .or(nearest[1 - k][fr])
+            .map_or(0.0, |(_, y)| y)
     };
     let mut out = Vec::new();
     for side in [Side::Left, Side::Right] {
         let k = side_index(side);
-        let foot = feet.side(side);
+        let track = tracks.foot(side);
         let mut fr = 0;
         while fr < n {
             if !free[fr][k] {
@@ -662,13 +663,10 @@ fn free_plants(
             let len = (b - a + 1) as f64;
             let (mut ankle, mut dir) = (DVec3::ZERO, DVec3::ZERO);
             for x in a..=b {
-                let an = raw.joint(x, foot.ankle);
-                let toe = match foot.toe {
-                    mocap_io::ToePoint::Joint(j) => raw.joint(x, j),
-                    mocap_io::ToePoint::EndSite(e) => raw.end_site(x, e),
-                };
-                ankle += an / len;
-                dir += (toe - an).with_y(0.0).normalize_or_zero();
+                ankle += track.ankle[x] / len;
+                dir += (track.toe[x] - track.ankle[x])
+                    .with_y(0.0)
+                    .normalize_or_zero();
             }
             // Right after (or before) a plant on a footprint, the foot is
             // still (already) on that footprint.
@@ -688,7 +686,7 @@ fn free_plants(
                             .fold(f64::NEG_INFINITY, f64::max),
                         ankle.z,
                     ),
-                    dir.x.atan2(dir.z).to_degrees(),
+                    yaw_deg(dir).unwrap_or(0.0),
                 ),
             };
             out.push(PlantConstraint {
@@ -1324,11 +1322,18 @@ impl ComposeJob<'_> {
         // `plant_trim_max_share` of it (trimming the start too, where the
         // heel strikes, was measured: smoother joins but more skating).
         let raw_positions = mocap_io::fk::ClipPositions::compute(&stitched.clip);
-        let mut free_constraints = if self.options.hold_free_contacts {
-            free_plants(&free, &stitched.planted, &raw_positions, &feet, f)
-        } else {
-            Vec::new()
-        };
+        let mut free_constraints =
+            if self.options.hold_free_contacts && free.iter().any(|r| r[0] || r[1]) {
+                let tracks =
+                    FootTracks::from_positions(&raw_positions, &feet, stitched.clip.frame_time())
+                        .map_err(|e| ComposeError::Stage {
+                        stage: "footskate cleanup",
+                        message: e.to_string(),
+                    })?;
+                free_plants(&free, &stitched.planted, &tracks, f)
+            } else {
+                Vec::new()
+            };
         let dt = stitched.clip.frame_time();
         let vmax = self.options.plant_speed_m_s;
         for c in constraints

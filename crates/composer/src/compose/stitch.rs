@@ -85,6 +85,16 @@ pub struct Stitched {
     pub starts: Vec<usize>,
 }
 
+impl Stitched {
+    /// The output frames segment `si` plays (empty past the last segment).
+    pub fn frames_of(&self, si: usize) -> std::ops::Range<usize> {
+        let n = self.planted.len();
+        let start = self.starts.get(si).copied().unwrap_or(n).min(n);
+        let end = self.starts.get(si + 1).copied().unwrap_or(n).min(n);
+        start..end.max(start)
+    }
+}
+
 /// Index of a side in `[left, right]` arrays.
 pub fn side_index(side: Side) -> usize {
     match side {
