@@ -68,10 +68,10 @@ put("compose", "walk.bin", walk)
 # Databases: headers with the right and wrong versions, RON headers, and the
 # start of the cached real database.
 for magic in (b"STEPWBN\0", b"STEPWDB\0"):
-    for version in (1, 2, 3):
+    for version in (1, 2, 3, 4):
         put("database", f"{magic[:7].decode().lower()}-v{version}", magic + struct.pack("<I", version) + b"\x00" * 16)
-put("database", "bundle.ron", '(kind: "stepwise database", format_version: 1, steps: (format_version: 2))')
-put("database", "steps.ron", "(format_version: 2, set: \"x\", steps: [])")
+put("database", "bundle.ron", '(kind: "stepwise database", format_version: 3, steps: (format_version: 3))')
+put("database", "steps.ron", "(format_version: 3, set: \"x\", steps: [])")
 real = ROOT / "out/cache/cmu-deepmimic.stepdb"
 if real.is_file():
     put("database", "real-prefix", real.read_bytes()[:4096])

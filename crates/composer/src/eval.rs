@@ -1,8 +1,9 @@
 //! Leave-one-clip-out evaluation of the whole composition on real data.
 //!
 //! For a clip of a set: the database is rebuilt without it (its steps and
-//! their mirrored twins removed, patterns and transition graphs learned
-//! again from the rest), its footprints are taken from its own plants (as
+//! their mirrored twins removed, the yardstick of rough joins taken again
+//! over the other clips, patterns and transition graphs learned again
+//! from the rest; [`held_out_database`]), its footprints are taken from its own plants (as
 //! `stepwise footprints` writes them), composed, and the output is compared
 //! with the footprints and with the real clip:
 //!
@@ -49,6 +50,49 @@ pub fn without_clip(db: &StepDatabase, clip: &str) -> StepDatabase {
         steps,
         ..db.clone()
     }
+}
+
+/// The database without the steps of `clip` ([`without_clip`]), with its
+/// `frame_accel_p99` taken over the other clips of `db` (read from
+/// `mocap_dir`), so that nothing of the held-out clip is left in it.
+pub fn held_out_database(
+    mocap_dir: &std::path::Path,
+    db: &StepDatabase,
+    clip: &str,
+) -> Result<StepDatabase, String> {
+    let mut rest = without_clip(db, clip);
+    let mut peaks = Vec::new();
+    for other in clips_of(&rest) {
+        peaks.extend(frame_peaks_m_s2(&mocap_dir.join(other))?.iter());
+    }
+    rest.frame_accel_p99 = percentile(&peaks, 0.99);
+    Ok(rest)
+}
+
+/// Each frame's largest joint acceleration (m/s²) of a capture file, as
+/// the database build takes them; memoised, because holding out each clip
+/// of a set in turn needs every other clip's.
+fn frame_peaks_m_s2(path: &std::path::Path) -> Result<std::sync::Arc<Vec<f64>>, String> {
+    use std::collections::HashMap;
+    use std::sync::{Arc, Mutex, OnceLock};
+    static MEMO: OnceLock<Mutex<HashMap<std::path::PathBuf, Arc<Vec<f64>>>>> = OnceLock::new();
+    let memo = MEMO.get_or_init(Default::default);
+    if let Some(p) = memo.lock().map_err(|e| e.to_string())?.get(path) {
+        return Ok(p.clone());
+    }
+    let clip = read_metres(path)?;
+    let p = ClipPositions::compute(&clip);
+    let per_s2 = 1.0 / (clip.frame_time() * clip.frame_time());
+    let peaks: Arc<Vec<f64>> = Arc::new(
+        (1..p.frames().saturating_sub(1))
+            .filter_map(|f| p.peak_acceleration(f))
+            .map(|(a, _)| a * per_s2)
+            .collect(),
+    );
+    memo.lock()
+        .map_err(|e| e.to_string())?
+        .insert(path.to_owned(), peaks.clone());
+    Ok(peaks)
 }
 
 /// A clip of the capture folder in metres (as the database build reads it).
@@ -250,7 +294,7 @@ pub fn held_out(
     let feet = db.feet;
     let plants = plants_of(&real, feet);
     let footprints = to_footprints(&plants, real.frame_time());
-    let rest = without_clip(db, clip_rel);
+    let rest = held_out_database(mocap_dir, db, clip_rel)?;
     let bundle = Database::from_steps(rest)?;
     let composer = Composer::new(bundle).map_err(|e| e.to_string())?;
     let mut job = ComposeJob::new(&footprints, &composer);

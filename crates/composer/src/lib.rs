@@ -2,7 +2,8 @@
 //!
 //! - [`compose`]: the whole composition, footprints in, one clip and its
 //!   report out ([`compose::Composer`] once per database,
-//!   [`compose::ComposeJob`] per path): recognition, speeds, blending with
+//!   [`compose::ComposeJob`] per path): recognition, speeds, blending (of
+//!   the steps that are not rough at their joins) with
 //!   swing clearance and the landing warp, stitching by inertialization,
 //!   standing start and end, adapted stairs, footskate cleanup.
 //! - [`eval`]: leave-one-clip-out evaluation of the composition on real

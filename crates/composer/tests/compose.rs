@@ -1460,10 +1460,72 @@ fn a_run_sets_off_from_a_standing_foot() {
 /// evaluation composes (`composer::eval::held_out`).
 fn held_out(s: &Shared, clip: &str) -> (Composer, Vec<Footprint>) {
     let captured = composer::eval::read_metres(&s.mocap.join(clip)).unwrap();
-    let rest = composer::eval::without_clip(&s.composer.database.steps, clip);
+    let rest =
+        composer::eval::held_out_database(&s.mocap, &s.composer.database.steps, clip).unwrap();
     let composer = Composer::new(Database::from_steps(rest).unwrap()).unwrap();
     let f = composer::eval::footprints_of(&captured, s.composer.database.steps.feet);
     (composer, f)
+}
+
+/// The largest joint acceleration (m/frame²) within two frames of any join
+/// of a composition, as the held-out evaluation measures it.
+fn largest_join_acceleration(c: &Composition) -> f64 {
+    let p = ClipPositions::compute(&c.clip);
+    c.report
+        .steps
+        .iter()
+        .filter(|st| st.first_frame > 0)
+        .map(|st| composer::eval::largest_acceleration_near(&p, st.first_frame).0)
+        .fold(0.0, f64::max)
+}
+
+/// Steps whose own capture is abrupt where steps are joined (`join_accel`
+/// above `ROUGH_JOIN_RATIO` × the database's `frame_accel_p99`) are left out
+/// of blending. cmu 127_22 (leap → run → walk) held out: with them, a
+/// join reaches 1.76× the real clips' 99th percentile; without, 0.85×.
+#[test]
+fn steps_rough_at_their_joins_are_not_blended() {
+    use composer::compose::{ROUGH_JOIN_RATIO, smooth_join_candidates};
+    let Some(s) = shared() else { return };
+    let steps = &s.composer.database.steps;
+    let limit = ROUGH_JOIN_RATIO * steps.frame_accel_p99;
+    let rough: Vec<usize> = steps
+        .steps
+        .iter()
+        .filter(|st| st.join_accel > limit)
+        .map(|st| st.id)
+        .collect();
+    assert!(!rough.is_empty(), "no step over {limit} m/s² at its joins");
+    let all = blend::CandidateSet::from_database(steps).unwrap();
+    let smooth = smooth_join_candidates(&all, steps, ROUGH_JOIN_RATIO);
+    let rough_candidates = all.filtered(|st| st.join_accel > limit).len();
+    assert!(rough_candidates > 0, "no rough step is a candidate");
+    assert_eq!(smooth.len() + rough_candidates, all.len());
+    assert_eq!(s.composer.candidates.len(), smooth.len());
+    // A ratio nothing is over keeps the set whole.
+    assert_eq!(smooth_join_candidates(&all, steps, 1e9).len(), all.len());
+
+    let clip = "cmu-deepmimic/127_22.bvh";
+    let (gated, f) = held_out(s, clip);
+    let rest = gated.database.clone();
+    let every = blend::CandidateSet::from_database(&rest.steps).unwrap();
+    let ungated = Composer::with_candidates(rest, every).unwrap();
+    let p99 =
+        composer::eval::real_frame_accel_p99(&s.mocap, &composer::eval::clips_of(steps)).unwrap();
+    let ours = largest_join_acceleration(&compose_with(&f, &gated, ComposeOptions::default()));
+    let with_rough =
+        largest_join_acceleration(&compose_with(&f, &ungated, ComposeOptions::default()));
+    println!(
+        "{clip}: largest join acceleration {:.2}× p99, {:.2}× with the rough steps",
+        ours / p99,
+        with_rough / p99
+    );
+    assert!(ours <= 1.2 * p99, "{clip}: {:.2}× p99", ours / p99);
+    assert!(
+        with_rough > 1.2 * p99,
+        "{clip}: {:.2}× p99 with the rough steps",
+        with_rough / p99
+    );
 }
 
 /// Running steps in a transition window are slowed towards the planned

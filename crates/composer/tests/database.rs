@@ -63,20 +63,20 @@ fn damaged_bytes_are_clear_errors() {
             "x: written by database bundle version 99",
         ),
         // A bundle of the current version (composer::database::FORMAT_VERSION
-        // = 2) with a damaged body; one of version 1 (before the patterns
-        // gained the hop gap) is refused with the rebuild message.
-        (b"STEPWBN\0\x02\0\0\0\xff\xff", false, "x: cannot decode"),
+        // = 3) with a damaged body; one of version 2 (before the steps'
+        // join accelerations) is refused with the rebuild message.
+        (b"STEPWBN\0\x03\0\0\0\xff\xff", false, "x: cannot decode"),
         (
-            b"STEPWBN\0\x01\0\0\0\xff\xff",
+            b"STEPWBN\0\x02\0\0\0\xff\xff",
             false,
-            "x: written by database bundle version 1",
+            "x: written by database bundle version 2",
         ),
         (
-            b"STEPWDB\0\x01\0\0\0",
+            b"STEPWDB\0\x02\0\0\0",
             false,
-            "x: written by database format version 1",
+            "x: written by database format version 2",
         ),
-        (b"STEPWDB\0\x02\0\0\0\x05", false, "x: cannot decode"),
+        (b"STEPWDB\0\x03\0\0\0\x05", false, "x: cannot decode"),
         (
             b"(kind: \"stepwise database\", format_version: 7)",
             true,
@@ -84,11 +84,11 @@ fn damaged_bytes_are_clear_errors() {
         ),
         (b"(x: 1)", true, "x: not a stepwise step database"),
         (b"\xff\xfe(", true, "x: cannot decode: not UTF-8 text"),
-        (b"(format_version: 2, set: ", true, "x: cannot decode"),
+        (b"(format_version: 3, set: ", true, "x: cannot decode"),
     ];
     assert_eq!(
         composer::database::FORMAT_VERSION,
-        2,
+        3,
         "update the cases above"
     );
     for &(bytes, ron, want) in cases {

@@ -144,21 +144,23 @@ fn held_out_clips_land_on_their_footprints() {
     }
     // The two criteria, counted over these clips, as measured when
     // this guard was set (`cargo run --release -p composer --example
-    // heldout` prints every clip): joins ≤ 1.2× the set's p99 on 23 of the
-    // 25 (every one has a join; 21 before running steps stopped being
+    // heldout` prints every clip): joins ≤ 1.2× the set's p99 on all 25
+    // (every one has a join; 21 before running steps stopped being
     // played faster, `ComposeOptions::run_time_scale`, and hops without hop
     // examples were blended from the first substitute that stands rather
     // than one that lands near, `ComposeOptions::substitute_miss_m`:
-    // bandai-namco run 001 and cmu 49_02 now pass), skating ≤ the real clip's over the same span on 23 (21
+    // bandai-namco run 001 and cmu 49_02 then passed; 23 before the steps
+    // rough at their joins were left out of blending,
+    // `compose::smooth_join_candidates`: cmu 127_21 and 127_22), skating ≤ the real clip's over the same span on 23 (21
     // before the swing clearance covered a running step's support foot and
     // the frames after a join, `compose::clearance::keep_swing_heights`:
     // 09_02 and 127_04 now pass).
     eprintln!(
         "joins ≤ 1.2× p99 on {smooth} of {joined}; skating ≤ real (same span) on {skating_ok}"
     );
-    if smooth < 23 {
+    if smooth < 25 {
         failures.push(format!(
-            "joins ≤ 1.2× p99 on {smooth} of {joined} clips (was 23)"
+            "joins ≤ 1.2× p99 on {smooth} of {joined} clips (was 25)"
         ));
     }
     if skating_ok < 23 {

@@ -180,15 +180,7 @@ pub fn nearest_plant<T: Copy>(planted: &[Option<T>]) -> Vec<Option<(usize, T)>> 
 
 /// The `p` quantile (0..=1) of `values`: the sorted value at index
 /// `round((n − 1) · p)`, no interpolation (0 for no values).
-pub fn percentile(values: &[f64], p: f64) -> f64 {
-    let mut sorted = values.to_vec();
-    sorted.sort_by(f64::total_cmp);
-    if sorted.is_empty() {
-        return 0.0;
-    }
-    let i = ((sorted.len() - 1) as f64 * p.clamp(0.0, 1.0)).round() as usize;
-    sorted[i.min(sorted.len() - 1)]
-}
+pub use mocap_io::summary::percentile;
 
 impl FootTracks {
     /// Ankle and toe tracks of `clip` (forward kinematics of every frame).

@@ -121,6 +121,33 @@ impl ClipPositions {
     pub fn frames(&self) -> usize {
         self.positions.len().checked_div(self.joints).unwrap_or(0)
     }
+
+    /// The acceleration `|p(f+1) − 2p(f) + p(f−1)|` of `joint` at `frame`
+    /// (length units per frame²); `None` unless `1 ≤ frame < frames − 1`.
+    pub fn acceleration(&self, frame: usize, joint: usize) -> Option<f64> {
+        if frame == 0 || frame + 1 >= self.frames() || joint >= self.joints {
+            return None;
+        }
+        Some(
+            (self.joint(frame + 1, joint) - 2.0 * self.joint(frame, joint)
+                + self.joint(frame - 1, joint))
+            .length(),
+        )
+    }
+
+    /// The largest joint acceleration at `frame` (per frame², as
+    /// [`ClipPositions::acceleration`]) with its joint (the first of equal
+    /// ones); `None` where a frame has no neighbour on either side.
+    pub fn peak_acceleration(&self, frame: usize) -> Option<(f64, usize)> {
+        let mut best: Option<(f64, usize)> = None;
+        for j in 0..self.joints {
+            let a = self.acceleration(frame, j)?;
+            if best.is_none_or(|(b, _)| a > b) {
+                best = Some((a, j));
+            }
+        }
+        best
+    }
 }
 
 #[cfg(test)]
@@ -149,6 +176,28 @@ mod tests {
             }],
         )
         .unwrap()
+    }
+
+    #[test]
+    fn accelerations_are_second_differences_and_need_both_neighbours() {
+        // Two joints over four frames: joint 0 at rest, joint 1 along x².
+        let positions = (0..4)
+            .flat_map(|f| [DVec3::ZERO, DVec3::new((f * f) as f64, 0.0, 0.0)])
+            .collect();
+        let p = ClipPositions {
+            joints: 2,
+            end_site_count: 0,
+            positions,
+            end_sites: vec![],
+        };
+        assert_eq!(p.acceleration(1, 0), Some(0.0));
+        assert_eq!(p.acceleration(2, 1), Some(2.0));
+        assert_eq!(p.peak_acceleration(1), Some((2.0, 1)));
+        for f in [0, 3, 4] {
+            assert_eq!(p.acceleration(f, 1), None, "frame {f}");
+            assert_eq!(p.peak_acceleration(f), None, "frame {f}");
+        }
+        assert_eq!(p.acceleration(1, 2), None, "joint out of range");
     }
 
     proptest! {

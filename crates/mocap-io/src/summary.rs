@@ -89,12 +89,21 @@ pub struct ClipSummary {
     pub joints: Vec<JointInfo>,
 }
 
-fn percentile(sorted: &[f64], p: f64) -> f64 {
+fn percentile_of_sorted(sorted: &[f64], p: f64) -> f64 {
     if sorted.is_empty() {
         return f64::NAN;
     }
-    let idx = ((sorted.len() - 1) as f64 * p).round() as usize;
+    let idx = ((sorted.len() - 1) as f64 * p.clamp(0.0, 1.0)).round() as usize;
     sorted[idx.min(sorted.len() - 1)]
+}
+
+/// The `p` quantile (0–1) of `values`, nearest rank (the value at rank
+/// `round((n − 1) p)` in ascending order); 0 when there is none.
+pub fn percentile(values: &[f64], p: f64) -> f64 {
+    if values.is_empty() {
+        return 0.0;
+    }
+    percentile_of_sorted(&sorted(values.to_vec()), p)
 }
 
 fn sorted(mut v: Vec<f64>) -> Vec<f64> {
@@ -212,19 +221,19 @@ pub fn summarize(clip: &Clip, options: &SummaryOptions) -> ClipSummary {
             j.chain(e).fold(f64::INFINITY, f64::min)
         })
         .collect();
-    let ground = percentile(&sorted(lowest), 0.10);
+    let ground = percentile_of_sorted(&sorted(lowest), 0.10);
     summary.ground_height = Some(ground);
     summary.ground_height_m = Some(ground * mpu);
     let hips_heights: Vec<f64> = (0..frames)
         .map(|f| (height(positions.joint(f, hips)) - ground) * mpu)
         .collect();
-    summary.hips_height_m = Some(percentile(&sorted(hips_heights), 0.5));
+    summary.hips_height_m = Some(percentile_of_sorted(&sorted(hips_heights), 0.5));
     let lower_ankle = |f: usize| {
         height(positions.joint(f, feet.left.ankle))
             .min(height(positions.joint(f, feet.right.ankle)))
     };
     let ankle_heights: Vec<f64> = (0..frames).map(lower_ankle).collect();
-    let planted_ankle = percentile(&sorted(ankle_heights), 0.10) - ground;
+    let planted_ankle = percentile_of_sorted(&sorted(ankle_heights), 0.10) - ground;
     summary.standing_hips_height_m = leg.map(|l| (l + planted_ankle) * mpu);
     if frames >= 2 {
         let k = ((0.05 / clip.frame_time()).round() as usize).max(1);
@@ -245,8 +254,8 @@ pub fn summarize(clip: &Clip, options: &SummaryOptions) -> ClipSummary {
         let sorted = sorted(speeds);
         summary.root_speed_m_s = Some(SpeedSummary {
             mean,
-            median: percentile(&sorted, 0.5),
-            p95: percentile(&sorted, 0.95),
+            median: percentile_of_sorted(&sorted, 0.5),
+            p95: percentile_of_sorted(&sorted, 0.95),
             max: sorted.last().copied().unwrap_or(0.0),
         });
     }

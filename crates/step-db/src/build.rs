@@ -382,6 +382,8 @@ pub fn build_database_with(
             })
         })
         .collect();
+    // Each frame's largest joint acceleration (m/s²) over the clips used.
+    let mut frame_peaks: Vec<f64> = Vec::new();
     let mut originals: Vec<StepRecord> = Vec::new();
     let mut twins: Vec<StepRecord> = Vec::new();
     for (p, entry) in &prepared {
@@ -424,6 +426,12 @@ pub fn build_database_with(
         let mut source = p.source.clone();
         source.steps = spans.len();
         sources.push(source);
+        let per_s2 = 1.0 / (k.frame_time * k.frame_time);
+        frame_peaks.extend(
+            (1..k.frames.saturating_sub(1))
+                .filter_map(|f| k.positions.peak_acceleration(f))
+                .map(|(a, _)| a * per_s2),
+        );
         report.open_steps += spans.iter().filter(|s| s.p_start.is_none()).count();
         for (span, mspan) in spans.iter().zip(&mspans) {
             let label = manifest_label(entry.as_ref(), span);
@@ -488,6 +496,7 @@ pub fn build_database_with(
             detector: opts.detector,
             segmentation: opts.segmentation,
         },
+        frame_accel_p99: mocap_io::summary::percentile(&frame_peaks, 0.99),
         steps: all,
     };
     report.per_label = db.label_counts();

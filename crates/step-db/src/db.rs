@@ -1,8 +1,10 @@
 //! The step database and its two encodings.
 //!
 //! One database per skeleton set. It holds the skeleton (metres), the feet,
-//! the mirror map, the step records with their motion, and build metadata
-//! (source files with SHA-256 hashes, detector and segmentation settings).
+//! the mirror map, the step records with their motion, build metadata
+//! (source files with SHA-256 hashes, detector and segmentation settings)
+//! and the source clips' 99th percentile of each frame's largest joint
+//! acceleration, the yardstick of each step's `join_accel`.
 //!
 //! - **Binary** (`.stepdb`, anything but `.ron`): the 8-byte magic
 //!   `STEPWDB\0`, the format version as a little-endian `u32`, then the
@@ -21,8 +23,9 @@ use mocap_io::{FootJoints, LengthUnit, Skeleton};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-/// Version of the database layout; bump on any change to the stored types.
-pub const FORMAT_VERSION: u32 = 2;
+/// Version of the database layout; bump on any change to the stored types
+/// (3: `StepRecord::join_accel` and `StepDatabase::frame_accel_p99`).
+pub const FORMAT_VERSION: u32 = 3;
 
 const MAGIC: &[u8; 8] = b"STEPWDB\0";
 
@@ -73,6 +76,10 @@ pub struct StepDatabase {
     /// exactly these joints.
     pub translated_joints: Vec<usize>,
     pub build: BuildInfo,
+    /// The 99th percentile of each frame's largest joint acceleration over
+    /// the source clips (m/s²): the yardstick of each step's
+    /// [`StepRecord::join_accel`](crate::steps::StepRecord::join_accel).
+    pub frame_accel_p99: f64,
     /// Originals first, then their mirrored twins (`twin` links them).
     pub steps: Vec<StepRecord>,
 }

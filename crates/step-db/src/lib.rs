@@ -8,7 +8,8 @@
 //! - [`steps`]: plants (footprints of a clip), step segmentation, data-derived
 //!   labels ([`steps::StepLabel`]) and the [`steps::StepRecord`]
 //!   `m = {p_sup, p_start, p_end, v_root, ξ}` with the step's motion in the
-//!   support foot's frame.
+//!   support foot's frame, and how abrupt its capture is where a
+//!   composition joins it to its neighbours (`join_accel`).
 //! - [`mirror`]: the left/right reflection of a clip ([`mirror::MirrorMap`]).
 //! - [`manifest`]: the committed data manifest (clip behaviours and frame
 //!   segments) that gives clip-level labels.

@@ -499,6 +499,13 @@ pub struct StepRecord {
     /// Horizontal distance between `p_start` and `p_end`, metres (`None` for
     /// open steps).
     pub stride: Option<f64>,
+    /// The largest joint acceleration of the source clip (m/s²) at the
+    /// frames a composition plays next to this step's joins: the first
+    /// three from the support foot's first contact in the step and the two
+    /// before the action foot's touch-down ([`join_frames`]). Compared with
+    /// [`crate::db::StepDatabase::frame_accel_p99`], it tells a step whose
+    /// own capture is already abrupt where steps are joined.
+    pub join_accel: f64,
     pub motion: StepMotion,
 }
 
@@ -920,6 +927,15 @@ pub fn record(
             .filter_map(|i| clip_interval(i, &span.frames))
             .collect(),
     };
+    let touchdown = span.p_end.frames.start.saturating_sub(start).min(frames);
+    let first = (0..touchdown)
+        .find(|&f| step_contacts.in_contact(span.support, f))
+        .unwrap_or(0);
+    let join_accel = join_frames(first, touchdown)
+        .filter_map(|f| k.positions.peak_acceleration(start + f))
+        .map(|(a, _)| a)
+        .fold(0.0, f64::max)
+        / (k.frame_time * k.frame_time);
     let stride = span.p_start.map(|p| {
         let mut v = span.p_end.position - p.position;
         v.y = 0.0;
@@ -952,8 +968,19 @@ pub fn record(
         travel_deg: span.travel_deg,
         turn_deg: span.turn_deg,
         stride,
+        join_accel,
         motion,
     }
+}
+
+/// The frames (relative to a step's first) that a composition plays next
+/// to the step's joins, when it plays `first..touchdown`: three after the
+/// join into it and two before the join out of it, each once. The join
+/// measure of the composer's evaluation looks two frames either side of a
+/// join; the frames on the far side belong to the neighbouring steps.
+pub fn join_frames(first: usize, touchdown: usize) -> impl Iterator<Item = usize> {
+    let tail = touchdown.saturating_sub(2).max(first + 3);
+    (first..(first + 3).min(touchdown)).chain(tail..touchdown)
 }
 
 #[cfg(test)]

@@ -296,6 +296,83 @@ fn steps_per_data_label_match_the_verified_counts() {
     );
 }
 
+/// Each step's `join_accel` is the largest joint acceleration of its
+/// source clip (mirrored for a mirrored step) at the frames played next to
+/// its joins; twins agree where the skeleton is symmetric (a reflection
+/// keeps lengths), and the database's `frame_accel_p99` is that of every
+/// frame of the clips it read.
+#[test]
+fn join_accelerations_are_measured_on_the_source_clips() {
+    type Positions = mocap_io::fk::ClipPositions;
+    for b in built() {
+        let db = &b.db;
+        let p99 = db.frame_accel_p99;
+        assert!(p99.is_finite() && p99 > 0.0, "{}: p99 {p99}", b.set);
+        let mut peaks = Vec::new();
+        let mut clips: BTreeMap<&str, (f64, [Positions; 2])> = BTreeMap::new();
+        for src in &db.build.sources {
+            let path = mocap_dir().join(&src.path);
+            let mut clip = mocap_io::bvh::read_file(path).unwrap().clip;
+            clip.scale_lengths(src.unit.metres_per_unit()).unwrap();
+            let p = Positions::compute(&clip);
+            let mirrored = Positions::compute(&db.mirror.mirror_clip(&clip).unwrap());
+            let per_s2 = 1.0 / (clip.frame_time() * clip.frame_time());
+            peaks.extend((1..p.frames() - 1).map(|f| p.peak_acceleration(f).unwrap().0 * per_s2));
+            clips.insert(src.path.as_str(), (per_s2, [p, mirrored]));
+        }
+        let whole = mocap_io::summary::percentile(&peaks, 0.99);
+        assert!(
+            (whole - p99).abs() < 1e-9 * p99,
+            "{}: {p99} against {whole}",
+            b.set
+        );
+        let symmetric = db.mirror.asymmetry(&db.skeleton) < 1e-9;
+        let mut over = 0;
+        for s in &db.steps {
+            let (per_s2, p) = &clips[s.clip.as_str()];
+            let p = &p[usize::from(s.mirrored)];
+            let touchdown = (s.p_end.start.max(0) as usize).min(s.frames.len());
+            let first = (0..touchdown)
+                .find(|&f| s.contacts.in_contact(s.support, f))
+                .unwrap_or(0);
+            let frames: Vec<usize> = step_db::steps::join_frames(first, touchdown).collect();
+            assert!(frames.len() <= 5 && frames.iter().all(|&f| f >= first && f < touchdown));
+            let want = frames
+                .iter()
+                .filter_map(|&f| p.peak_acceleration(s.frames.start + f))
+                .map(|(a, _)| a * per_s2)
+                .fold(0.0, f64::max);
+            let what = format!("{}: step {} ({} {:?})", b.set, s.id, s.clip, s.frames);
+            assert!(
+                (s.join_accel - want).abs() < 1e-9 * want.max(1.0),
+                "{what}: {} against {want}",
+                s.join_accel
+            );
+            let twin = db.steps[s.twin].join_accel;
+            assert!(
+                !symmetric || (s.join_accel - twin).abs() <= 1e-6 * want.max(1.0),
+                "{what}: {} against its twin's {twin}",
+                s.join_accel
+            );
+            over += usize::from(!s.mirrored && s.join_accel > 1.2 * p99);
+        }
+        println!(
+            "{}: p99 {p99:.1} m/s², {over} steps over 1.2× at their joins (symmetric: {symmetric})",
+            b.set
+        );
+    }
+}
+
+#[test]
+fn join_frames_are_three_after_the_join_in_and_two_before_the_join_out() {
+    use step_db::steps::join_frames;
+    assert_eq!(join_frames(0, 10).collect::<Vec<_>>(), [0, 1, 2, 8, 9]);
+    assert_eq!(join_frames(4, 10).collect::<Vec<_>>(), [4, 5, 6, 8, 9]);
+    assert_eq!(join_frames(0, 4).collect::<Vec<_>>(), [0, 1, 2, 3]);
+    assert_eq!(join_frames(3, 5).collect::<Vec<_>>(), [3, 4]);
+    assert_eq!(join_frames(0, 0).count(), 0);
+}
+
 #[test]
 fn every_step_has_a_mirrored_twin() {
     // All violations of all sets are collected, then reported together.

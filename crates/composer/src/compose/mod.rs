@@ -2,7 +2,9 @@
 //! paper's Sections 3–6 end to end).
 //!
 //! [`Composer`] is built once per database (the candidate set of the blend
-//! stage, the standing pose, the look-ahead length); [`ComposeJob`] is one
+//! stage, without the steps whose own capture is abrupt where steps are
+//! joined, [`smooth_join_candidates`]; the standing pose; the look-ahead
+//! length); [`ComposeJob`] is one
 //! composition (ozz-style: fill it, [`ComposeJob::validate`], then
 //! [`ComposeJob::run`]). The stages, in order:
 //!
@@ -466,6 +468,54 @@ pub fn lookahead(transitions: &transitions::TransitionGraphs) -> usize {
         .map_or(4, |g| g.points.len().max(1))
 }
 
+/// Steps whose own capture is abrupt where steps are joined are left out of
+/// blending ([`smooth_join_candidates`]): those whose
+/// `join_accel` exceeds this many times the database's `frame_accel_p99`.
+/// It is the composition's own bar (a join's largest joint acceleration at
+/// most 1.2× the real clips' 99th percentile): a step over it at its own
+/// joins brings that into every blend it dominates. On the shared data it
+/// leaves out 4 of cmu-deepmimic's 169 captured steps and 5 of
+/// bandai-namco's 221 (with their mirrored twins where those are over it
+/// too), all of them runs: toes and ankles braking at a touch-down, up to
+/// 1.45× the 99th percentile. Measured leave-one-clip-out: joins within
+/// the bar on 53 → 56 of 59 clips (cmu 127_22 1.76 → 0.85×, bandai-namco
+/// run 002 1.61 → 1.12×), the worst 1.76 → 1.36×, skating no worse than
+/// the real clip's on 57 of 63 both ways (mean 0.262 → 0.260). Not tuned:
+/// 1.1 gave 57 joins but moved which clips skate, 1.3 left 127_22 at 1.76×.
+pub const ROUGH_JOIN_RATIO: f64 = 1.2;
+
+/// A behaviour keeps its rough-join steps when fewer than this many of its
+/// steps would be left (a blend needs a polygon of up to four examples).
+pub const MIN_SMOOTH_STEPS: usize = 4;
+
+/// The candidates of `candidates` whose steps are not rough at their joins:
+/// a step is left out when its `join_accel` is above `ratio` × `db`'s
+/// `frame_accel_p99`, unless its label would keep fewer than
+/// [`MIN_SMOOTH_STEPS`] steps (then the label keeps all of its own). The
+/// set is returned unchanged when no step is left out.
+pub fn smooth_join_candidates(
+    candidates: &CandidateSet,
+    db: &step_db::db::StepDatabase,
+    ratio: f64,
+) -> CandidateSet {
+    let limit = ratio * db.frame_accel_p99;
+    let rough = |st: &step_db::steps::StepRecord| limit > 0.0 && st.join_accel > limit;
+    let mut smooth: std::collections::HashMap<StepLabel, usize> = Default::default();
+    let mut any_rough = false;
+    for st in &db.steps {
+        if rough(st) {
+            any_rough = true;
+        } else {
+            *smooth.entry(st.label).or_default() += 1;
+        }
+    }
+    if !any_rough {
+        return candidates.clone();
+    }
+    candidates
+        .filtered(|st| !rough(st) || smooth.get(&st.label).copied().unwrap_or(0) < MIN_SMOOTH_STEPS)
+}
+
 /// A database made ready for composing (built once, used by many jobs).
 pub struct Composer {
     pub database: Database,
@@ -476,13 +526,16 @@ pub struct Composer {
 }
 
 impl Composer {
-    /// Prepares `database`: candidate set, standing pose, look-ahead.
+    /// Prepares `database`: candidate set (without the steps that are
+    /// rough at their joins, [`smooth_join_candidates`] at
+    /// [`ROUGH_JOIN_RATIO`]), standing pose, look-ahead.
     pub fn new(database: Database) -> Result<Composer, ComposeError> {
-        let candidates =
+        let all =
             CandidateSet::from_database(&database.steps).map_err(|e| ComposeError::Stage {
                 stage: "database",
                 message: format!("`{}`: {e}", database.steps.set),
             })?;
+        let candidates = smooth_join_candidates(&all, &database.steps, ROUGH_JOIN_RATIO);
         Composer::with_candidates(database, candidates)
     }
 
