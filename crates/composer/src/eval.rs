@@ -216,9 +216,7 @@ pub fn accelerations(p: &ClipPositions, joints: usize) -> Vec<f64> {
     let frames = p.frames();
     let mut out = Vec::with_capacity(frames.saturating_sub(2) * joints);
     for f in 1..frames.saturating_sub(1) {
-        for j in 0..joints {
-            out.push((p.joint(f + 1, j) - 2.0 * p.joint(f, j) + p.joint(f - 1, j)).length());
-        }
+        out.extend((0..joints).filter_map(|j| p.acceleration(f, j)));
     }
     out
 }
@@ -229,12 +227,11 @@ pub fn accelerations(p: &ClipPositions, joints: usize) -> Vec<f64> {
 /// when there is no such frame. What `held_out` measures at a join.
 pub fn largest_acceleration_near(p: &ClipPositions, centre: usize) -> (f64, usize, usize) {
     let mut best = (0.0, 0, 0);
-    for f in centre.saturating_sub(2).max(1)..(centre + 3).min(p.frames().saturating_sub(1)) {
-        for k in 0..p.joints {
-            let a = (p.joint(f + 1, k) - 2.0 * p.joint(f, k) + p.joint(f - 1, k)).length();
-            if a > best.0 {
-                best = (a, f, k);
-            }
+    for f in centre.saturating_sub(2)..centre + 3 {
+        if let Some((a, k)) = p.peak_acceleration(f)
+            && a > best.0
+        {
+            best = (a, f, k);
         }
     }
     best
