@@ -255,6 +255,23 @@ pub struct ComposeOptions {
     /// either way; keeping at least 1/2, or never trimming: 49 and 49
     /// clips (joins 47 and 46).
     pub plant_trim_max_share: f64,
+    /// A plant starts once the stitched motion moves the ankle slower than
+    /// `plant_speed_m_s`, at most this late (s). A join at a touch-down
+    /// keeps the landing foot's velocity (inertialization) and lets it
+    /// decay over about the join's half-life (0.1 s), so a running foot
+    /// could still slide when its plant began (2.4 m/s in held-out
+    /// bandai-namco run 006, 6.5 cm on), and pinning it there stopped it
+    /// in one frame. Measured leave-one-clip-out:
+    /// joins ≤ 1.2× the real p99 56 → 59 of 59 clips (bandai-namco run 006
+    /// 1.36 → 1.18×, run 003 1.24 → 1.15×, run 020 1.20 → 1.01×; the worst
+    /// 1.36 → 1.19×), skating no worse than the real clip's on 57 of 63
+    /// either way (mean 0.260 → 0.269: the frames let go are counted as
+    /// skating where the foot still moves); only clips with runs, hops or
+    /// side steps change. Up to one frame (0.033 s) or 0.067 s: the
+    /// same counts, mean skating 0.268; at 1.0 or 1.5 m/s instead of
+    /// `plant_speed_m_s`, the same counts too. 0 keeps the contact's
+    /// first frame.
+    pub plant_start_trim_s: f64,
     /// A step whose action foot has just landed (the previous step put it
     /// on this step's start footprint: after a two-feet landing, or a hop)
     /// blends only examples whose action foot also stands for at least
@@ -371,6 +388,7 @@ impl Default for ComposeOptions {
             stair_min_m: None,
             plant_speed_m_s: 1.2,
             plant_trim_max_share: 1.0 / 3.0,
+            plant_start_trim_s: 0.1,
             landing_stance_s: 0.1,
             swing_clearance: true,
             landing_warp: 0.75,
@@ -437,6 +455,13 @@ impl ComposeOptions {
             return Err(bad(format!(
                 "plant_trim_max_share = {} must be in 0..=1",
                 self.plant_trim_max_share
+            )));
+        }
+        if !(self.plant_start_trim_s.is_finite() && (0.0..=1.0).contains(&self.plant_start_trim_s))
+        {
+            return Err(bad(format!(
+                "plant_start_trim_s = {} must be in 0–1 s",
+                self.plant_start_trim_s
             )));
         }
         if !(self.plant_speed_m_s.is_finite() && self.plant_speed_m_s > 0.0) {
@@ -1372,8 +1397,11 @@ impl ComposeJob<'_> {
         // would hold it back and release it with a jerk. So each plant ends
         // at the last frame in which the stitched motion's ankle moves
         // horizontally slower than `plant_speed_m_s`, releasing at most
-        // `plant_trim_max_share` of it (trimming the start too, where the
-        // heel strikes, was measured: smoother joins but more skating).
+        // `plant_trim_max_share` of it. Likewise a plant starts once the
+        // ankle has slowed below that speed, at most `plant_start_trim_s`
+        // late: a join at a touch-down carries the landing foot's speed on
+        // for about the join's half-life, and pinning it at once stops it
+        // in one frame.
         let raw_positions = mocap_io::fk::ClipPositions::compute(&stitched.clip);
         let mut free_constraints =
             if self.options.hold_free_contacts && free.iter().any(|r| r[0] || r[1]) {
@@ -1389,6 +1417,7 @@ impl ComposeJob<'_> {
             };
         let dt = stitched.clip.frame_time();
         let vmax = self.options.plant_speed_m_s;
+        let start_trim = (self.options.plant_start_trim_s / dt).round() as usize;
         for c in constraints
             .iter_mut()
             .map(|(_, c)| c)
@@ -1406,6 +1435,12 @@ impl ComposeJob<'_> {
             let floor = c.last_frame - trim.min(len - 1);
             while c.last_frame > floor && speed(c.last_frame - 1) > vmax {
                 c.last_frame -= 1;
+            }
+            // The landing foot carried on by the join's inertialization.
+            let mut late = 0;
+            while late < start_trim && c.first_frame < c.last_frame && speed(c.first_frame) > vmax {
+                c.first_frame += 1;
+                late += 1;
             }
         }
         let t = Instant::now();
