@@ -1237,6 +1237,23 @@ fn the_composition_applies_swing_clearance() {
     );
 }
 
+/// The planted frames of every footprint planted in both compositions
+/// (index, `a`'s, `b`'s); the others must be unplanted in both.
+fn planted_pairs(a: &Composition, b: &Composition) -> Vec<(usize, [usize; 2], [usize; 2])> {
+    let (fa, fb) = (&a.report.footprints, &b.report.footprints);
+    assert_eq!(fa.len(), fb.len());
+    fa.iter()
+        .zip(fb)
+        .filter_map(|(x, y)| match (x.planted_frames, y.planted_frames) {
+            (Some(p), Some(q)) => Some((x.index, p, q)),
+            (p, q) => {
+                assert_eq!(p, q, "footprint {}", x.index);
+                None
+            }
+        })
+        .collect()
+}
+
 #[test]
 fn plants_are_released_early_by_at_most_their_limit() {
     let Some(s) = shared() else { return };
@@ -1254,22 +1271,12 @@ fn plants_are_released_early_by_at_most_their_limit() {
     let trimmed = compose_with(&f, &s.composer, options);
     assert_eq!(held.clip.frame_count(), trimmed.clip.frame_count());
     let mut shortened = 0;
-    for (h, t) in held
-        .report
-        .footprints
-        .iter()
-        .zip(&trimmed.report.footprints)
-    {
-        let (Some([h0, h1]), Some([t0, t1])) = (h.planted_frames, t.planted_frames) else {
-            assert_eq!(h.planted_frames, t.planted_frames, "footprint {}", h.index);
-            continue;
-        };
+    for (index, [h0, h1], [t0, t1]) in planted_pairs(&held, &trimmed) {
         let len = h1 - h0 + 1;
-        assert_eq!(t0, h0, "footprint {}: the plant starts elsewhere", h.index);
+        assert_eq!(t0, h0, "footprint {index}: the plant starts elsewhere");
         assert!(
             t1 <= h1 && h1 - t1 <= (len as f64 * share).floor() as usize,
-            "footprint {}: contact {h0}..={h1}, held {t0}..={t1}",
-            h.index
+            "footprint {index}: contact {h0}..={h1}, held {t0}..={t1}"
         );
         shortened += usize::from(t1 < h1);
     }
@@ -1307,24 +1314,17 @@ fn plants_start_once_the_landing_foot_has_slowed() {
     let most = (trim_s / ours.clip.frame_time()).round() as usize;
     assert!(most >= 1, "plant_start_trim_s {trim_s} is under a frame");
     let mut later = 0;
-    for (o, c) in ours
-        .report
-        .footprints
-        .iter()
-        .zip(&at_contact.report.footprints)
-    {
-        let (Some([o0, o1]), Some([c0, c1])) = (o.planted_frames, c.planted_frames) else {
-            assert_eq!(o.planted_frames, c.planted_frames, "footprint {}", o.index);
-            continue;
-        };
-        assert_eq!(o1, c1, "footprint {}: the plant ends elsewhere", o.index);
+    for (index, [c0, c1], [o0, o1]) in planted_pairs(&at_contact, &ours) {
+        assert_eq!(o1, c1, "footprint {index}: the plant ends elsewhere");
         assert!(
             o0 >= c0 && o0 - c0 <= most && o0 <= o1,
-            "footprint {}: contact from {c0}, planted {o0}..={o1}",
-            o.index
+            "footprint {index}: contact from {c0}, planted {o0}..={o1}"
         );
-        let e = o.placement_error_m.unwrap_or(f64::INFINITY);
-        assert!(e < 1e-4, "footprint {}: {e} m off", o.index);
+        let e = ours.report.footprints[index].placement_error_m;
+        assert!(
+            e.is_some_and(|e| e < 1e-4),
+            "footprint {index}: {e:?} m off"
+        );
         later += usize::from(o0 > c0);
     }
     assert!(later > 0, "no plant starts late");
