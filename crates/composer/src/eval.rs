@@ -3,8 +3,9 @@
 //! For a clip of a set: the database is rebuilt without it (its steps and
 //! their mirrored twins removed, the yardstick of rough joins taken again
 //! over the other clips, patterns and transition graphs learned again
-//! from the rest; [`held_out_database`]), its footprints are taken from its own plants (as
-//! `stepwise footprints` writes them), composed, and the output is compared
+//! from the rest; [`held_out_database`]), its footprints are taken from
+//! its own plants (as `stepwise footprints` writes them), composed, and
+//! the output is compared
 //! with the footprints and with the real clip:
 //!
 //! - placement: horizontal distance between the planted ankle and its

@@ -502,11 +502,14 @@ pub fn lookahead(transitions: &transitions::TransitionGraphs) -> usize {
 /// leaves out 4 of cmu-deepmimic's 169 captured steps and 5 of
 /// bandai-namco's 221 (with their mirrored twins where those are over it
 /// too), all of them runs: toes and ankles braking at a touch-down, up to
-/// 1.45× the 99th percentile. Measured leave-one-clip-out: joins within
-/// the bar on 53 → 56 of 59 clips (cmu 127_22 1.76 → 0.85×, bandai-namco
-/// run 002 1.61 → 1.12×), the worst 1.76 → 1.36×, skating no worse than
-/// the real clip's on 57 of 63 both ways (mean 0.262 → 0.260). Not tuned:
-/// 1.1 gave 57 joins but moved which clips skate, 1.3 left 127_22 at 1.76×.
+/// 1.45× the 99th percentile. Measured leave-one-clip-out, with
+/// `ComposeOptions::plant_start_trim_s`: joins within the bar on 56 → 59
+/// of 59 clips (cmu 127_22 1.80 → 0.85×, bandai-namco run 002 1.51 →
+/// 1.02×, run 006 1.53 → 1.18×), the worst 1.80 → 1.19×, skating no worse
+/// than the real clip's on 57 of 63 both ways (mean 0.272 → 0.269); before
+/// that option, joins 53 → 56. Not tuned: 1.1 also gave 59 joins but
+/// skating on 56 (bandai-namco dash 001 and cmu 16_49 over, 127_28 under),
+/// 1.3 left 127_22 at 1.80× (57 joins).
 pub const ROUGH_JOIN_RATIO: f64 = 1.2;
 
 /// A behaviour keeps its rough-join steps when fewer than this many of its
