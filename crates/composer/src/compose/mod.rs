@@ -508,8 +508,8 @@ pub fn lookahead(transitions: &transitions::TransitionGraphs) -> usize {
 /// 1.02×, run 006 1.53 → 1.18×), the worst 1.80 → 1.19×, skating no worse
 /// than the real clip's on 57 of 63 both ways (mean 0.272 → 0.269); before
 /// that option, joins 53 → 56. Not tuned: 1.1 also gave 59 joins but
-/// skating on 56 (bandai-namco dash 001 and cmu 16_49 over, 127_28 under),
-/// 1.3 left 127_22 at 1.80× (57 joins).
+/// skating on 56 (bandai-namco dash 001 over the real clip's too), 1.3
+/// left 127_22 at 1.80× (57 joins).
 pub const ROUGH_JOIN_RATIO: f64 = 1.2;
 
 /// A behaviour keeps its rough-join steps when fewer than this many of its
