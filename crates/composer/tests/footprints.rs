@@ -577,6 +577,12 @@ fn build_db_and_db_info() {
         summary.contains(&format!("steps:        {total}")),
         "{summary}"
     );
+    // cmu-deepmimic: four captured runs (and their mirrored twins) brake
+    // harder at a touch-down than 1.2× the clips' 99th percentile.
+    assert!(
+        summary.contains("rough joins:  8 steps (4 captured, 4 mirrored)"),
+        "{summary}"
+    );
     let info_rows = label_rows(&summary, "label ");
     let expected: Vec<(String, Vec<usize>)> = labels
         .iter()
