@@ -584,7 +584,8 @@ impl CandidateSet {
     }
 
     /// The candidates whose step passes `keep`, reusing the computed
-    /// features (e.g. to hold out a clip).
+    /// features (e.g. to hold out a clip); the open steps left out of this
+    /// set stay counted.
     pub fn filtered(&self, keep: impl Fn(&StepRecord) -> bool) -> CandidateSet {
         let candidates = self
             .candidates
@@ -592,7 +593,7 @@ impl CandidateSet {
             .filter(|c| keep(&c.step))
             .cloned()
             .collect();
-        CandidateSet::assemble(&self.rig, self.options, candidates, 0)
+        CandidateSet::assemble(&self.rig, self.options, candidates, self.open_steps)
     }
 
     /// The same candidates with another index (features are reused).

@@ -512,15 +512,16 @@ pub fn lookahead(transitions: &transitions::TransitionGraphs) -> usize {
 /// left 127_22 at 1.80× (57 joins).
 pub const ROUGH_JOIN_RATIO: f64 = 1.2;
 
-/// A behaviour keeps its rough-join steps when fewer than this many of its
-/// steps would be left (a blend needs a polygon of up to four examples).
+/// A behaviour keeps its rough-join steps for an action foot when fewer
+/// than this many of its candidates for that foot would be left (a blend
+/// needs a polygon of up to four examples).
 pub const MIN_SMOOTH_STEPS: usize = 4;
 
 /// The candidates of `candidates` whose steps are not rough at their joins:
 /// a step is left out when its `join_accel` is above `ratio` × `db`'s
-/// `frame_accel_p99`, unless its label would keep fewer than
-/// [`MIN_SMOOTH_STEPS`] steps (then the label keeps all of its own). The
-/// set is returned unchanged when no step is left out.
+/// `frame_accel_p99`, unless its behaviour label would keep fewer than
+/// [`MIN_SMOOTH_STEPS`] candidates for its action foot (then that group
+/// keeps all of its own).
 pub fn smooth_join_candidates(
     candidates: &CandidateSet,
     db: &step_db::db::StepDatabase,
@@ -528,20 +529,23 @@ pub fn smooth_join_candidates(
 ) -> CandidateSet {
     let limit = ratio * db.frame_accel_p99;
     let rough = |st: &step_db::steps::StepRecord| limit > 0.0 && st.join_accel > limit;
-    let mut smooth: std::collections::HashMap<StepLabel, usize> = Default::default();
-    let mut any_rough = false;
-    for st in &db.steps {
-        if rough(st) {
-            any_rough = true;
-        } else {
-            *smooth.entry(st.label).or_default() += 1;
-        }
+    let smooth = candidates.filtered(|st| !rough(st));
+    let left = smooth.counts();
+    let thin: Vec<(StepLabel, Side)> = candidates
+        .counts()
+        .into_iter()
+        .filter(|&(l, side, _)| {
+            left.iter()
+                .find(|&&(m, s, _)| (m, s) == (l, side))
+                .map_or(0, |&(_, _, n)| n)
+                < MIN_SMOOTH_STEPS
+        })
+        .map(|(l, side, _)| (l, side))
+        .collect();
+    if thin.is_empty() {
+        return smooth;
     }
-    if !any_rough {
-        return candidates.clone();
-    }
-    candidates
-        .filtered(|st| !rough(st) || smooth.get(&st.label).copied().unwrap_or(0) < MIN_SMOOTH_STEPS)
+    candidates.filtered(|st| !rough(st) || thin.contains(&(st.label, st.action)))
 }
 
 /// A database made ready for composing (built once, used by many jobs).
