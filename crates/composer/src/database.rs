@@ -158,7 +158,7 @@ impl Database {
             .filter(|st| p99 > 0.0 && st.join_accel > ROUGH_JOIN_RATIO * p99)
             .collect();
         o.push_str(&format!(
-            "\nrough joins:  {} steps ({} captured, {} mirrored) over {ROUGH_JOIN_RATIO}× the clips' 99th percentile of each frame's largest joint acceleration ({p99:.1} m/s²) next to their joins; not blended unless their label would keep fewer than {MIN_SMOOTH_STEPS}\n",
+            "\nrough joins:  {} steps ({} captured, {} mirrored) over {ROUGH_JOIN_RATIO}× the clips' 99th percentile of each frame's largest joint acceleration ({p99:.1} m/s²) next to their joins; not blended unless their behaviour would keep fewer than {MIN_SMOOTH_STEPS} for that foot\n",
             rough.len(),
             rough.iter().filter(|st| !st.mirrored).count(),
             rough.iter().filter(|st| st.mirrored).count(),
