@@ -253,7 +253,13 @@ pub struct ComposeOptions {
     /// hops, blended from other jumps), skating ≤ real 47 → 50 of 63
     /// clips, mean skating 0.331 → 0.322, joins ≤ 1.2× p99 47 of 59
     /// either way; keeping at least 1/2, or never trimming: 49 and 49
-    /// clips (joins 47 and 46).
+    /// clips (joins 47 and 46). Measured again with the rough-join gate
+    /// and `plant_start_trim_s`, it is a trade: a share of 0 or 0.1 gave
+    /// skating ≤ real on 59 of 63 clips but joins ≤ 1.2× p99 on 57 of 59
+    /// (bandai-namco run 020 1.59×: a foot held through its roll and let
+    /// go with a jerk), 0.15–0.3 gave 58 and 59, 1/3 and 1/2 gave 57 and
+    /// 59. A quarter (the middle of the plateau; cmu 127_07's skating
+    /// 0.500 → 0.409 against the real 0.471) is the default.
     pub plant_trim_max_share: f64,
     /// A plant starts once the stitched motion moves the ankle slower than
     /// `plant_speed_m_s`, at most this late (s). A join at a touch-down
@@ -387,7 +393,7 @@ impl Default for ComposeOptions {
             hold_free_contacts: true,
             stair_min_m: None,
             plant_speed_m_s: 1.2,
-            plant_trim_max_share: 1.0 / 3.0,
+            plant_trim_max_share: 0.25,
             plant_start_trim_s: 0.1,
             landing_stance_s: 0.1,
             swing_clearance: true,
