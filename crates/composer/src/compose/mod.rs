@@ -268,9 +268,9 @@ pub struct ComposeOptions {
     /// could still slide when its plant began (2.4 m/s in held-out
     /// bandai-namco run 006, 6.5 cm on), and pinning it there stopped it
     /// in one frame. Measured leave-one-clip-out (`plant_trim_max_share`
-    /// then 1/3): joins ≤ 1.2× the real p99 56 → 59 of 59 clips (bandai-namco run 006
-    /// 1.36 → 1.18×, run 003 1.24 → 1.15×, run 020 1.20 → 1.01×; the worst
-    /// 1.36 → 1.19×), skating no worse than the real clip's on 57 of 63
+    /// then 1/3): joins ≤ 1.2× the real p99 56 → 59 of 59 clips
+    /// (bandai-namco run 006 1.36 → 1.18×, run 003 1.24 → 1.15×, run 020
+    /// 1.20 → 1.01×; the worst 1.36 → 1.19×), skating no worse than the real clip's on 57 of 63
     /// either way (mean 0.260 → 0.269: the frames let go are counted as
     /// skating where the foot still moves); only clips with runs, hops or
     /// side steps change. Up to one frame (0.033 s) or 0.067 s: the
@@ -510,9 +510,8 @@ pub fn lookahead(transitions: &transitions::TransitionGraphs) -> usize {
 /// too), all of them runs: toes and ankles braking at a touch-down, up to
 /// 1.45× the 99th percentile. Measured leave-one-clip-out, with
 /// `ComposeOptions::plant_start_trim_s` (and `plant_trim_max_share` 1/3):
-/// joins within the bar on 56 → 59
-/// of 59 clips (cmu 127_22 1.80 → 0.85×, bandai-namco run 002 1.51 →
-/// 1.02×, run 006 1.53 → 1.18×), the worst 1.80 → 1.19×, skating no worse
+/// joins within the bar on 56 → 59 of 59 clips (cmu 127_22 1.80 → 0.85×,
+/// bandai-namco run 002 1.51 → 1.02×, run 006 1.53 → 1.18×), the worst 1.80 → 1.19×, skating no worse
 /// than the real clip's on 57 of 63 both ways (mean 0.272 → 0.269); before
 /// that option, joins 53 → 56. Not tuned: 1.1 also gave 59 joins but
 /// skating on 56 (bandai-namco dash 001 over the real clip's too), 1.3
