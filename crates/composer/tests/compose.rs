@@ -1553,7 +1553,7 @@ fn largest_join_acceleration(c: &Composition) -> f64 {
 /// Steps whose own capture is abrupt where steps are joined (`join_accel`
 /// above `ROUGH_JOIN_RATIO` × the database's `frame_accel_p99`) are left out
 /// of blending. cmu 127_22 (leap → run → walk) held out: with them, a
-/// join reaches 1.76× the real clips' 99th percentile; without, 0.85×.
+/// join reaches 1.80× the real clips' 99th percentile; without, 0.85×.
 #[test]
 fn steps_rough_at_their_joins_are_not_blended() {
     use composer::compose::{ROUGH_JOIN_RATIO, smooth_join_candidates};
