@@ -148,14 +148,14 @@ impl Database {
     /// Steps (with those rough at their joins), patterns and transitions,
     /// as text.
     pub fn summary(&self) -> String {
-        use crate::compose::{MIN_SMOOTH_STEPS, ROUGH_JOIN_RATIO};
+        use crate::compose::{MIN_SMOOTH_STEPS, ROUGH_JOIN_RATIO, rough_at_joins};
         let mut o = self.steps.summary();
         let p99 = self.steps.frame_accel_p99;
         let rough: Vec<_> = self
             .steps
             .steps
             .iter()
-            .filter(|st| p99 > 0.0 && st.join_accel > ROUGH_JOIN_RATIO * p99)
+            .filter(|st| rough_at_joins(st, &self.steps, ROUGH_JOIN_RATIO))
             .collect();
         o.push_str(&format!(
             "\nrough joins:  {} steps ({} captured, {} mirrored) over {ROUGH_JOIN_RATIO}× the clips' 99th percentile of each frame's largest joint acceleration ({p99:.1} m/s²) next to their joins; not blended unless their behaviour would keep fewer than {MIN_SMOOTH_STEPS} for that foot\n",

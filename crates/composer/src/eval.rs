@@ -85,9 +85,9 @@ fn frame_peaks_m_s2(path: &std::path::Path) -> Result<std::sync::Arc<Vec<f64>>, 
     let p = ClipPositions::compute(&clip);
     let per_s2 = 1.0 / (clip.frame_time() * clip.frame_time());
     let peaks: Arc<Vec<f64>> = Arc::new(
-        (1..p.frames().saturating_sub(1))
-            .filter_map(|f| p.peak_acceleration(f))
-            .map(|(a, _)| a * per_s2)
+        p.peak_accelerations()
+            .into_iter()
+            .map(|a| a * per_s2)
             .collect(),
     );
     memo.lock()
@@ -238,6 +238,43 @@ pub fn largest_acceleration_near(p: &ClipPositions, centre: usize) -> (f64, usiz
     best
 }
 
+/// Where a composition's largest join acceleration is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JoinAcceleration {
+    /// m per frame².
+    pub accel: f64,
+    pub frame: usize,
+    pub joint: usize,
+    /// The join: the first output frame of the step into it.
+    pub join: usize,
+    /// That step's footprint.
+    pub footprint: usize,
+}
+
+/// The largest [`largest_acceleration_near`] over the joins of a
+/// composition (`positions` of its clip, `report` its report): the first
+/// frame of every step but one that starts the output (a path that begins
+/// in motion). `None` without a join (the first of equal ones otherwise).
+pub fn largest_join_acceleration(
+    positions: &ClipPositions,
+    report: &Report,
+) -> Option<JoinAcceleration> {
+    let mut best: Option<JoinAcceleration> = None;
+    for s in report.steps.iter().filter(|s| s.first_frame > 0) {
+        let (accel, frame, joint) = largest_acceleration_near(positions, s.first_frame);
+        if best.is_none_or(|b| accel > b.accel) {
+            best = Some(JoinAcceleration {
+                accel,
+                frame,
+                joint,
+                join: s.first_frame,
+                footprint: s.footprint,
+            });
+        }
+    }
+    best
+}
+
 /// The outcome of one held-out clip.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct HeldOut {
@@ -369,23 +406,19 @@ pub fn held_out(
         skating_real
     };
     let positions = ClipPositions::compute(&c.clip);
-    let mut join_accel: f64 = 0.0;
-    let mut join_where = String::new();
-    for s in &r.steps {
-        let j = s.first_frame;
-        if j == 0 {
-            continue; // the start of a path that begins in motion: no join
-        }
-        let (a, f, k) = largest_acceleration_near(&positions, j);
-        if a > join_accel {
-            join_accel = a;
-            join_where = format!(
-                "{} at frame {f} (join {j}, step to footprint {})",
-                c.clip.skeleton().joints()[k].name,
-                s.footprint
-            );
-        }
-    }
+    let (join_accel, join_where) = match largest_join_acceleration(&positions, r) {
+        Some(w) => (
+            w.accel,
+            format!(
+                "{} at frame {} (join {}, step to footprint {})",
+                c.clip.skeleton().joints()[w.joint].name,
+                w.frame,
+                w.join,
+                w.footprint
+            ),
+        ),
+        None => (0.0, String::new()),
+    };
     // The same measure on the real clip, around its own touch-downs.
     let real_positions = ClipPositions::compute(&real);
     let mut real_join_accel: f64 = 0.0;
@@ -465,15 +498,10 @@ fn real_accel_quantile(
     for rel in clips {
         let clip = read_metres(&mocap_dir.join(rel))?;
         let p = ClipPositions::compute(&clip);
-        let joints = clip.skeleton().joint_count().max(1);
-        let a = accelerations(&p, joints);
         if per_frame {
-            all.extend(
-                a.chunks(joints)
-                    .map(|frame| frame.iter().copied().fold(0.0, f64::max)),
-            );
+            all.extend(p.peak_accelerations());
         } else {
-            all.extend(a);
+            all.extend(accelerations(&p, clip.skeleton().joint_count()));
         }
     }
     Ok(percentile(&all, 0.99))

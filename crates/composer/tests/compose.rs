@@ -1541,13 +1541,8 @@ fn held_out(s: &Shared, clip: &str) -> (Composer, Vec<Footprint>) {
 /// The largest joint acceleration (m/frame²) within two frames of any join
 /// of a composition, as the held-out evaluation measures it.
 fn largest_join_acceleration(c: &Composition) -> f64 {
-    let p = ClipPositions::compute(&c.clip);
-    c.report
-        .steps
-        .iter()
-        .filter(|st| st.first_frame > 0)
-        .map(|st| composer::eval::largest_acceleration_near(&p, st.first_frame).0)
-        .fold(0.0, f64::max)
+    composer::eval::largest_join_acceleration(&ClipPositions::compute(&c.clip), &c.report)
+        .map_or(0.0, |w| w.accel)
 }
 
 /// Steps whose own capture is abrupt where steps are joined (`join_accel`

@@ -148,6 +148,15 @@ impl ClipPositions {
         }
         best
     }
+
+    /// [`ClipPositions::peak_acceleration`] of every frame that has both
+    /// neighbours (frames 1 to `frames − 2`), in order.
+    pub fn peak_accelerations(&self) -> Vec<f64> {
+        (1..self.frames().saturating_sub(1))
+            .filter_map(|f| self.peak_acceleration(f))
+            .map(|(a, _)| a)
+            .collect()
+    }
 }
 
 #[cfg(test)]
@@ -193,6 +202,7 @@ mod tests {
         assert_eq!(p.acceleration(1, 0), Some(0.0));
         assert_eq!(p.acceleration(2, 1), Some(2.0));
         assert_eq!(p.peak_acceleration(1), Some((2.0, 1)));
+        assert_eq!(p.peak_accelerations(), [2.0, 2.0]);
         for f in [0, 3, 4] {
             assert_eq!(p.acceleration(f, 1), None, "frame {f}");
             assert_eq!(p.peak_acceleration(f), None, "frame {f}");

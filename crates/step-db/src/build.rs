@@ -427,11 +427,7 @@ pub fn build_database_with(
         source.steps = spans.len();
         sources.push(source);
         let per_s2 = 1.0 / (k.frame_time * k.frame_time);
-        frame_peaks.extend(
-            (1..k.frames.saturating_sub(1))
-                .filter_map(|f| k.positions.peak_acceleration(f))
-                .map(|(a, _)| a * per_s2),
-        );
+        frame_peaks.extend(k.positions.peak_accelerations().iter().map(|a| a * per_s2));
         report.open_steps += spans.iter().filter(|s| s.p_start.is_none()).count();
         for (span, mspan) in spans.iter().zip(&mspans) {
             let label = manifest_label(entry.as_ref(), span);

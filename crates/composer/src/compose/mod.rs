@@ -523,35 +523,34 @@ pub const ROUGH_JOIN_RATIO: f64 = 1.2;
 /// needs a polygon of up to four examples).
 pub const MIN_SMOOTH_STEPS: usize = 4;
 
-/// The candidates of `candidates` whose steps are not rough at their joins:
-/// a step is left out when its `join_accel` is above `ratio` × `db`'s
-/// `frame_accel_p99`, unless its behaviour label would keep fewer than
-/// [`MIN_SMOOTH_STEPS`] candidates for its action foot (then that group
+/// True when `step` is rough at its joins: its `join_accel` is above
+/// `ratio` × `db`'s `frame_accel_p99` (never when the database has no p99).
+pub fn rough_at_joins(
+    step: &step_db::steps::StepRecord,
+    db: &step_db::db::StepDatabase,
+    ratio: f64,
+) -> bool {
+    let limit = ratio * db.frame_accel_p99;
+    limit > 0.0 && step.join_accel > limit
+}
+
+/// The candidates of `candidates` whose steps are not rough at their joins
+/// ([`rough_at_joins`]), unless their behaviour label would keep fewer than
+/// [`MIN_SMOOTH_STEPS`] candidates for their action foot (then that group
 /// keeps all of its own).
 pub fn smooth_join_candidates(
     candidates: &CandidateSet,
     db: &step_db::db::StepDatabase,
     ratio: f64,
 ) -> CandidateSet {
-    let limit = ratio * db.frame_accel_p99;
-    let rough = |st: &step_db::steps::StepRecord| limit > 0.0 && st.join_accel > limit;
-    let smooth = candidates.filtered(|st| !rough(st));
-    let left = smooth.counts();
-    let thin: Vec<(StepLabel, Side)> = candidates
-        .counts()
-        .into_iter()
-        .filter(|&(l, side, _)| {
-            left.iter()
-                .find(|&&(m, s, _)| (m, s) == (l, side))
-                .map_or(0, |&(_, _, n)| n)
-                < MIN_SMOOTH_STEPS
-        })
-        .map(|(l, side, _)| (l, side))
-        .collect();
-    if thin.is_empty() {
-        return smooth;
+    let rough = |st: &step_db::steps::StepRecord| rough_at_joins(st, db, ratio);
+    let mut smooth: std::collections::HashMap<(StepLabel, Side), usize> = Default::default();
+    for c in candidates.candidates().iter().filter(|c| !rough(&c.step)) {
+        *smooth.entry((c.step.label, c.step.action)).or_default() += 1;
     }
-    candidates.filtered(|st| !rough(st) || thin.contains(&(st.label, st.action)))
+    candidates.filtered(|st| {
+        !rough(st) || smooth.get(&(st.label, st.action)).copied().unwrap_or(0) < MIN_SMOOTH_STEPS
+    })
 }
 
 /// A database made ready for composing (built once, used by many jobs).
