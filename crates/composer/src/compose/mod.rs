@@ -23,7 +23,16 @@
 //!    its character; a running step is slowed but never played faster,
 //!    which would raise its touch-downs' accelerations by up to 1.56×;
 //!    jumps and leaps are never scaled: a ballistic flight has one
-//!    duration).
+//!    duration). The first two footprints are the initial stance (speed 0)
+//!    even when the path begins in motion, so such a path's first steps are
+//!    slowed as if starting from standing (40 of the 53 held-out clips that
+//!    begin in motion, 36 of them by the full 1.25×). Planning them at the
+//!    first step's speed instead was measured leave-one-clip-out and not
+//!    kept: skating ≤ the real clip's 58 → 56 of 63, joins ≤ 1.2× p99 59 →
+//!    57 of 59 (cmu 127_08 1.23×, bandai run 002 1.27×). Footprint `time`s
+//!    do not time the steps either: scaling each timed step to them (within
+//!    the same ranges) gave skating 57 and joins 57; within 0.5–2×, joins
+//!    48.
 //! 5. **Blending** (`blend`, Sections 3.2–3.3): each step's examples are
 //!    extracted and blended so the foot lands on its footprint; the clip is
 //!    placed in the world by its support footprint. Where blending the
