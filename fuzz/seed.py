@@ -68,9 +68,9 @@ put("compose", "walk.bin", walk)
 # Databases: headers with the right and wrong versions, RON headers, and the
 # start of the cached real database.
 for magic in (b"STEPWBN\0", b"STEPWDB\0"):
-    for version in (1, 2, 3, 4):
+    for version in (1, 2, 3, 4, 5):
         put("database", f"{magic[:7].decode().lower()}-v{version}", magic + struct.pack("<I", version) + b"\x00" * 16)
-put("database", "bundle.ron", '(kind: "stepwise database", format_version: 3, steps: (format_version: 3))')
+put("database", "bundle.ron", '(kind: "stepwise database", format_version: 4, steps: (format_version: 3))')
 put("database", "steps.ron", "(format_version: 3, set: \"x\", steps: [])")
 real = ROOT / "out/cache/cmu-deepmimic.stepdb"
 if real.is_file():

@@ -116,7 +116,9 @@ def main():
     subprocess.run(["cargo", "build", "--quiet", "-p", "composer", "--bin", "stepwise"], cwd=ROOT, check=True)
     exe = ROOT / "target/debug/stepwise"
     db = ROOT / "out/cache/cmu-deepmimic.stepdb"
-    if not db.is_file():
+    # A missing cache, or one an older stepwise wrote (another format
+    # version), is rebuilt: the cases need a database this binary reads.
+    if not db.is_file() or subprocess.run([exe, "db-info", db], cwd=ROOT, capture_output=True).returncode != 0:
         subprocess.run([exe, "build-db", "--out", db], cwd=ROOT, check=True, capture_output=True)
     real = db.read_bytes()
     rows = []

@@ -24,8 +24,8 @@ use transitions::TransitionGraphs;
 /// the patterns or transition graphs inside it (2: the patterns gained the
 /// hop gap and a new speed learning, `patterns::learn::PATTERNS_VERSION` 2;
 /// 3: step database format 3, each step's `join_accel` and the database's
-/// `frame_accel_p99`).
-pub const FORMAT_VERSION: u32 = 3;
+/// `frame_accel_p99`; 4: the patterns' walking reach, `PATTERNS_VERSION` 3).
+pub const FORMAT_VERSION: u32 = 4;
 const MAGIC: &[u8; 8] = b"STEPWBN\0";
 const KIND: &str = "stepwise database";
 

@@ -63,13 +63,13 @@ fn damaged_bytes_are_clear_errors() {
             "x: written by database bundle version 99",
         ),
         // A bundle of the current version (composer::database::FORMAT_VERSION
-        // = 3) with a damaged body; one of version 2 (before the steps'
-        // join accelerations) is refused with the rebuild message.
-        (b"STEPWBN\0\x03\0\0\0\xff\xff", false, "x: cannot decode"),
+        // = 4) with a damaged body; one of version 3 (before the patterns'
+        // walking reach) is refused with the rebuild message.
+        (b"STEPWBN\0\x04\0\0\0\xff\xff", false, "x: cannot decode"),
         (
-            b"STEPWBN\0\x02\0\0\0\xff\xff",
+            b"STEPWBN\0\x03\0\0\0\xff\xff",
             false,
-            "x: written by database bundle version 2",
+            "x: written by database bundle version 3",
         ),
         (
             b"STEPWDB\0\x02\0\0\0",
@@ -88,7 +88,7 @@ fn damaged_bytes_are_clear_errors() {
     ];
     assert_eq!(
         composer::database::FORMAT_VERSION,
-        3,
+        4,
         "update the cases above"
     );
     for &(bytes, ron, want) in cases {

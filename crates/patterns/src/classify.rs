@@ -35,11 +35,27 @@
 //!    only for the look-ahead, which has no speed to tell a short run from a
 //!    walk); the same look-ahead between running and jumping. Beyond every
 //!    limit the step is unreachable: a leap when the database has jumps,
-//!    else a run (no leap from a database without jumps);
+//!    else a run (no leap from a database without jumps). A step that
+//!    would be walked but lands farther from its support footprint than
+//!    any walking step of the database (`GlobalPatterns::walk_reach`: a
+//!    walk's double support spans no more than the legs) is running,
+//!    whatever its stride;
 //! 7. modifiers of walking and running: a height change of at least the
-//!    stair threshold makes a stair step; travel 60–120° from the foot's
+//!    stair threshold makes a walking step a stair step (a running step
+//!    keeps its label, and the composer adapts it to the height as it
+//!    adapts walks without stair data, instead of blending a stride that
+//!    no walking example reaches); travel 60–120° from the foot's
 //!    heading a side step (beyond 120°, walking backward); a heading change of
 //!    at least `turn_deg` a turn.
+//!
+//! The walking reach (6) and walking-only stair steps (7) are ours, not the
+//! paper's. Measured on 1,000 random paths (0–3 m strides, turns up to 30°
+//! a step, lateral spacing up to 0.25 m a side, height steps of 0.17 m),
+//! footprints composed more than 5 mm from their planted ankle: cmu-deepmimic
+//! 68 → 8 with both rules (reach alone 34, stairs alone 46), bandai-namco
+//! 41 → 0 (reach alone 42, stairs alone 0). The leave-one-clip-out
+//! recognition (345 of 359 steps) and the held-out compositions are
+//! unchanged.
 //!
 //! Everything is measured in the support footprint's frame, so recognition
 //! does not change when the whole sequence is moved, turned or mirrored.
@@ -437,7 +453,7 @@ impl BehaviourClassifier for PaperClassifier {
                 (Some(v), Some(split)) if speed_decides(i) => Some((v, split)),
                 _ => None,
             };
-            let (running, confidence, why) = if let Some((v, split)) = by_speed {
+            let (mut running, mut confidence, mut why) = if let Some((v, split)) = by_speed {
                 (
                     v > split,
                     0.85,
@@ -492,15 +508,30 @@ impl BehaviourClassifier for PaperClassifier {
                     Area::JumpOnly | Area::Beyond => (true, 0.0, format!("stride {d:.2} m")),
                 }
             };
+            // A footprint farther from its support than any walking step
+            // lands cannot be walked to, whatever the stride: both feet
+            // stand in a walk's double support.
+            let reach = plane_distance(sup, &f[i]);
+            if let Some(m) = patterns.global.walk_reach_max()
+                && !running
+                && sup.foot != f[i].foot
+                && reach > m + crate::learn::LIMIT_TOLERANCE_M
+            {
+                running = true;
+                confidence = 0.8;
+                why.push_str(&format!(
+                    "; it lands {reach:.2} m from the support footprint, farther than any walking step ({m:.2} m): running"
+                ));
+            }
             // Modifiers.
             let h = f[i].position[1] - f[start].position[1];
             let travel = local(&f[i], &f[start]) * -1.0;
             let travel_deg = travel.x.atan2(travel.z).to_degrees().abs();
             let turn = wrap(f[i].heading_deg - f[start].heading_deg);
             let (lo, hi) = patterns.side_step_deg;
-            let label = if h >= patterns.height.stair_threshold {
+            let label = if !running && h >= patterns.height.stair_threshold {
                 StepLabel::StairUp
-            } else if -h >= patterns.height.stair_threshold {
+            } else if !running && -h >= patterns.height.stair_threshold {
                 StepLabel::StairDown
             } else if d > 0.05 && travel_deg >= lo && travel_deg <= hi {
                 StepLabel::SideStep
@@ -517,7 +548,6 @@ impl BehaviourClassifier for PaperClassifier {
             } else {
                 StepLabel::Walk
             };
-            let mut why = why;
             match label {
                 StepLabel::StairUp | StepLabel::StairDown => {
                     why.push_str(&format!("; height change {h:+.2} m"))

@@ -11,7 +11,13 @@
 //!   percentile: `A_walk ∩ A_run = [run.p05, walk.max]`,
 //!   `A_run ∩ A_jump = [jump.p05, run.max]` (kept when non-empty). The
 //!   longest example of all is the limit of what the database can reach
-//!   (correction, Section 6.1).
+//!   (correction, Section 6.1). Beside the strides, the walking family's
+//!   *reach*: how far from its support footprint a walking step lands. A
+//!   footprint can be a walking stride away from its foot's last one and
+//!   still land farther from the other foot than legs in double support
+//!   span (a support footprint far out to the side, or behind); the paper's
+//!   stride rule alone calls that a walk, which no walking example can
+//!   blend.
 //! - **Speed patterns**: the same steps' speed (stride over the time between
 //!   the two touch-downs of the action foot) and the speed that best splits
 //!   walking from running examples (candidate splits between distinct
@@ -52,7 +58,7 @@ use step_db::db::StepDatabase;
 use step_db::steps::{Feet, StepLabel, StepRecord};
 
 /// Version of the stored patterns; bump when the fields change.
-pub const PATTERNS_VERSION: u32 = 2;
+pub const PATTERNS_VERSION: u32 = 3;
 
 /// Upper limit of a step's height change when the database has no stair
 /// steps: 0.30 m, above the 0.18–0.20 m maximum riser of building codes and
@@ -146,6 +152,12 @@ pub struct GlobalPatterns {
     pub walk_run_overlap: Option<(f64, f64)>,
     /// `A_run ∩ A_jump`, when the ranges overlap.
     pub run_jump_overlap: Option<(f64, f64)>,
+    /// The walking family's *reach*: the plane distance from the support
+    /// footprint to where the action foot lands (`StepRecord::p_end`, in
+    /// the support frame) over its steps. Both feet stand during a walking
+    /// step's double support, so no walk lands farther from its support
+    /// than the legs span, whatever its stride.
+    pub walk_reach: Option<DistanceRange>,
 }
 
 /// Where a stride falls among the global patterns.
@@ -184,6 +196,12 @@ impl GlobalPatterns {
             .flatten()
             .map(|r| r.max)
             .fold(0.0, f64::max)
+    }
+
+    /// The farthest a walking step of the database lands from its support
+    /// footprint (`None` without walking examples).
+    pub fn walk_reach_max(&self) -> Option<f64> {
+        self.walk_reach.as_ref().map(|r| r.max)
     }
 
     /// True when the database has travelling jumps.
@@ -456,7 +474,15 @@ impl Patterns {
                 .filter(|&d| d > walk_p95)
                 .collect(),
         );
+        let walk_reach = DistanceRange::from(
+            steps
+                .iter()
+                .filter(|s| Family::of(s.label) == Some(Family::Walk))
+                .map(|s| s.p_end.position.x.hypot(s.p_end.position.z))
+                .collect(),
+        );
         let global = GlobalPatterns {
+            walk_reach,
             walk_run_overlap: overlap(&walk, &run),
             run_jump_overlap: run_jump_overlap(&run, &jump),
             walk,
@@ -648,6 +674,13 @@ impl Patterns {
             "  A_run ∩ A_jump            {}",
             show(self.global.run_jump_overlap)
         );
+        if let Some(r) = &self.global.walk_reach {
+            let _ = writeln!(
+                o,
+                "  walk reach                support → landing at most {:.2} m (5–95%: {:.2}–{:.2}, {} examples)",
+                r.max, r.p05, r.p95, r.count
+            );
+        }
         if let Some(t) = self.speed.walk_run_split {
             let _ = writeln!(
                 o,

@@ -60,13 +60,14 @@
 //!    hop examples become small two-feet jumps, not running one-foot jumps
 //!    that land 1.2–2.0 m off.
 //! 6. **Stairs.** When the database has no step of the stair behaviour a
-//!    step asks for, or a walking or running step changes height by the
-//!    database's stair threshold or more (0.10 m on the shared data), a
-//!    walking step is adapted: the pelvis rises (or sinks) by the height
-//!    change during the swing, reaching it at 70 % of the swing (smoothstep),
-//!    which lifts the swinging foot over the step edge with it; the plants
-//!    and the legs are then fitted by the footskate stage. The report marks
-//!    such steps `adapted`.
+//!    step asks for (it is blended as a walking step), or a walking or
+//!    running step changes height by the database's stair threshold or more
+//!    (0.10 m on the shared data; recognition makes only walking steps stair
+//!    steps), the step is adapted: the pelvis rises (or sinks) by the height
+//!    change during the swing, reaching it at 70 % of the swing
+//!    (smoothstep), which lifts the swinging foot over the step edge with
+//!    it; the plants and the legs are then fitted by the footskate stage.
+//!    The report marks such steps `adapted`.
 //! 7. **Stitching** ([`stitch`](mod@stitch)): the standing pose from the data
 //!    ([`standing`]) placed on the first two footprints, the steps, and the
 //!    standing pose on the last footprint of each foot, joined by

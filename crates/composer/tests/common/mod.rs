@@ -125,14 +125,18 @@ pub fn check_in_threejs(bvh: &Path) -> Option<serde_json::Value> {
 }
 
 /// A path (found by composing random ones) whose feet cannot all be
-/// placed: a 1.7 m hop from standing, a short run, then a 2.65 m stride up
-/// a 0.17 m step (an adapted walk cannot stride that far) — no stride
-/// beyond the database's longest step (3.32 m), so strict mode's
-/// correction lets it through.
+/// placed: from standing, a walking turn, then a 2.1 m running stride that
+/// lands 1.8 m from its support footprint, farther than any running step of
+/// the database lands (1.53 m): the blend lands 0.9 m off and the left foot
+/// on footprint 3 cannot stay where it is. No stride is beyond the
+/// database's longest step (3.32 m), so strict mode's correction lets it
+/// through. (The previous such path, a 2.65 m stride up a 0.17 m step, is
+/// now a running step adapted to the height, and placed.)
 pub const UNPLACED: &str = r#"{"footprints": [
-  {"foot": "left", "position": [-0.39658100510016164, 0.0, 2.7203624626958307], "heading_deg": -109.23273581587344},
-  {"foot": "right", "position": [-0.3306997730270867, 0.0, 2.531524798919418], "heading_deg": -109.23273581587344},
-  {"foot": "right", "position": [-1.4696242938560824, 0.0, 1.2266472933900334], "heading_deg": -124.39045455996681},
-  {"foot": "left", "position": [-1.8504804597794238, 0.0, 1.4242780770971446], "heading_deg": -100.45848474366571},
-  {"foot": "right", "position": [-3.566397862255489, 0.17, -0.3883051143666766], "heading_deg": -146.90895610803145}
+  {"foot": "right", "position": [-3.5367741989694643, 0.0, 1.6401893597393056], "heading_deg": -23.136258520691698},
+  {"foot": "left", "position": [-3.416902630360692, 0.0, 2.0829082767242113], "heading_deg": -56.160880999164576},
+  {"foot": "right", "position": [-3.8463543429048204, 0.0, 2.1261502027857935], "heading_deg": -45.47016747685564},
+  {"foot": "left", "position": [-3.8443567093093636, 0.0, 2.4633664947688443], "heading_deg": -15.060906406134173},
+  {"foot": "right", "position": [-4.976034780362529, 0.0, 3.8920995698163203], "heading_deg": -22.579909439318627},
+  {"foot": "left", "position": [-4.890907093026613, 0.0, 4.271045418756316], "heading_deg": -16.971238838875934}
 ]}"#;
