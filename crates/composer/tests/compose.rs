@@ -614,7 +614,7 @@ fn a_footprint_its_foot_cannot_reach_is_noted_or_refused() {
         .filter(|x| x.max_placement_error_m.is_some_and(|d| d > tol))
         .map(|x| x.index)
         .collect();
-    assert!(unplaced.contains(&3), "{unplaced:?}");
+    assert!(unplaced.contains(&0), "{unplaced:?}");
     for i in &unplaced {
         let tag = format!("footprint {i} ");
         assert!(
@@ -776,7 +776,7 @@ fn compose_command_refuses_bad_input_and_writes_nothing() {
             extra: &["--strict"],
             out: "out.bvh",
             mentions: &[
-                "footprint 3 (left foot) cannot be reached",
+                "footprint 0 (left foot) cannot be reached",
                 "tolerance 1.0 cm",
             ],
             names_out: false,

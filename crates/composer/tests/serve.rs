@@ -313,14 +313,14 @@ fn a_footprint_the_foot_cannot_reach_is_a_note_or_a_strict_error() {
     assert!(
         notes.as_array().unwrap().iter().any(|n| n
             .as_str()
-            .is_some_and(|n| n.starts_with("footprint 3 (left foot) cannot be reached"))),
+            .is_some_and(|n| n.starts_with("footprint 0 (left foot) cannot be reached"))),
         "{notes}"
     );
     body["options"] = json!({"strict": true});
     assert_error(
         &post(addr, "/api/compose", &body),
         422,
-        Some(3),
+        Some(0),
         "strict, unreached",
     );
 }

@@ -24,7 +24,11 @@
 //!    next footprint stands beside `f_i`. Both and both: a two-feet jump at
 //!    any distance; one of them with a stride beyond walking: the one-foot
 //!    jump patterns; the second foot of a two-feet landing (side by side, or
-//!    touched down together) gets its jump's label;
+//!    touched down together) gets its jump's label (a landing has two feet:
+//!    the footprint after the second is never a third); a step that lands
+//!    farther from its support footprint than any running step of the
+//!    database (`GlobalPatterns::run_reach`) is a leap, when the database
+//!    has jumps;
 //! 6. the global patterns: the stride's area. In `A_walk ∩ A_run` the step is
 //!    a long walking step if the next `lookahead` steps all stay in the
 //!    overlap (or below), and running if any of them is in the running-only
@@ -48,14 +52,18 @@
 //!    heading a side step (beyond 120°, walking backward); a heading change of
 //!    at least `turn_deg` a turn.
 //!
-//! The walking reach (6) and walking-only stair steps (7) are ours, not the
-//! paper's. Measured on 1,000 random paths (0–3 m strides, turns up to 30°
-//! a step, lateral spacing up to 0.25 m a side, height steps of 0.17 m),
-//! footprints composed more than 5 mm from their planted ankle: cmu-deepmimic
-//! 68 → 8 with both rules (reach alone 34, stairs alone 46), bandai-namco
-//! 41 → 0 (reach alone 42, stairs alone 0). The leave-one-clip-out
-//! recognition (345 of 359 steps) and the held-out compositions are
-//! unchanged.
+//! The reaches (5, 6), walking-only stair steps (7) and the two-feet rule of
+//! 5 are ours, not the paper's. Measured on 1,000 random paths (0–3 m
+//! strides, turns up to 30° a step, lateral spacing up to 0.25 m a side,
+//! height steps of 0.17 m), footprints composed more than 5 mm from their
+//! planted ankle: cmu-deepmimic 68 → 8 with the walking reach and
+//! walking-only stairs (reach alone 34, stairs alone 46), → 4 with the
+//! running reach, → 1 (7.3 mm; the worst was 498 mm) with two-feet landings
+//! of two feet; bandai-namco (no jumps) 41 → 0 with the first two (reach
+//! alone 42, stairs alone 0). Leave-one-clip-out recognition went from 345
+//! to 346 of 359 steps and jump feet from 41 to 42 of 42 (cmu 49_04's leap,
+//! a run before); in the held-out compositions only 49_04 changed (skating
+//! 0.325 → 0.208, the real clip's 0.344).
 //!
 //! Everything is measured in the support footprint's frame, so recognition
 //! does not change when the whole sequence is moved, turned or mirrored.
@@ -220,6 +228,9 @@ impl BehaviourClassifier for PaperClassifier {
         patterns: &Patterns,
     ) -> Result<Vec<Classification>, ClassifyError> {
         let mut out: Vec<Classification> = Vec::with_capacity(f.len());
+        // Footprints that are the second foot of a two-feet landing: a
+        // landing has two feet, so the next footprint is not a third.
+        let mut partner = vec![false; f.len()];
         let n = f.len();
         // Areas of every step, for the look-ahead (linear overall: each step
         // looks at a bounded number of following ones).
@@ -354,6 +365,7 @@ impl BehaviourClassifier for PaperClassifier {
             // Second foot of a two-feet landing: the previous step landed
             // with both feet and this footprint is its partner.
             if let Some(prev) = out.last()
+                && !partner[i - 1]
                 && prev.landing == Some(Feet::Both)
                 && prev.label.is_jump()
                 && (Self::beside(patterns, &f[i], &f[i - 1])
@@ -370,6 +382,7 @@ impl BehaviourClassifier for PaperClassifier {
                 );
                 r.takeoff = prev.takeoff;
                 r.landing = prev.landing;
+                partner[i] = true;
                 out.push(r);
                 continue;
             }
@@ -394,6 +407,17 @@ impl BehaviourClassifier for PaperClassifier {
             // limit is an unreachable run (the correction shortens it).
             let jumpish =
                 patterns.global.has_jumps() && matches!(area, Area::JumpOnly | Area::Beyond);
+            // How far from its support footprint the foot lands: beyond
+            // every running step's landing only a leap's flight carries the
+            // body (with jump examples), beyond every walking step's at
+            // least a run's.
+            let reach = plane_distance(sup, &f[i]);
+            let past_reach = |m: Option<f64>| {
+                sup.foot != f[i].foot
+                    && m.is_some_and(|m| reach > m + crate::learn::LIMIT_TOLERANCE_M)
+            };
+            let past_run_reach =
+                patterns.global.has_jumps() && past_reach(patterns.global.run_reach_max());
             let side = |s: Side| Feet::One(s);
             let jump = match (takeoff_both, landing_both) {
                 _ if missing_other => None,
@@ -419,14 +443,21 @@ impl BehaviourClassifier for PaperClassifier {
                         "both feet side by side at take-off, one-foot landing, stride {d:.2} m"
                     ),
                 )),
-                (false, false) if jumpish => Some((
+                (false, false) if jumpish || past_run_reach => Some((
                     StepLabel::Leap,
                     side(sup.foot),
                     side(f[i].foot),
-                    format!(
-                        "stride {d:.2} m beyond the running limit {:.2} m",
-                        patterns.global.run_max()
-                    ),
+                    if jumpish {
+                        format!(
+                            "stride {d:.2} m beyond the running limit {:.2} m",
+                            patterns.global.run_max()
+                        )
+                    } else {
+                        format!(
+                            "stride {d:.2} m, landing {reach:.2} m from the support footprint, farther than any running step ({:.2} m)",
+                            patterns.global.run_reach_max().unwrap_or(0.0)
+                        )
+                    },
                 )),
                 _ => None,
             };
@@ -511,11 +542,9 @@ impl BehaviourClassifier for PaperClassifier {
             // A footprint farther from its support than any walking step
             // lands cannot be walked to, whatever the stride: both feet
             // stand in a walk's double support.
-            let reach = plane_distance(sup, &f[i]);
             if let Some(m) = patterns.global.walk_reach_max()
                 && !running
-                && sup.foot != f[i].foot
-                && reach > m + crate::learn::LIMIT_TOLERANCE_M
+                && past_reach(Some(m))
             {
                 running = true;
                 confidence = 0.8;

@@ -11,13 +11,13 @@
 //!   percentile: `A_walk ∩ A_run = [run.p05, walk.max]`,
 //!   `A_run ∩ A_jump = [jump.p05, run.max]` (kept when non-empty). The
 //!   longest example of all is the limit of what the database can reach
-//!   (correction, Section 6.1). Beside the strides, the walking family's
-//!   *reach*: how far from its support footprint a walking step lands. A
+//!   (correction, Section 6.1). Beside the strides, the walking and running
+//!   families' *reach*: how far from its support footprint a step lands. A
 //!   footprint can be a walking stride away from its foot's last one and
 //!   still land farther from the other foot than legs in double support
 //!   span (a support footprint far out to the side, or behind); the paper's
 //!   stride rule alone calls that a walk, which no walking example can
-//!   blend.
+//!   blend. Likewise a running step lands only so far from its support.
 //! - **Speed patterns**: the same steps' speed (stride over the time between
 //!   the two touch-downs of the action foot) and the speed that best splits
 //!   walking from running examples (candidate splits between distinct
@@ -158,6 +158,9 @@ pub struct GlobalPatterns {
     /// step's double support, so no walk lands farther from its support
     /// than the legs span, whatever its stride.
     pub walk_reach: Option<DistanceRange>,
+    /// The same for the running family: a running step's flight carries the
+    /// body only so far past its support footprint.
+    pub run_reach: Option<DistanceRange>,
 }
 
 /// Where a stride falls among the global patterns.
@@ -202,6 +205,12 @@ impl GlobalPatterns {
     /// footprint (`None` without walking examples).
     pub fn walk_reach_max(&self) -> Option<f64> {
         self.walk_reach.as_ref().map(|r| r.max)
+    }
+
+    /// The farthest a running step of the database lands from its support
+    /// footprint (`None` without running examples).
+    pub fn run_reach_max(&self) -> Option<f64> {
+        self.run_reach.as_ref().map(|r| r.max)
     }
 
     /// True when the database has travelling jumps.
@@ -474,15 +483,18 @@ impl Patterns {
                 .filter(|&d| d > walk_p95)
                 .collect(),
         );
-        let walk_reach = DistanceRange::from(
-            steps
-                .iter()
-                .filter(|s| Family::of(s.label) == Some(Family::Walk))
-                .map(|s| s.p_end.position.x.hypot(s.p_end.position.z))
-                .collect(),
-        );
+        let reach = |f: Family| {
+            DistanceRange::from(
+                steps
+                    .iter()
+                    .filter(|s| Family::of(s.label) == Some(f))
+                    .map(|s| s.p_end.position.x.hypot(s.p_end.position.z))
+                    .collect(),
+            )
+        };
         let global = GlobalPatterns {
-            walk_reach,
+            walk_reach: reach(Family::Walk),
+            run_reach: reach(Family::Run),
             walk_run_overlap: overlap(&walk, &run),
             run_jump_overlap: run_jump_overlap(&run, &jump),
             walk,
@@ -674,12 +686,17 @@ impl Patterns {
             "  A_run ∩ A_jump            {}",
             show(self.global.run_jump_overlap)
         );
-        if let Some(r) = &self.global.walk_reach {
-            let _ = writeln!(
-                o,
-                "  walk reach                support → landing at most {:.2} m (5–95%: {:.2}–{:.2}, {} examples)",
-                r.max, r.p05, r.p95, r.count
-            );
+        for (name, r) in [
+            ("walk reach", &self.global.walk_reach),
+            ("run reach", &self.global.run_reach),
+        ] {
+            if let Some(r) = r {
+                let _ = writeln!(
+                    o,
+                    "  {name:<25} support → landing at most {:.2} m (5–95%: {:.2}–{:.2}, {} examples)",
+                    r.max, r.p05, r.p95, r.count
+                );
+            }
         }
         if let Some(t) = self.speed.walk_run_split {
             let _ = writeln!(

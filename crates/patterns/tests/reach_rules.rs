@@ -1,8 +1,12 @@
-//! The walking reach (`GlobalPatterns::walk_reach`), with the patterns of
-//! cmu-deepmimic: it is the farthest any walking step of the database lands
-//! from its support footprint, and a footprint farther than that from its
-//! support is not walked to, whatever its stride; such a step with a height
-//! change is a running step that changes height, not a stair step.
+//! The walking and running reaches (`GlobalPatterns::walk_reach`,
+//! `run_reach`), with the patterns of cmu-deepmimic: the farthest any
+//! walking (running) step of the database lands from its support footprint.
+//! A footprint farther than the walking reach from its support is not
+//! walked to, whatever its stride, and such a step with a height change is
+//! a running step that changes height, not a stair step; one farther than
+//! the running reach is a leap when the database has jumps. And a two-feet
+//! landing has two feet: the footprint after its second foot is not a
+//! third.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)] // test code
 
@@ -36,17 +40,20 @@ fn layout(stride: f64, lateral: f64, y: f64) -> Vec<Footprint> {
 }
 
 #[test]
-fn the_walking_reach_is_the_farthest_walking_landing_of_the_database() {
+fn the_reaches_are_the_farthest_landings_of_the_database() {
     let db = &common::data().dbs["cmu-deepmimic"];
-    let farthest = db
-        .steps
-        .iter()
-        .filter(|s| Family::of(s.label) == Some(Family::Walk))
-        .map(|s| s.p_end.position.x.hypot(s.p_end.position.z))
-        .fold(0.0, f64::max);
-    let reach = patterns().global.walk_reach.as_ref().unwrap();
-    assert_eq!(reach.max, farthest);
-    assert_eq!(patterns().global.walk_reach_max(), Some(farthest));
+    let farthest = |family: Family| {
+        db.steps
+            .iter()
+            .filter(|s| Family::of(s.label) == Some(family))
+            .map(|s| s.p_end.position.x.hypot(s.p_end.position.z))
+            .fold(0.0, f64::max)
+    };
+    let g = &patterns().global;
+    assert_eq!(g.walk_reach_max(), Some(farthest(Family::Walk)));
+    assert_eq!(g.run_reach_max(), Some(farthest(Family::Run)));
+    assert!(g.walk_reach_max() < g.run_reach_max());
+    let reach = g.walk_reach.as_ref().unwrap();
     // Shorter than the longest walking stride: the two measures differ.
     assert!(
         reach.max < patterns().global.walk_max(),
@@ -101,4 +108,70 @@ fn a_height_change_on_a_step_that_is_run_is_no_stair_step() {
     let run_stride = p.global.walk_max() + 0.1;
     let c = classify(&layout(run_stride, 0.1, up));
     assert_eq!(Family::of(c[3].label), Some(Family::Run), "{:?}", c[3]);
+}
+
+#[test]
+fn a_step_beyond_the_running_reach_is_a_leap_when_the_data_has_jumps() {
+    let p = patterns();
+    let run_reach = p.global.run_reach_max().unwrap();
+    // A stride in A_walk ∩ A_run, then a step in the running-only area so
+    // the look-ahead makes it a run.
+    let stride = p.global.walk_max() - 0.05;
+    let run = |lateral: f64| {
+        let mut f = layout(stride, lateral, 0.0);
+        f.push(fp(
+            Side::Right,
+            -0.1 - lateral,
+            0.0,
+            0.5 * stride + p.global.walk_max() + 0.2,
+            0.0,
+        ));
+        f
+    };
+    let c = classify(&run(0.1));
+    assert_eq!(Family::of(c[3].label), Some(Family::Run), "{:?}", c[3]);
+    // The support footprint so far to the side that the foot lands beyond
+    // every running step's landing: a leap.
+    let lateral = run_reach;
+    let f = run(lateral);
+    assert!((f[3].position() - f[2].position()).length() > run_reach);
+    let c = classify(&f);
+    assert_eq!(c[3].label, StepLabel::Leap, "{:?}", c[3]);
+    assert!(
+        c[3].reason.contains("farther than any running step"),
+        "{}",
+        c[3].reason
+    );
+    // bandai-namco has no jumps: there it stays a run.
+    let bandai = &common::data().patterns["bandai-namco"];
+    assert!(!bandai.global.has_jumps());
+    let far = bandai.global.run_reach_max().unwrap() + 0.3;
+    let f = vec![
+        fp(Side::Left, 0.1, 0.0, 0.0, 0.0),
+        fp(Side::Right, -0.1, 0.0, 0.0, 0.0),
+        fp(Side::Right, -0.1 - far, 0.0, 0.6, 0.0),
+        fp(Side::Left, 0.1, 0.0, 1.2, 0.0),
+    ];
+    let c = PaperClassifier::default().classify(&f, bandai).unwrap();
+    assert_eq!(Family::of(c[3].label), Some(Family::Run), "{:?}", c[3]);
+}
+
+#[test]
+fn a_two_feet_landing_has_two_feet() {
+    // Standing side by side, both feet jump 0.8 m ahead and land side by
+    // side, then the left foot shuffles 3 cm, beside the right again.
+    let f = vec![
+        fp(Side::Left, 0.1, 0.0, 0.0, 0.0),
+        fp(Side::Right, -0.1, 0.0, 0.0, 0.0),
+        fp(Side::Left, 0.1, 0.0, 0.8, 0.0),
+        fp(Side::Right, -0.1, 0.0, 0.8, 0.0),
+        fp(Side::Left, 0.1, 0.0, 0.83, 0.0),
+    ];
+    let c = classify(&f);
+    assert_eq!(c[2].label, StepLabel::JumpTwoFeet, "{:?}", c[2]);
+    assert_eq!(c[3].label, StepLabel::JumpTwoFeet, "{:?}", c[3]);
+    assert!(c[3].reason.starts_with("second foot"), "{}", c[3].reason);
+    // Not a third foot of that landing.
+    assert!(!c[4].reason.starts_with("second foot"), "{:?}", c[4]);
+    assert_eq!(c[4].label, StepLabel::Walk, "{:?}", c[4]);
 }

@@ -135,7 +135,8 @@ fn leave_one_clip_out_recognition() {
     }
     assert!(total > 300, "only {total} steps compared");
     // The targets are 95 % (walk / run / jump) and 90 % (jump feet);
-    // measured today: 345/359 = 96.1 % and 41/42 = 97.6 % (before the timed
+    // measured today: 346/359 = 96.4 % and 42/42 = 100 % (345 and 41 before
+    // the running reach made cmu 49_04's leap a leap; before the timed
     // two-feet landing, hop-gap and speed rules: 92.5 % and 85.7 %). These
     // floors, slightly below, guard what the rules reach now (and stay above
     // the targets), so a change that makes recognition worse fails here.

@@ -125,18 +125,14 @@ pub fn check_in_threejs(bvh: &Path) -> Option<serde_json::Value> {
 }
 
 /// A path (found by composing random ones) whose feet cannot all be
-/// placed: from standing, a walking turn, then a 2.1 m running stride that
-/// lands 1.8 m from its support footprint, farther than any running step of
-/// the database lands (1.53 m): the blend lands 0.9 m off and the left foot
-/// on footprint 3 cannot stay where it is. No stride is beyond the
-/// database's longest step (3.32 m), so strict mode's correction lets it
-/// through. (The previous such path, a 2.65 m stride up a 0.17 m step, is
-/// now a running step adapted to the height, and placed.)
+/// placed: it begins mid-stride with the feet 1.98 m apart, farther than
+/// legs span, so the left foot cannot stand on footprint 0 while the right
+/// stands on footprint 1 (no stride is beyond the database's longest step,
+/// so strict mode's correction lets it through). Earlier paths here, a
+/// 2.65 m stride up a 0.17 m step and a running stride landing 1.8 m from
+/// its support, are now recognised as a run and a leap, and placed.
 pub const UNPLACED: &str = r#"{"footprints": [
-  {"foot": "right", "position": [-3.5367741989694643, 0.0, 1.6401893597393056], "heading_deg": -23.136258520691698},
-  {"foot": "left", "position": [-3.416902630360692, 0.0, 2.0829082767242113], "heading_deg": -56.160880999164576},
-  {"foot": "right", "position": [-3.8463543429048204, 0.0, 2.1261502027857935], "heading_deg": -45.47016747685564},
-  {"foot": "left", "position": [-3.8443567093093636, 0.0, 2.4633664947688443], "heading_deg": -15.060906406134173},
-  {"foot": "right", "position": [-4.976034780362529, 0.0, 3.8920995698163203], "heading_deg": -22.579909439318627},
-  {"foot": "left", "position": [-4.890907093026613, 0.0, 4.271045418756316], "heading_deg": -16.971238838875934}
+  {"foot": "left", "position": [-4.240531054672407, 0.0, 6.405124857207497], "heading_deg": 3.6421924569219364},
+  {"foot": "right", "position": [-4.26693295938229, 0.0, 8.384978594383176], "heading_deg": 10.182840540656908},
+  {"foot": "left", "position": [-3.8825750284730183, 0.0, 8.341616631701156], "heading_deg": 6.436700368743086}
 ]}"#;
