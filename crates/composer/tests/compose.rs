@@ -578,6 +578,49 @@ fn compose_command_writes_the_animation_and_the_report() {
     );
 }
 
+/// After a two-feet landing, a hop on one foot (from examples that hold the
+/// free foot up) still puts the other foot down on its footprint: it stands
+/// there for `landing_stance_s` from the join. A path found by composing
+/// random ones: a hop, a one-foot jump landing on both feet (3 and 4), a
+/// hop on the right foot down a 0.17 m step. Without the hold footprint 3
+/// was never stood on.
+#[test]
+fn the_other_foot_of_a_two_feet_landing_stands_before_a_hop() {
+    let Some(s) = shared() else { return };
+    let f = step_db::footprint::FootprintFile::parse(
+        r#"{"footprints": [
+  {"foot": "left", "position": [4.164970885258766, 0.0, 3.7683545829948764], "heading_deg": -68.54834693814853},
+  {"foot": "right", "position": [4.091827685726036, 0.0, 3.5822092839349344], "heading_deg": -68.54834693814853},
+  {"foot": "right", "position": [4.072410922946071, 0.0, 3.62570914848152], "heading_deg": -68.10707439511576},
+  {"foot": "left", "position": [2.5357393381920503, 0.0, 3.315568816170731], "heading_deg": -123.85026050846167},
+  {"foot": "right", "position": [2.3828231601781704, 0.0, 3.038363155664214], "heading_deg": -79.74720428687009},
+  {"foot": "right", "position": [1.284961358978735, -0.17, 2.5744640895824973], "heading_deg": -113.65167007856303}
+]}"#,
+        step_db::footprint::Encoding::Json,
+        "landing-then-hop.json",
+    )
+    .unwrap()
+    .footprints;
+    let c = compose(&f, &s.composer);
+    let labels: Vec<&str> = c
+        .report
+        .footprints
+        .iter()
+        .map(|x| x.behaviour.as_str())
+        .collect();
+    assert_eq!(
+        labels[3..],
+        ["jump-two-feet", "jump-two-feet", "hop"],
+        "{labels:?}"
+    );
+    let left = &c.report.footprints[3];
+    let [a, b] = left.planted_frames.expect("footprint 3 is stood on");
+    let hold = (ComposeOptions::default().landing_stance_s / c.report.frame_time).round() as usize;
+    assert!(b - a < hold, "{a}..={b}");
+    assert!(left.max_placement_error_m.unwrap() <= 0.001, "{left:?}");
+    assert!(c.report.notes.is_empty(), "{:?}", c.report.notes);
+}
+
 /// A bad input for `stepwise compose`: what the file says, what the error
 /// must name.
 struct Bad {

@@ -322,7 +322,16 @@ pub struct ComposeOptions {
     /// first run after the standing start is not included: measured with
     /// it, 127_03 (standing → run) had its join 1.04 → 0.98× but a knee
     /// that straightened in one frame at its first plant's end (187
-    /// mm/frame², 135 without).
+    /// mm/frame², 135 without). The same length holds the other foot of a
+    /// two-feet landing on its footprint when the next step's blend never
+    /// puts it down (a hop on one foot, whose examples hold the free foot
+    /// up): on 1,000 random cmu-deepmimic paths with hops and two-feet
+    /// landings, footprints never stood on went from 7 to 0, the held-out
+    /// table is unchanged, and in the test path
+    /// (`the_other_foot_of_a_two_feet_landing_stands_before_a_hop`) the
+    /// foot's release is its largest acceleration there, 108 mm/frame²
+    /// (1.06× the set's p99; 45 without the hold, which left the footprint
+    /// unstood).
     pub landing_stance_s: f64,
     /// Height change (m) from which a non-stair step is adapted (`None`:
     /// the stair threshold of the database's patterns, 0.10 m on the
@@ -1260,9 +1269,37 @@ impl ComposeJob<'_> {
                     .is_some_and(|fr| beyond_reach(other, fr, o)),
                 _ => false,
             };
+            // After a two-feet landing the other foot has just come down on
+            // its footprint. A step whose blend never puts it down (a hop on
+            // the other foot: hop examples hold the free foot up) would
+            // leave that footprint unstood, so it stands there for
+            // `landing_stance_s` from the join.
+            let never_down =
+                !(0..step.touchdown.min(frames)).any(|fr| step.contact[fr][side_index(other)]);
+            let landed_other = i.checked_sub(1).filter(|_| never_down).and_then(|j| {
+                let p = &steps[j];
+                p.also?;
+                [Some(p.end), p.also]
+                    .into_iter()
+                    .flatten()
+                    .find(|&k| f[k].foot == other)
+                    .map(|k| (k, p.action))
+            });
+            let hold_until = landed_other.map_or(0, |(_, lands)| {
+                let join = (0..step.touchdown.min(frames))
+                    .find(|&fr| step.contact[fr][side_index(lands)])
+                    .unwrap_or(0);
+                join + (self.options.landing_stance_s / step.clip.frame_time()).round() as usize
+            });
             let planted = (0..frames)
                 .map(|fr| {
                     let mut row = [None, None];
+                    if let Some((k, _)) = landed_other
+                        && fr < hold_until
+                        && !step.contact[fr][side_index(other)]
+                    {
+                        row[side_index(other)] = Some(k);
+                    }
                     if step.contact[fr][side_index(s.action)] {
                         row[side_index(s.action)] = if fr < step.liftoff {
                             on_start.then_some(s.start)
