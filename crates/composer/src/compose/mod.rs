@@ -53,7 +53,9 @@
 //!    from running examples, which start in the flight), is a last resort:
 //!    the other candidate sets and the behaviour's substitutes are tried
 //!    first (random cmu-deepmimic paths with 0–3 m strides: footprints
-//!    never stood on fell from 125 to 7 in 1,000 paths). A behaviour
+//!    never stood on fell from 125 to 7 in 1,000 paths; the last 7, the
+//!    other foot of a two-feet landing before a hop, stand since the
+//!    landing hold of `ComposeOptions::landing_stance_s`). A behaviour
 //!    without examples is blended from the first of its substitutes that
 //!    lands within 0.3 m of the footprint, else from the one that lands
 //!    closest (`ComposeOptions::substitute_miss_m`): hops in place without
