@@ -55,8 +55,8 @@
 //! The reaches (5, 6), walking-only stair steps (7) and the two-feet rule of
 //! 5 are ours, not the paper's. Measured on 1,000 random paths (0–3 m
 //! strides, turns up to 30° a step, lateral spacing up to 0.25 m a side,
-//! height steps of 0.17 m), footprints composed more than 5 mm from their
-//! planted ankle: cmu-deepmimic 68 → 8 with the walking reach and
+//! height steps of 0.17 m), paths with a footprint composed more than 5 mm
+//! from its planted ankle: cmu-deepmimic 68 → 8 with the walking reach and
 //! walking-only stairs (reach alone 34, stairs alone 46), → 4 with the
 //! running reach, → 1 (7.3 mm; the worst was 498 mm) with two-feet landings
 //! of two feet; bandai-namco (no jumps) 41 → 0 with the first two (reach
