@@ -1271,6 +1271,25 @@ impl ComposeJob<'_> {
                     .is_some_and(|fr| beyond_reach(other, fr, o)),
                 _ => false,
             };
+            // The join: the moment the previous step's action foot touches
+            // down, i.e. its first contact in this step (frame 0 when the
+            // step starts in double support; later for a running step,
+            // which starts in the flight). That foot is this step's support,
+            // except after a two-feet landing, where it may be this step's
+            // action foot (then the join is at frame 0).
+            let landed = match i.checked_sub(1).map(|j| steps[j].action) {
+                Some(side) => side,
+                None => {
+                    if s.is_hop() {
+                        s.action
+                    } else {
+                        other
+                    }
+                }
+            };
+            let join = (0..step.touchdown.min(frames))
+                .find(|&fr| step.contact[fr][side_index(landed)])
+                .unwrap_or(0);
             // After a two-feet landing the other foot has just come down on
             // its footprint. A step whose blend never puts it down (a hop on
             // the other foot: hop examples hold the free foot up) would
@@ -1285,18 +1304,13 @@ impl ComposeJob<'_> {
                     .into_iter()
                     .flatten()
                     .find(|&k| f[k].foot == other)
-                    .map(|k| (k, p.action))
             });
-            let hold_until = landed_other.map_or(0, |(_, lands)| {
-                let join = (0..step.touchdown.min(frames))
-                    .find(|&fr| step.contact[fr][side_index(lands)])
-                    .unwrap_or(0);
-                join + (self.options.landing_stance_s / step.clip.frame_time()).round() as usize
-            });
+            let hold_until =
+                join + (self.options.landing_stance_s / step.clip.frame_time()).round() as usize;
             let planted = (0..frames)
                 .map(|fr| {
                     let mut row = [None, None];
-                    if let Some((k, _)) = landed_other
+                    if let Some(k) = landed_other
                         && fr < hold_until
                         && !step.contact[fr][side_index(other)]
                     {
@@ -1325,23 +1339,6 @@ impl ComposeJob<'_> {
                     row
                 })
                 .collect();
-            // The join: the moment the previous step's action foot touches
-            // down, i.e. its first contact in this step (frame 0 when the
-            // step starts in double support; later for a running step,
-            // which starts in the flight). That foot is this step's support,
-            // except after a two-feet landing, where it may be this step's
-            // action foot (then the join is at frame 0).
-            let landed = match i.checked_sub(1).map(|j| steps[j].action) {
-                Some(side) => side,
-                None => {
-                    if s.is_hop() {
-                        s.action
-                    } else {
-                        other
-                    }
-                }
-            };
-            let support_side = side_index(landed);
             let first = if segments.is_empty() {
                 // A path that begins in motion with a run begins at the
                 // run's lift-off: before it, the blend has squeezed the
@@ -1359,9 +1356,7 @@ impl ComposeJob<'_> {
                     0
                 }
             } else {
-                (0..step.touchdown.min(frames))
-                    .find(|&fr| step.contact[fr][support_side])
-                    .unwrap_or(0)
+                join
             };
             let last = i + 1 == steps.len() && !stands_end;
             let emit = if last {
