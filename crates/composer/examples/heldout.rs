@@ -15,9 +15,11 @@
 //! feet's lowest sole point above their footprints over the planted frames,
 //! ours and the real clip's over its contacts (mm, `eval::plant_height`),
 //! and how deep a swinging foot goes below the ground, ours and the real
-//! clip's (`sink`, mm, `eval::swing_penetration`).
+//! clip's (`sink`, mm, `eval::swing_penetration`). After each set, where
+//! the feet skate relative to their plants, ours and the real clips'
+//! (`eval::SkatingPlaces`).
 //! Environment: `HELDOUT_WHERE=1` prints which
-//! joint and frame; `HELDOUT_DUMP=DIR` writes each composed clip and report;
+//! joint and frame, and where each clip's feet skate; `HELDOUT_DUMP=DIR` writes each composed clip and report;
 //! `HELDOUT_HALF_LIFE=S` overrides the join half-life (seconds);
 //! `HELDOUT_TIME_SCALE=LO,HI` and `HELDOUT_RUN_TIME_SCALE=LO,HI` override
 //! the time-scaling ranges (`ComposeOptions::time_scale`, `run_time_scale`);
@@ -31,7 +33,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)] // a measuring script
 
 use composer::compose::ComposeOptions;
-use composer::eval::{clips_of, held_out, real_accel_p99, real_frame_accel_p99};
+use composer::eval::{SkatingPlaces, clips_of, held_out, real_accel_p99, real_frame_accel_p99};
 
 fn main() {
     let mut args: Vec<String> = std::env::args().skip(1).collect();
@@ -116,6 +118,7 @@ fn main() {
                 .collect()
         });
         let mut tried = 0;
+        let (mut ours, mut theirs) = (SkatingPlaces::default(), SkatingPlaces::default());
         for clip in &clips {
             if let Some(only) = &only
                 && !only.iter().any(|o| clip.contains(o.as_str()))
@@ -167,7 +170,14 @@ fn main() {
                             h.join_where,
                             h.real_join_accel * 1000.0
                         );
+                        println!(
+                            "    skating: {}; real clip: {}",
+                            places(&h.skating_places),
+                            places(&h.skating_places_real)
+                        );
                     }
+                    ours += h.skating_places;
+                    theirs += h.skating_places_real;
                     sum_mean += h.mean_error_m;
                     n += 1;
                     worst_ratio = worst_ratio.max(ratio);
@@ -188,5 +198,27 @@ fn main() {
             worst_max * 1000.0,
             worst_ratio
         );
+        println!(
+            "{set}: skating foot-frame pairs: ours {}; real clips {}",
+            places(&ours),
+            places(&theirs)
+        );
     }
+}
+
+/// `n skating pairs: landing a, lift-off b, planted c, swing d` (shares).
+fn places(p: &SkatingPlaces) -> String {
+    let n = p.total();
+    let pct = |x: usize| 100.0 * x as f64 / n.max(1) as f64;
+    format!(
+        "{n} (landing {} = {:.0} %, lift-off {} = {:.0} %, planted {} = {:.0} %, swing {} = {:.0} %)",
+        p.landing,
+        pct(p.landing),
+        p.liftoff,
+        pct(p.liftoff),
+        p.planted,
+        pct(p.planted),
+        p.swing,
+        pct(p.swing)
+    )
 }

@@ -12,7 +12,9 @@
 //!   footprint over the planted frames (mean per footprint, then mean and
 //!   max over footprints), heading error likewise, planted-ankle drift
 //!   (mm per frame);
-//! - skating ratio of the output against the real clip's;
+//! - skating ratio of the output against the real clip's, and where the
+//!   feet skate relative to their plants ([`skating_places`]: landing,
+//!   lift-off, planted, swing), for both;
 //! - smoothness at step joins: the largest per-frame joint acceleration
 //!   `|p(f+1) − 2p(f) + p(f−1)|` (m per frame²) over the frames within two
 //!   frames of a join ([`largest_acceleration_near`]), against the 99th
@@ -24,9 +26,11 @@
 
 use crate::compose::{ComposeJob, ComposeOptions, Composer, Report};
 use crate::database::Database;
-use footskate_ik::metrics::{FootTrack, FootTracks, SkatingSettings, foot_skating, percentile};
-use mocap_io::Clip;
+use footskate_ik::metrics::{
+    FootTrack, FootTracks, SkatingSettings, foot_skating, percentile, skating_pairs,
+};
 use mocap_io::fk::ClipPositions;
+use mocap_io::{Clip, Side};
 use step_db::contact::{SoleTracks, VelocityHeightDetector};
 use step_db::db::StepDatabase;
 use step_db::footprint::Footprint;
@@ -275,6 +279,72 @@ pub fn largest_join_acceleration(
     best
 }
 
+/// Where a clip's feet skate, relative to their plants, in foot-frame pairs
+/// (a frame pair in which both feet skate counts once per foot).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
+pub struct SkatingPlaces {
+    /// Landing: in the `window` frame pairs before a plant of that foot
+    /// begins (the last is the pair that ends on its first frame).
+    pub landing: usize,
+    /// Lift-off: in the `window` frame pairs after a plant of that foot
+    /// ends (the first is the pair that starts on its last frame).
+    pub liftoff: usize,
+    /// Inside a plant (both frames planted).
+    pub planted: usize,
+    /// Anywhere else: mid-swing, or a foot with no plant near.
+    pub swing: usize,
+}
+
+impl SkatingPlaces {
+    pub fn total(&self) -> usize {
+        self.landing + self.liftoff + self.planted + self.swing
+    }
+}
+
+impl std::ops::AddAssign for SkatingPlaces {
+    fn add_assign(&mut self, o: SkatingPlaces) {
+        self.landing += o.landing;
+        self.liftoff += o.liftoff;
+        self.planted += o.planted;
+        self.swing += o.swing;
+    }
+}
+
+/// Sorts the skating pairs `flags` (per foot, left and right, and frame
+/// pair, as [`skating_pairs`] gives them) by where they are relative to
+/// `plants` (foot, first and last frame, inclusive); a pair that is both
+/// near a plant's start and near another's end is a landing.
+pub fn skating_places(
+    flags: &[Vec<bool>; 2],
+    plants: &[(Side, usize, usize)],
+    window: usize,
+) -> SkatingPlaces {
+    let mut out = SkatingPlaces::default();
+    for (k, side) in [Side::Left, Side::Right].into_iter().enumerate() {
+        let own: Vec<(usize, usize)> = plants
+            .iter()
+            .filter(|p| p.0 == side)
+            .map(|p| (p.1, p.2))
+            .collect();
+        for (f, _) in flags[k].iter().enumerate().filter(|(_, s)| **s) {
+            if own.iter().any(|&(a, b)| a <= f && f < b) {
+                out.planted += 1;
+            } else if own.iter().any(|&(a, _)| f < a && a - f <= window) {
+                out.landing += 1;
+            } else if own.iter().any(|&(_, b)| f >= b && f - b < window) {
+                out.liftoff += 1;
+            } else {
+                out.swing += 1;
+            }
+        }
+    }
+    out
+}
+
+/// Seconds before a plant (after one) in which a skating foot counts as
+/// landing (lifting off) in [`SkatingPlaces`].
+pub const SKATING_PLACE_WINDOW_S: f64 = 0.2;
+
 /// The outcome of one held-out clip.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct HeldOut {
@@ -296,6 +366,12 @@ pub struct HeldOut {
     /// (from that step's lift-off when the first step is a run, as the
     /// composition's is).
     pub skating_real_span: f64,
+    /// Where the output's feet skate, relative to the footprints' plants.
+    pub skating_places: SkatingPlaces,
+    /// The same for the whole real clip, relative to its contacts (found
+    /// by the step database's detector, which starts a contact once the
+    /// foot has slowed, not at the footprints' plants).
+    pub skating_places_real: SkatingPlaces,
     /// Largest joint acceleration near a join (m/frame²).
     pub join_accel: f64,
     /// The same on the real clip, around its own touch-downs.
@@ -356,13 +432,30 @@ pub fn held_out(
         planted.iter().map(g).fold(0.0, f64::max)
     };
     let settings = SkatingSettings::default();
-    let skating = foot_skating(
-        &FootTracks::from_clip(&c.clip, &feet).map_err(|e| e.to_string())?,
-        &settings,
-    )
-    .ratio;
+    let tracks = FootTracks::from_clip(&c.clip, &feet).map_err(|e| e.to_string())?;
+    let skating = foot_skating(&tracks, &settings).ratio;
     let real_tracks = FootTracks::from_clip(&real, &feet).map_err(|e| e.to_string())?;
     let skating_real = foot_skating(&real_tracks, &settings).ratio;
+    let place_window = |dt: f64| (SKATING_PLACE_WINDOW_S / dt).round().max(1.0) as usize;
+    let our_plants: Vec<(Side, usize, usize)> = r
+        .footprints
+        .iter()
+        .filter_map(|f| f.planted_frames.map(|[a, b]| (f.foot, a, b)))
+        .collect();
+    let places = skating_places(
+        &skating_pairs(&tracks, &settings),
+        &our_plants,
+        place_window(c.clip.frame_time()),
+    );
+    let real_plants: Vec<(Side, usize, usize)> = plants
+        .iter()
+        .map(|p| (p.foot, p.frames.start, p.frames.end))
+        .collect();
+    let places_real = skating_places(
+        &skating_pairs(&real_tracks, &settings),
+        &real_plants,
+        place_window(real.frame_time()),
+    );
     // The real clip over the motion the output shows: a path that begins
     // (ends) in motion shows its first (last) step whole, so the span runs
     // from the first frame of the real step that lands on the first step's
@@ -461,6 +554,8 @@ pub fn held_out(
         skating,
         skating_real,
         skating_real_span,
+        skating_places: places,
+        skating_places_real: places_real,
         join_accel,
         join_where,
         real_join_accel,
@@ -505,4 +600,40 @@ fn real_accel_quantile(
         }
     }
     Ok(percentile(&all, 0.99))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn skating_pairs_are_sorted_by_where_they_are_relative_to_the_plants() {
+        // Left foot planted 5–10 and 20–25, right 0–30; window 3 pairs.
+        let mut left = vec![false; 30];
+        for f in [1, 2, 4, 7, 10, 12, 13, 15, 17, 19, 25, 27, 28] {
+            left[f] = true;
+        }
+        let mut right = vec![false; 30];
+        right[3] = true;
+        let plants = [
+            (Side::Left, 5, 10),
+            (Side::Left, 20, 25),
+            (Side::Right, 0, 30),
+        ];
+        let p = skating_places(&[left, right], &plants, 3);
+        // Landing: 2 and 4 (before 5), 17 and 19 (before 20; 17 is also
+        // beyond 10's lift-off window); lift-off: 10, 12 (after 10), 25, 27
+        // (after 25); planted: 7 and the right foot's 3; swing: 1 (4 pairs
+        // before 5), 13, 15, 28.
+        assert_eq!(
+            p,
+            SkatingPlaces {
+                landing: 4,
+                liftoff: 4,
+                planted: 2,
+                swing: 4,
+            }
+        );
+        assert_eq!(p.total(), 14);
+    }
 }

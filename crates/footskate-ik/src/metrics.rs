@@ -19,6 +19,7 @@
 //!   percentile of its height over the clip (the clip summary's rule for
 //!   the ground), so ankles, which stand several centimetres above the
 //!   floor, are measured against their own planted height.
+//!   [`skating_pairs`] gives the pairs in which each foot skates.
 //! - **Introduced jump**: the change between consecutive frames of the
 //!   correction `p_cleaned − p_raw` of a joint, compared with the raw clip's
 //!   own per-frame joint motion `|p(f+1) − p(f)|` ([`motion_percentile`]).
@@ -295,8 +296,29 @@ pub fn plant_metrics(
 
 /// The foot-skating ratio (see the module documentation).
 pub fn foot_skating(tracks: &FootTracks, settings: &SkatingSettings) -> Skating {
-    let frames = tracks.frames();
-    let pairs = frames.saturating_sub(1);
+    let [left, right] = skating_pairs(tracks, settings);
+    let pairs = tracks.frames().saturating_sub(1);
+    let share = |count: usize| {
+        if pairs > 0 {
+            count as f64 / pairs as f64
+        } else {
+            0.0
+        }
+    };
+    let either = left.iter().zip(&right).filter(|(l, r)| **l || **r).count();
+    Skating {
+        ratio: share(either),
+        skating_pairs: either,
+        pairs,
+        left: share(left.iter().filter(|x| **x).count()),
+        right: share(right.iter().filter(|x| **x).count()),
+    }
+}
+
+/// Per foot (left, right) and frame pair `(f, f + 1)`: whether that foot
+/// skates there (its ankle or its toe), as [`foot_skating`] counts it.
+pub fn skating_pairs(tracks: &FootTracks, settings: &SkatingSettings) -> [Vec<bool>; 2] {
+    let pairs = tracks.frames().saturating_sub(1);
     let limit = settings.distance_m * settings.reference_fps * tracks.frame_time;
     let skates = |points: &[DVec3]| -> Vec<bool> {
         let heights: Vec<f64> = points.iter().map(|p| p.y).collect();
@@ -314,22 +336,7 @@ pub fn foot_skating(tracks: &FootTracks, settings: &SkatingSettings) -> Skating 
         let (a, b) = (skates(&t.ankle), skates(&t.toe));
         a.iter().zip(&b).map(|(x, y)| *x || *y).collect()
     };
-    let (left, right) = (foot(&tracks.left), foot(&tracks.right));
-    let share = |count: usize| {
-        if pairs > 0 {
-            count as f64 / pairs as f64
-        } else {
-            0.0
-        }
-    };
-    let either = left.iter().zip(&right).filter(|(l, r)| **l || **r).count();
-    Skating {
-        ratio: share(either),
-        skating_pairs: either,
-        pairs,
-        left: share(left.iter().filter(|x| **x).count()),
-        right: share(right.iter().filter(|x| **x).count()),
-    }
+    [foot(&tracks.left), foot(&tracks.right)]
 }
 
 /// The `p` quantile (0..=1) of the per-frame motion `|p(f+1) − p(f)|` of
@@ -535,6 +542,10 @@ mod tests {
         assert_eq!(s.skating_pairs, 10);
         assert_eq!(s.pairs, 39);
         assert_eq!(s.right, 0.0);
+        let [left, right] = skating_pairs(&tracks, &SkatingSettings::default());
+        let at: Vec<usize> = (0..39).filter(|&f| left[f]).collect();
+        assert_eq!(at, (19..29).collect::<Vec<_>>());
+        assert!(right.iter().all(|x| !x) && right.len() == 39);
         // At 10 fps the limit is 5 cm per frame: 2 cm per frame is slow.
         let slow = FootTracks {
             frame_time: 0.1,

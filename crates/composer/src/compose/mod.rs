@@ -91,6 +91,21 @@
 //!    (`ComposeOptions::placement_tolerance_m`) is noted in the report, or
 //!    refused in strict mode ([`ComposeError::Unreached`]).
 //!
+//!    Where the output still skates (`eval::SkatingPlaces`, held-out
+//!    compositions): 57 % (cmu-deepmimic) and 80 % (bandai-namco) of the
+//!    skating foot-frame pairs are in the 0.2 s before a plant, the foot
+//!    coming down still travelling as its examples' feet do, and 2 % and
+//!    0 % inside plants; the real clips skate 26 % and 17 % of theirs
+//!    inside their contacts. Bringing a landing foot over its stop point
+//!    before it comes within 5 cm of the ground (leg IK after stitching;
+//!    for at most 0.07–0.1 s there, after a 0.1–0.15 s ease) was measured
+//!    leave-one-clip-out and not kept: skating ≤ the real clip's 58 → 59
+//!    of 63 (over the same span 61), mean skating 0.265 → 0.18–0.22, but
+//!    joins ≤ 1.2× p99 59 → 43–46 of 59 (worst 2.6–3.4×): the foot stops
+//!    that much sooner. With the ease scaled down until the ankle's
+//!    acceleration near the landing is no larger than without it:
+//!    skating 59, mean 0.262, joins 58 (127_05 1.46×).
+//!
 //! 9. **Output** ([`portable`](mod@portable)): the motion carried by the root, constant
 //!    position channels of other joints dropped, so three.js reads the
 //!    same skeleton as Blender and bvhio.
