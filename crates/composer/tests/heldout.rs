@@ -170,3 +170,40 @@ fn held_out_clips_land_on_their_footprints() {
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
+
+/// cmu 127_28 runs on from a two-feet landing (right foot first). Held out,
+/// its database has fewer than eight running examples that start standing
+/// on their action foot, but at least three: the run takes them
+/// (`ComposeOptions::landing_stance_s`), so the foot that landed first
+/// stands before it sets off. With running examples, which start in the
+/// flight, it stood one frame and slid 12 cm along the ground.
+#[test]
+fn a_run_after_a_two_feet_landing_sets_off_from_the_landed_foot() {
+    let Ok(dir) = mocap_io::data::mocap_dir(None) else {
+        eprintln!("skipped: no capture folder (set STEPWISE_MOCAP)");
+        return;
+    };
+    let (db, _) = build_database(&BuildOptions::new(&dir, "cmu-deepmimic").unwrap()).unwrap();
+    let options = ComposeOptions::default();
+    let h = held_out(&dir, &db, "cmu-deepmimic/127_28.bvh", &options).unwrap();
+    let r = &h.report;
+    let landing = r
+        .steps
+        .iter()
+        .position(|s| s.also.is_some())
+        .expect("a two-feet landing");
+    let run = r.steps.get(landing + 1).expect("a step after the landing");
+    assert_eq!(run.blended_as, "run", "{run:?}");
+    assert_eq!(run.start, r.steps[landing].footprint, "{run:?}");
+    let [a, b] = r.footprints[run.start]
+        .planted_frames
+        .expect("the landing footprint is stood on");
+    let hold = (options.landing_stance_s / r.frame_time).round() as usize;
+    assert!(
+        b + 1 - a >= hold,
+        "footprint {} stands {} frames ({a}..={b}), fewer than {hold}",
+        run.start,
+        b + 1 - a
+    );
+    assert!(h.max_error_m <= 0.001, "placement {} m", h.max_error_m);
+}

@@ -99,7 +99,9 @@
 //!    inside their contacts. Bringing a landing foot over its stop point
 //!    before it comes within 5 cm of the ground (leg IK after stitching;
 //!    for at most 0.07–0.1 s there, after a 0.1–0.15 s ease) was measured
-//!    leave-one-clip-out and not kept: skating ≤ the real clip's 58 → 59
+//!    leave-one-clip-out (before the run-after-landing rule of
+//!    `ComposeOptions::landing_stance_s`) and not kept: skating ≤ the real
+//!    clip's 58 → 59
 //!    of 63 (over the same span 61), mean skating 0.265 → 0.18–0.22, but
 //!    joins ≤ 1.2× p99 59 → 43–46 of 59 (worst 2.6–3.4×): the foot stops
 //!    that much sooner. With the ease scaled down until the ankle's
@@ -309,21 +311,20 @@ pub struct ComposeOptions {
     /// on this step's start footprint: after a two-feet landing, or a hop)
     /// blends only examples whose action foot also stands for at least
     /// this long at their start, when its pool has at least eight of them
-    /// (standing "steps" not counted: they always start standing);
-    /// otherwise its examples lift that foot at once (running steps start
-    /// at the action foot's lift-off, walking ones after a short double
-    /// support) and the landing foot stands for a frame. 0 turns it off.
-    /// At least eight, not four (one blend polygon): measured
-    /// leave-one-clip-out, 127_25's walk after its one-foot jump (37 such
-    /// examples) skating 0.267 → 0.180 (real 0.232), join 2.10 → 1.22×
-    /// p99, nothing else changed; with four, 127_27's run after its
-    /// landing was blended from the only four running examples that start
-    /// standing (starts from standing) and got worse (skating 0.316 →
-    /// 0.431, join 0.94 → 1.46×). examples/jump-two-feet.json: the foot
-    /// stepping on after the landing stands 20 frames instead of 8.
+    /// (three for a run, below; standing "steps" not counted: they always
+    /// start standing); otherwise its examples lift that foot at once
+    /// (running steps start at the action foot's lift-off, walking ones
+    /// after a short double support) and the landing foot stands for a
+    /// frame. 0 turns it off. At least eight, not four (one blend
+    /// polygon): measured leave-one-clip-out, 127_25's walk after its
+    /// one-foot jump (37 such examples) skating 0.267 → 0.180 (real
+    /// 0.232), join 2.10 → 1.22× p99, nothing else changed.
+    /// examples/jump-two-feet.json: the foot stepping on after the landing
+    /// stands 20 frames instead of 8.
     ///
-    /// The same holds for a run that sets off from a standing foot (after
-    /// a walking, stair or standing step): running examples start in the
+    /// The same holds for a run that sets off from a foot on the ground:
+    /// one that has just landed, as above, or one that stands (after a
+    /// walking, stair or standing step). Running examples start in the
     /// flight, so that foot left the ground
     /// at full swing speed; the examples that start on it are the walk →
     /// run changes and starts from standing, of which the held-out
@@ -339,7 +340,18 @@ pub struct ComposeOptions {
     /// first run after the standing start is not included: measured with
     /// it, 127_03 (standing → run) had its join 1.04 → 0.98× but a knee
     /// that straightened in one frame at its first plant's end (187
-    /// mm/frame², 135 without). The same length holds the other foot of a
+    /// mm/frame², 135 without). A run after a landing took eight such
+    /// examples until measured with three, leave-one-clip-out: cmu
+    /// 127_28's run after its two-feet landing skating 0.304 → 0.148 (real
+    /// 0.250; the foot that landed first stood one frame, then slid 12 cm
+    /// along the ground into the run; now both feet stand 0.67 s and the
+    /// run starts from them, as from standing), 127_27 0.228 → 0.216 (its
+    /// join 0.74 → 1.01× p99), 49_02 0.071 → 0.069, nothing else changed:
+    /// skating ≤ the real clip's 58 → 59 of 63, joins ≤ 1.2× p99 59 of 59
+    /// either way; the example paths and 1,000 random cmu-deepmimic paths
+    /// (plausible and wild) unchanged. (With four, for every behaviour,
+    /// before the later landing rules, 127_27 had got worse: skating 0.316
+    /// → 0.431, join 0.94 → 1.46×.) The same length holds the other foot of a
     /// two-feet landing on its footprint when the next step's blend never
     /// puts it down (a hop on one foot, whose examples hold the free foot
     /// up): on 1,000 random cmu-deepmimic paths with hops and two-feet
@@ -1004,7 +1016,11 @@ impl ComposeJob<'_> {
             'labels: for &l in std::iter::once(&label).chain(substitutes(label)) {
                 // Decided per behaviour tried: a run substituted by a walk
                 // is a walk.
-                let sets_off_running = stood && Behaviour::of_label(l) == Behaviour::Run;
+                // A run that sets off from a foot on the ground (one that
+                // stood, or has just landed) takes the running examples
+                // that start on it when there are three.
+                let sets_off_running =
+                    (stood || just_landed) && Behaviour::of_label(l) == Behaviour::Run;
                 let least = if sets_off_running { 3 } else { 8 };
                 let landed = if landing_stance > 0.0 && (just_landed || sets_off_running) {
                     Some(&*landed_candidates.get_or_insert_with(|| {
