@@ -106,7 +106,15 @@
 //!    joins ≤ 1.2× p99 59 → 43–46 of 59 (worst 2.6–3.4×): the foot stops
 //!    that much sooner. With the ease scaled down until the ankle's
 //!    acceleration near the landing is no larger than without it:
-//!    skating 59, mean 0.262, joins 58 (127_05 1.46×).
+//!    skating 59, mean 0.262, joins 58 (127_05 1.46×). At lift-off (28 %
+//!    of cmu-deepmimic's skating pairs, mostly the toe sliding 2–3 cm in
+//!    the first frame after the plant) holding the toe where it stood
+//!    while it stays within 1 cm of that height (at most 0.1 s, leg IK
+//!    after the cleanup, released over 0.1 s, never held back more than
+//!    5 cm) took cmu-deepmimic's lift-off pairs 119 → 100 and mean
+//!    skating 0.262 → 0.257, joins unchanged, and changed no clip's pass
+//!    (held back up to 10 cm: 96 pairs, but 127_03's join 1.53× p99);
+//!    not kept for that.
 //!
 //! 9. **Output** ([`portable`](mod@portable)): the motion carried by the root, constant
 //!    position channels of other joints dropped, so three.js reads the
