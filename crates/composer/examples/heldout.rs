@@ -18,8 +18,9 @@
 //! clip's (`sink`, mm, `eval::swing_penetration`). After each set, where
 //! the feet skate relative to their plants, ours and the real clips'
 //! (`eval::SkatingPlaces`).
-//! Environment: `HELDOUT_WHERE=1` prints which
-//! joint and frame, and where each clip's feet skate; `HELDOUT_DUMP=DIR` writes each composed clip and report;
+//! Environment: `HELDOUT_WHERE=1` prints which joint and frame, and where
+//! each clip's feet skate; `HELDOUT_DUMP=DIR` writes each composed clip and
+//! report;
 //! `HELDOUT_HALF_LIFE=S` overrides the join half-life (seconds);
 //! `HELDOUT_TIME_SCALE=LO,HI` and `HELDOUT_RUN_TIME_SCALE=LO,HI` override
 //! the time-scaling ranges (`ComposeOptions::time_scale`, `run_time_scale`);

@@ -101,10 +101,9 @@
 //!    for at most 0.07–0.1 s there, after a 0.1–0.15 s ease) was measured
 //!    leave-one-clip-out (before the run-after-landing rule of
 //!    `ComposeOptions::landing_stance_s`) and not kept: skating ≤ the real
-//!    clip's 58 → 59
-//!    of 63 (over the same span 61), mean skating 0.265 → 0.18–0.22, but
-//!    joins ≤ 1.2× p99 59 → 43–46 of 59 (worst 2.6–3.4×): the foot stops
-//!    that much sooner. With the ease scaled down until the ankle's
+//!    clip's 58 → 59 of 63 (over the same span 61), mean skating 0.265 →
+//!    0.18–0.22, but joins ≤ 1.2× p99 59 → 43–46 of 59 (worst 2.6–3.4×):
+//!    the foot stops that much sooner. With the ease scaled down until the ankle's
 //!    acceleration near the landing is no larger than without it:
 //!    skating 59, mean 0.262, joins 58 (127_05 1.46×). At lift-off (28 %
 //!    of cmu-deepmimic's skating pairs, mostly the toe sliding 2–3 cm in
