@@ -48,7 +48,7 @@ fn held_out_clips_land_on_their_footprints() {
     };
     let mut failures = Vec::new();
     let (mut join_ratios, mut skating_excess) = (Vec::new(), Vec::new());
-    let (mut joined, mut smooth, mut skating_ok) = (0, 0, 0);
+    let (mut joined, mut smooth, mut skating_ok, mut skating_whole_ok) = (0, 0, 0, 0);
     for set in ["cmu-deepmimic", "bandai-namco"] {
         let (db, _) = build_database(&BuildOptions::new(&dir, set).unwrap()).unwrap();
         let set_clips = clips_of(&db);
@@ -125,6 +125,7 @@ fn held_out_clips_land_on_their_footprints() {
                 smooth += usize::from(h.join_accel <= 1.2 * p99);
             }
             skating_ok += usize::from(h.skating <= h.skating_real_span);
+            skating_whole_ok += usize::from(h.skating <= h.skating_real);
         }
     }
     // Regression guards on the medians, not the targets (see the
@@ -154,9 +155,12 @@ fn held_out_clips_land_on_their_footprints() {
     // `compose::smooth_join_candidates`: cmu 127_21 and 127_22), skating ≤ the real clip's over the same span on 23 (21
     // before the swing clearance covered a running step's support foot and
     // the frames after a join, `compose::clearance::keep_swing_heights`:
-    // 09_02 and 127_04 now pass).
+    // 09_02 and 127_04 now pass); skating ≤ the whole real clip's on 24
+    // (23 before a run after a landing took the examples that start on the
+    // landed foot, `ComposeOptions::landing_stance_s`: 127_28 now passes;
+    // 127_03 does not).
     eprintln!(
-        "joins ≤ 1.2× p99 on {smooth} of {joined}; skating ≤ real (same span) on {skating_ok}"
+        "joins ≤ 1.2× p99 on {smooth} of {joined}; skating ≤ real (same span) on {skating_ok}, ≤ the whole real clip on {skating_whole_ok}"
     );
     if smooth < 25 {
         failures.push(format!(
@@ -166,6 +170,11 @@ fn held_out_clips_land_on_their_footprints() {
     if skating_ok < 23 {
         failures.push(format!(
             "skating ≤ real over the same span on {skating_ok} clips (was 23)"
+        ));
+    }
+    if skating_whole_ok < 24 {
+        failures.push(format!(
+            "skating ≤ the whole real clip on {skating_whole_ok} clips (was 24)"
         ));
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
