@@ -27,7 +27,7 @@
 use crate::compose::{ComposeJob, ComposeOptions, Composer, Report};
 use crate::database::Database;
 use footskate_ik::metrics::{
-    FootTrack, FootTracks, SkatingSettings, foot_skating, percentile, skating_pairs,
+    FootTrack, FootTracks, Skating, SkatingSettings, foot_skating, percentile, skating_pairs,
 };
 use mocap_io::fk::ClipPositions;
 use mocap_io::{Clip, Side};
@@ -433,29 +433,23 @@ pub fn held_out(
     };
     let settings = SkatingSettings::default();
     let tracks = FootTracks::from_clip(&c.clip, &feet).map_err(|e| e.to_string())?;
-    let skating = foot_skating(&tracks, &settings).ratio;
+    let pairs = skating_pairs(&tracks, &settings);
+    let skating = Skating::of_pairs(&pairs).ratio;
     let real_tracks = FootTracks::from_clip(&real, &feet).map_err(|e| e.to_string())?;
-    let skating_real = foot_skating(&real_tracks, &settings).ratio;
+    let real_pairs = skating_pairs(&real_tracks, &settings);
+    let skating_real = Skating::of_pairs(&real_pairs).ratio;
     let place_window = |dt: f64| (SKATING_PLACE_WINDOW_S / dt).round().max(1.0) as usize;
     let our_plants: Vec<(Side, usize, usize)> = r
         .footprints
         .iter()
         .filter_map(|f| f.planted_frames.map(|[a, b]| (f.foot, a, b)))
         .collect();
-    let places = skating_places(
-        &skating_pairs(&tracks, &settings),
-        &our_plants,
-        place_window(c.clip.frame_time()),
-    );
+    let places = skating_places(&pairs, &our_plants, place_window(c.clip.frame_time()));
     let real_plants: Vec<(Side, usize, usize)> = plants
         .iter()
         .map(|p| (p.foot, p.frames.start, p.frames.end))
         .collect();
-    let places_real = skating_places(
-        &skating_pairs(&real_tracks, &settings),
-        &real_plants,
-        place_window(real.frame_time()),
-    );
+    let places_real = skating_places(&real_pairs, &real_plants, place_window(real.frame_time()));
     // The real clip over the motion the output shows: a path that begins
     // (ends) in motion shows its first (last) step whole, so the span runs
     // from the first frame of the real step that lands on the first step's

@@ -296,22 +296,29 @@ pub fn plant_metrics(
 
 /// The foot-skating ratio (see the module documentation).
 pub fn foot_skating(tracks: &FootTracks, settings: &SkatingSettings) -> Skating {
-    let [left, right] = skating_pairs(tracks, settings);
-    let pairs = tracks.frames().saturating_sub(1);
-    let share = |count: usize| {
-        if pairs > 0 {
-            count as f64 / pairs as f64
-        } else {
-            0.0
+    Skating::of_pairs(&skating_pairs(tracks, settings))
+}
+
+impl Skating {
+    /// The ratio of per-foot skating flags as [`skating_pairs`] gives them
+    /// (for a caller that also needs the flags themselves).
+    pub fn of_pairs([left, right]: &[Vec<bool>; 2]) -> Skating {
+        let pairs = left.len();
+        let share = |count: usize| {
+            if pairs > 0 {
+                count as f64 / pairs as f64
+            } else {
+                0.0
+            }
+        };
+        let either = left.iter().zip(right).filter(|(l, r)| **l || **r).count();
+        Skating {
+            ratio: share(either),
+            skating_pairs: either,
+            pairs,
+            left: share(left.iter().filter(|x| **x).count()),
+            right: share(right.iter().filter(|x| **x).count()),
         }
-    };
-    let either = left.iter().zip(&right).filter(|(l, r)| **l || **r).count();
-    Skating {
-        ratio: share(either),
-        skating_pairs: either,
-        pairs,
-        left: share(left.iter().filter(|x| **x).count()),
-        right: share(right.iter().filter(|x| **x).count()),
     }
 }
 
