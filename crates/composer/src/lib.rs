@@ -5,7 +5,9 @@
 //!   [`compose::ComposeJob`] per path): recognition, speeds, blending (of
 //!   the steps that are not rough at their joins) with
 //!   swing clearance and the landing warp, stitching by inertialization,
-//!   standing start and end, adapted stairs, footskate cleanup.
+//!   standing start and end, adapted stairs, footskate cleanup; a
+//!   caller's own classifier, transition model, blend solver or footskate
+//!   cleaner in place of the composer's ([`compose::Stages`]).
 //! - [`eval`]: leave-one-clip-out evaluation of the composition on real
 //!   clips (`examples/heldout.rs` prints the table, `tests/heldout.rs`
 //!   asserts it); the footprints of a real clip.

@@ -11,18 +11,27 @@
 
 mod common;
 
+use blend::{
+    BlendError, BlendJob, BlendResult, BlendSolver, ExampleWeight, LocalTarget, MousasSolver, Pool,
+    Selection, Tolerance,
+};
 use common::{UNPLACED, check_in_threejs, joint_names, text};
-use composer::compose::{ComposeJob, ComposeOptions, Composer, Composition};
+use composer::compose::{ComposeJob, ComposeOptions, Composer, Composition, Stages};
 use composer::database::Database;
+use footskate_ik::{Cleaned, CleanupError, FootskateCleaner, KovarCleaner, PlantConstraint};
 use glam::DVec3;
+use mocap_io::feet::FootJoints;
 use mocap_io::fk::ClipPositions;
 use mocap_io::{Clip, Side};
+use patterns::classify::ClassifyError;
+use patterns::{BehaviourClassifier, Classification, PaperClassifier, Patterns};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::sync::LazyLock;
 use step_db::build::{BuildOptions, build_database};
 use step_db::footprint::{Footprint, FootprintFile};
+use transitions::{Behaviour, TransitionError, TransitionModel, TransitionPlan};
 
 /// The capture folder, the database ready for composing, and the same
 /// database saved for `--db`.
@@ -469,6 +478,339 @@ fn composing_twice_gives_the_same_clip() {
         ra.timings_ms.clear();
         rb.timings_ms.clear();
         assert_eq!(ra, rb, "{name}");
+    }
+}
+
+// --- stages swapped in ----------------------------------------------------
+
+/// Counts the calls of a stage it passes through to the composer's own.
+#[derive(Default)]
+struct Calls(std::cell::Cell<usize>);
+
+impl Calls {
+    fn tick(&self) {
+        self.0.set(self.0.get() + 1);
+    }
+    fn get(&self) -> usize {
+        self.0.get()
+    }
+}
+
+struct CountingClassifier<'a>(PaperClassifier, &'a Calls);
+
+impl BehaviourClassifier for CountingClassifier<'_> {
+    fn classify(
+        &self,
+        footprints: &[Footprint],
+        patterns: &Patterns,
+    ) -> Result<Vec<Classification>, ClassifyError> {
+        self.1.tick();
+        self.0.classify(footprints, patterns)
+    }
+}
+
+struct CountingModel<'a>(&'a dyn TransitionModel, &'a Calls);
+
+impl TransitionModel for CountingModel<'_> {
+    fn plan(
+        &self,
+        from: Behaviour,
+        from_speed: f64,
+        to: Behaviour,
+        to_speed: f64,
+    ) -> Result<TransitionPlan, TransitionError> {
+        self.1.tick();
+        self.0.plan(from, from_speed, to, to_speed)
+    }
+}
+
+struct CountingSolver<'a>(MousasSolver, &'a Calls);
+
+impl BlendSolver for CountingSolver<'_> {
+    fn name(&self) -> &str {
+        "counting-mousas2014"
+    }
+    fn tolerance(&self) -> Tolerance {
+        self.0.tolerance()
+    }
+    fn select(&self, target: &LocalTarget, pool: &Pool<'_>) -> Result<Selection, BlendError> {
+        self.1.tick();
+        self.0.select(target, pool)
+    }
+}
+
+struct CountingCleaner<'a>(KovarCleaner, &'a Calls);
+
+impl FootskateCleaner for CountingCleaner<'_> {
+    fn clean(
+        &self,
+        clip: &Clip,
+        feet: &FootJoints,
+        constraints: &[PlantConstraint],
+    ) -> Result<Cleaned, CleanupError> {
+        self.1.tick();
+        self.0.clean(clip, feet, constraints)
+    }
+}
+
+/// A solver of one example: the candidate whose own landing ankle is
+/// nearest the target (no blending at all).
+struct NearestExample;
+
+impl BlendSolver for NearestExample {
+    fn name(&self) -> &str {
+        "nearest-example"
+    }
+    fn tolerance(&self) -> Tolerance {
+        Tolerance {
+            position_m: f64::INFINITY,
+            heading_deg: 180.0,
+        }
+    }
+    fn select(&self, target: &LocalTarget, pool: &Pool<'_>) -> Result<Selection, BlendError> {
+        let miss = |i: usize| horizontal(pool.candidate(i).params.ankle - target.end);
+        let best = pool
+            .members()
+            .min_by(|&a, &b| miss(a).total_cmp(&miss(b)))
+            .ok_or(BlendError::EmptyCandidates)?;
+        Ok(Selection {
+            examples: vec![ExampleWeight {
+                candidate: best,
+                step: pool.candidate(best).step.id,
+                weight: 1.0,
+            }],
+            enclosed: false,
+            target_toe: pool.candidate(best).params.toe.with_y(0.0),
+            polygons: Vec::new(),
+            mix: None,
+        })
+    }
+}
+
+fn swapped(
+    f: &[Footprint],
+    composer: &Composer,
+    stages: Stages<'_>,
+) -> Result<Composition, String> {
+    let mut job = ComposeJob::new(f, composer);
+    job.stages = stages;
+    job.run().map_err(|e| e.to_string())
+}
+
+/// The error of a composition that must fail.
+fn refused(f: &[Footprint], composer: &Composer, stages: Stages<'_>) -> String {
+    match swapped(f, composer, stages) {
+        Ok(_) => panic!("composed with a stage that breaks its contract"),
+        Err(e) => e,
+    }
+}
+
+#[test]
+fn stages_swapped_in_run_in_place_of_the_composers_own() {
+    let Some(s) = shared() else { return };
+    let c = &s.composer;
+    let file = example("walk-run-walk.json");
+    let f = &file.footprints;
+    let (classified, planned, blended, cleaned) = Default::default();
+    let classifier = CountingClassifier(
+        PaperClassifier {
+            lookahead: c.lookahead,
+        },
+        &classified,
+    );
+    let model = CountingModel(&c.database.transitions, &planned);
+    let solver = CountingSolver(MousasSolver::default(), &blended);
+    let cleaner = CountingCleaner(
+        KovarCleaner::new(ComposeOptions::default().footskate),
+        &cleaned,
+    );
+    let ours = swapped(
+        f,
+        c,
+        Stages {
+            classifier: Some(&classifier),
+            transitions: Some(&model),
+            solver: Some(&solver),
+            cleaner: Some(&cleaner),
+        },
+    )
+    .unwrap();
+    let own = compose(f, c);
+    // Each stage ran, and only ours did: passing through to the composer's
+    // own, they give its motion bit for bit.
+    assert_eq!(classified.get(), 1);
+    assert!(
+        planned.get() >= 2,
+        "a walk → run → walk plans 2 transitions, {} planned",
+        planned.get()
+    );
+    assert!(
+        blended.get() >= ours.report.steps.len(),
+        "{} blends for {} steps",
+        blended.get(),
+        ours.report.steps.len()
+    );
+    assert_eq!(cleaned.get(), 1);
+    assert_eq!(ours.report.solver, "counting-mousas2014");
+    assert!(
+        ours.report
+            .steps
+            .iter()
+            .all(|st| st.solver == "counting-mousas2014")
+    );
+    assert!(
+        mocap_io::bvh::to_string(&ours.clip) == mocap_io::bvh::to_string(&own.clip),
+        "the stages passed through changed the motion"
+    );
+    // A solver that does not blend at all changes the motion; the rest of
+    // the pipeline still puts every foot on its footprint.
+    let nearest = swapped(
+        f,
+        c,
+        Stages {
+            solver: Some(&NearestExample),
+            ..Stages::default()
+        },
+    )
+    .unwrap();
+    assert!(mocap_io::bvh::to_string(&nearest.clip) != mocap_io::bvh::to_string(&own.clip));
+    assert!(nearest.report.steps.iter().all(|st| st.sources.len() == 1));
+    assert!(clip_is_finite(&nearest.clip));
+    let (mean, max) = placement_errors(&nearest);
+    eprintln!(
+        "nearest-example solver: placement mean {:.3} mm, max {:.3} mm",
+        mean * 1e3,
+        max * 1e3
+    );
+    assert!(
+        max <= ComposeOptions::default().placement_tolerance_m,
+        "max placement error {max} m"
+    );
+}
+
+/// A classifier with one label too few.
+struct ShortClassifier(PaperClassifier);
+
+impl BehaviourClassifier for ShortClassifier {
+    fn classify(
+        &self,
+        footprints: &[Footprint],
+        patterns: &Patterns,
+    ) -> Result<Vec<Classification>, ClassifyError> {
+        let mut labels = self.0.classify(footprints, patterns)?;
+        labels.pop();
+        Ok(labels)
+    }
+}
+
+/// A cleaner that breaks its output the given way.
+struct BrokenCleaner(fn(&mut Clip));
+
+impl FootskateCleaner for BrokenCleaner {
+    fn clean(
+        &self,
+        clip: &Clip,
+        _feet: &FootJoints,
+        _constraints: &[PlantConstraint],
+    ) -> Result<Cleaned, CleanupError> {
+        let mut clip = clip.clone();
+        (self.0)(&mut clip);
+        Ok(Cleaned {
+            clip,
+            residuals: Vec::new(),
+        })
+    }
+}
+
+/// A solver whose own `run` returns a step that lifts off after its last
+/// frame.
+struct BrokenSolver;
+
+impl BlendSolver for BrokenSolver {
+    fn name(&self) -> &str {
+        "broken"
+    }
+    fn tolerance(&self) -> Tolerance {
+        MousasSolver::default().tolerance()
+    }
+    fn select(&self, target: &LocalTarget, pool: &Pool<'_>) -> Result<Selection, BlendError> {
+        MousasSolver::default().select(target, pool)
+    }
+    fn run(&self, job: &BlendJob<'_>) -> Result<BlendResult, BlendError> {
+        let mut r = MousasSolver::default().run(job)?;
+        r.step.liftoff = r.step.clip.frame_count() + 3;
+        Ok(r)
+    }
+}
+
+#[test]
+fn a_swapped_in_stage_that_breaks_its_contract_is_named() {
+    let Some(s) = shared() else { return };
+    let c = &s.composer;
+    let file = example("straight-walk.json");
+    let f = &file.footprints;
+    let short = ShortClassifier(PaperClassifier {
+        lookahead: c.lookahead,
+    });
+    let dropped = BrokenCleaner(|clip| {
+        let n = clip.frame_count();
+        *clip = Clip::from_poses(
+            clip.skeleton().clone(),
+            clip.frame_time(),
+            n - 1,
+            (0..n - 1)
+                .flat_map(|fr| clip.frame_translations(fr).to_vec())
+                .collect(),
+            (0..n - 1)
+                .flat_map(|fr| clip.frame_rotations(fr).to_vec())
+                .collect(),
+        )
+        .unwrap();
+    });
+    let nan = BrokenCleaner(|clip| clip.frame_mut(3).0[0].x = f64::NAN);
+    let labels = format!(
+        "recognition: the classifier returned {} labels for {} footprints",
+        f.len() - 1,
+        f.len()
+    );
+    let frames = compose(f, c).clip.frame_count();
+    let short_clip = format!(
+        "footskate cleanup: the cleaner returned {} frames for {frames}",
+        frames - 1
+    );
+    let none = Stages::default();
+    for (stages, says) in [
+        (
+            Stages {
+                classifier: Some(&short),
+                ..none
+            },
+            labels.as_str(),
+        ),
+        (
+            Stages {
+                solver: Some(&BrokenSolver),
+                ..none
+            },
+            "blend: step to footprint 2 (corrected sequence): solver `broken` returned lift-off at frame",
+        ),
+        (
+            Stages {
+                cleaner: Some(&dropped),
+                ..none
+            },
+            short_clip.as_str(),
+        ),
+        (
+            Stages {
+                cleaner: Some(&nan),
+                ..none
+            },
+            "footskate cleanup: the cleaner returned a non-finite joint translation or rotation at frame 3",
+        ),
+    ] {
+        let err = refused(f, c, stages);
+        assert!(err.starts_with(says), "{err}");
     }
 }
 

@@ -119,6 +119,18 @@
 //!    position channels of other joints dropped, so three.js reads the
 //!    same skeleton as Blender and bvhio.
 //!
+//! Four of these stages are traits of their crates, and [`Stages`] puts a
+//! caller's own in place of the composer's — recognition
+//! (`patterns::BehaviourClassifier`), transition planning
+//! (`transitions::TransitionModel`), blending (`blend::BlendSolver`) and
+//! footskate cleanup (`footskate_ik::FootskateCleaner`) — so a researcher
+//! runs their stage through the whole pipeline without touching the
+//! others. What such a stage returns is checked before it is used (one
+//! label per footprint; blended steps and the cleaned clip on the database
+//! skeleton, finite, with the frames the pipeline expects), and a stage
+//! that breaks that is a [`ComposeError::Stage`] naming it and the
+//! footprint, not a panic.
+//!
 //! The report ([`Report`]) lists every footprint with the output frames it
 //! is planted in and the placement error measured by forward kinematics of
 //! the output.
@@ -658,6 +670,142 @@ pub struct ComposeJob<'a> {
     pub footprints: &'a [Footprint],
     pub composer: &'a Composer,
     pub options: ComposeOptions,
+    /// Stages of the caller's own in place of the composer's.
+    pub stages: Stages<'a>,
+}
+
+/// Stages a caller puts in place of the composer's own, to run one of
+/// their own through the whole pipeline without touching the others (each
+/// `None`: the composer's). The composer checks what a swapped-in stage
+/// returns before using it — one label per footprint, blended steps and a
+/// cleaned clip on the database skeleton with finite values and the frames
+/// the pipeline expects — and reports a stage that breaks that as a
+/// [`ComposeError::Stage`] naming it (and the footprint), never a panic.
+///
+/// ```no_run
+/// use blend::{BlendError, BlendSolver, LocalTarget, MousasSolver, Pool, Selection, Tolerance};
+/// use composer::compose::{ComposeJob, Composer, Stages};
+/// use composer::database::Database;
+/// use step_db::footprint::FootprintFile;
+///
+/// /// The paper's solver under another name (a researcher's own would
+/// /// choose its examples and weights here).
+/// struct Mine(MousasSolver);
+///
+/// impl BlendSolver for Mine {
+///     fn name(&self) -> &str {
+///         "mine"
+///     }
+///     fn tolerance(&self) -> Tolerance {
+///         self.0.tolerance()
+///     }
+///     fn select(&self, target: &LocalTarget, pool: &Pool<'_>) -> Result<Selection, BlendError> {
+///         self.0.select(target, pool)
+///     }
+/// }
+///
+/// # fn main() -> Result<(), Box<dyn std::error::Error>> {
+/// let composer = Composer::new(Database::load("out/cmu-deepmimic.stepdb".as_ref())?)?;
+/// let path = FootprintFile::read("examples/walk-run-walk.json".as_ref())?;
+/// let mine = Mine(MousasSolver::default());
+/// let mut job = ComposeJob::new(&path.footprints, &composer);
+/// job.stages = Stages {
+///     solver: Some(&mine),
+///     ..Stages::default()
+/// };
+/// let composition = job.run()?;
+/// assert_eq!(composition.report.solver, "mine");
+/// # Ok(())
+/// # }
+/// ```
+#[derive(Clone, Copy, Default)]
+pub struct Stages<'a> {
+    /// Recognition: one behaviour per footprint of the corrected sequence.
+    /// Default: `patterns::PaperClassifier` with the composer's look-ahead.
+    pub classifier: Option<&'a dyn BehaviourClassifier>,
+    /// Transition planning between behaviours. Default: the database's
+    /// transition graphs. Each behaviour's typical speed, which the plan
+    /// starts from, is the database's either way.
+    pub transitions: Option<&'a dyn TransitionModel>,
+    /// Extraction and blending of each step. Default: the solver that
+    /// [`ComposeOptions::solver`] names (which is then not used). The
+    /// report's `solver` is this one's [`BlendSolver::name`].
+    pub solver: Option<&'a dyn BlendSolver>,
+    /// Footskate cleanup. Default: `footskate_ik::KovarCleaner` with
+    /// [`ComposeOptions::footskate`] (which is then not used). The
+    /// placement check after it measures what the stage did, as for the
+    /// default.
+    pub cleaner: Option<&'a dyn FootskateCleaner>,
+}
+
+impl std::fmt::Debug for Stages<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let own = |set: bool| if set { "swapped in" } else { "default" };
+        f.debug_struct("Stages")
+            .field("classifier", &own(self.classifier.is_some()))
+            .field("transitions", &own(self.transitions.is_some()))
+            .field("solver", &self.solver.map_or("default", |s| s.name()))
+            .field("cleaner", &own(self.cleaner.is_some()))
+            .finish()
+    }
+}
+
+/// What is wrong with `clip` for the pipeline (`None`: nothing): a
+/// skeleton of another joint count than `joints`, fewer than two frames or
+/// not `frames` (when given), a non-finite value.
+fn clip_problem(clip: &Clip, joints: usize, frames: Option<usize>) -> Option<String> {
+    let n = clip.frame_count();
+    let has = clip.skeleton().joints().len();
+    if has != joints {
+        return Some(format!(
+            "a clip of {has} joints (the database skeleton has {joints})"
+        ));
+    }
+    match frames {
+        Some(want) if n != want => return Some(format!("{n} frames for {want}")),
+        None if n < 2 => return Some(format!("a clip of {n} frames (at least 2 needed)")),
+        _ => {}
+    }
+    (0..n)
+        .find(|&f| {
+            !(clip.frame_translations(f).iter().all(|t| t.is_finite())
+                && clip.frame_rotations(f).iter().all(|q| q.is_finite()))
+        })
+        .map(|f| format!("a non-finite joint translation or rotation at frame {f}"))
+}
+
+/// What is wrong with a blended step for the pipeline (`None`: nothing):
+/// its clip ([`clip_problem`]), a lift-off after its touch-down or beyond
+/// its frames, per-frame sole heights of another length, contacts counted
+/// over other frames.
+fn step_problem(step: &blend::BlendedStep, joints: usize) -> Option<String> {
+    if let Some(p) = clip_problem(&step.clip, joints, None) {
+        return Some(p);
+    }
+    let n = step.clip.frame_count();
+    if step.liftoff >= n || step.liftoff > step.touchdown {
+        return Some(format!(
+            "lift-off at frame {} and touch-down at {} in {n} frames",
+            step.liftoff, step.touchdown
+        ));
+    }
+    if step.action_sole_height.len() != n || step.support_sole_height.len() != n {
+        return Some(format!(
+            "sole heights for {} and {} frames of {n}",
+            step.action_sole_height.len(),
+            step.support_sole_height.len()
+        ));
+    }
+    if step.contacts.frames != n {
+        return Some(format!(
+            "contacts over {} frames of {n}",
+            step.contacts.frames
+        ));
+    }
+    if step.carrier.0 >= joints || !step.carrier.1.is_finite() {
+        return Some(format!("carrier joint {} of {joints}", step.carrier.0));
+    }
+    None
 }
 
 /// The result: the clip and its report.
@@ -868,6 +1016,7 @@ impl ComposeJob<'_> {
             footprints,
             composer,
             options: ComposeOptions::default(),
+            stages: Stages::default(),
         }
     }
 
@@ -901,14 +1050,17 @@ impl ComposeJob<'_> {
         timings.push(("correct", ms(t)));
 
         let t = Instant::now();
-        let labels: Vec<Classification> = PaperClassifier {
+        let paper = PaperClassifier {
             lookahead: comp.lookahead,
-        }
-        .classify(f, &db.patterns)
-        .map_err(|e| ComposeError::Stage {
-            stage: "recognition",
-            message: e.to_string(),
-        })?;
+        };
+        let classifier: &dyn BehaviourClassifier = self.stages.classifier.unwrap_or(&paper);
+        let labels: Vec<Classification> =
+            classifier
+                .classify(f, &db.patterns)
+                .map_err(|e| ComposeError::Stage {
+                    stage: "recognition",
+                    message: e.to_string(),
+                })?;
         let steps = plan_steps(f, &labels)?;
         timings.push(("recognise", ms(t)));
 
@@ -917,7 +1069,7 @@ impl ComposeJob<'_> {
             .iter()
             .map(|c| Behaviour::of_label(c.label))
             .collect();
-        let model: &dyn TransitionModel = &db.transitions;
+        let model: &dyn TransitionModel = self.stages.transitions.unwrap_or(&db.transitions);
         // Behaviours the data has no steps of: standing has speed 0,
         // adapted stairs walk, a leap without examples is a long running step.
         let speed_of = |b: Behaviour| match db.transitions.typical_speed(b) {
@@ -946,11 +1098,18 @@ impl ComposeJob<'_> {
 
         // Blend every step.
         let t = Instant::now();
-        let solver: Box<dyn BlendSolver + Send + Sync> = solver_by_name(&self.options.solver)
-            .map_err(|e| ComposeError::Stage {
-                stage: "options",
-                message: e.to_string(),
-            })?;
+        let named: Box<dyn BlendSolver + Send + Sync>;
+        let solver: &dyn BlendSolver = match self.stages.solver {
+            Some(s) => s,
+            None => {
+                named = solver_by_name(&self.options.solver).map_err(|e| ComposeError::Stage {
+                    stage: "options",
+                    message: e.to_string(),
+                })?;
+                named.as_ref()
+            }
+        };
+        let joints = rig.skeleton.joints().len();
         let stair_data = comp
             .candidates
             .counts()
@@ -1066,7 +1225,20 @@ impl ComposeJob<'_> {
                         candidates,
                     );
                     job.options = self.options.blend;
-                    match job.run(solver.as_ref()) {
+                    let run = job.run(solver);
+                    if let Ok(r) = &run
+                        && let Some(p) = step_problem(&r.step, joints)
+                    {
+                        return Err(ComposeError::Stage {
+                            stage: "blend",
+                            message: format!(
+                                "step to footprint {} (corrected sequence): solver `{}` returned {p}",
+                                s.end,
+                                solver.name()
+                            ),
+                        });
+                    }
+                    match run {
                         Ok(r) if stands(&r.step) => {
                             let miss = r.residual.ankle_m;
                             if chosen
@@ -1544,13 +1716,22 @@ impl ComposeJob<'_> {
                 .map(|(_, c)| *c)
                 .chain(free_constraints.iter().copied())
                 .collect();
-            KovarCleaner::new(self.options.footskate)
+            let kovar = KovarCleaner::new(self.options.footskate);
+            let cleaner: &dyn FootskateCleaner = self.stages.cleaner.unwrap_or(&kovar);
+            let cleaned = cleaner
                 .clean(&stitched.clip, &feet, &list)
                 .map_err(|e| ComposeError::Stage {
                     stage: "footskate cleanup",
                     message: e.to_string(),
                 })?
-                .clip
+                .clip;
+            if let Some(p) = clip_problem(&cleaned, joints, Some(stitched.clip.frame_count())) {
+                return Err(ComposeError::Stage {
+                    stage: "footskate cleanup",
+                    message: format!("the cleaner returned {p}"),
+                });
+            }
+            cleaned
         } else {
             stitched.clip
         };
@@ -1633,7 +1814,7 @@ impl ComposeJob<'_> {
             frame_time: clip.frame_time(),
             frames: clip.frame_count(),
             database: db.steps.set.clone(),
-            solver: self.options.solver.clone(),
+            solver: solver.name().to_owned(),
             cleanup: self.options.cleanup,
             standing_pose: comp.standing.source.clone(),
             start: if stands_start {
