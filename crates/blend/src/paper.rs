@@ -51,6 +51,36 @@
 //! (`heading_weight_m_per_deg` from {0, 0.005, 0.01, 0.02}, `min_weight`
 //! from {0, −0.1, −0.25}) were chosen on that same evaluation; there is no
 //! separate validation set.
+//!
+//! **In the whole composition** the cleanup puts every foot on its
+//! footprint and heading anyway, so these settings matter there for the
+//! motion they give. Measured with the composer's leave-one-clip-out
+//! evaluation (`crates/composer/examples/heldout.rs`, 63 clips of cmu-deepmimic and
+//! bandai-namco; clips whose skating is no worse than the real clip's,
+//! whole and over the span the output shows; mean skating; clips whose
+//! joins are within 1.2× the real clips' p99, of 59; the example's
+//! `HELDOUT_MIN_WEIGHT`, `HELDOUT_EXACT_HEADING`, `HELDOUT_HEADING_WEIGHT`
+//! and `HELDOUT_SOLVER` give each row):
+//!
+//! | solver | skating ≤ real (span) | mean | joins |
+//! |---|---|---|---|
+//! | default (min_weight −0.25) | 59 (58) | 0.262 | 59 |
+//! | min_weight −0.1 | 59 (60) | 0.258 | 55 |
+//! | min_weight 0 | 59 (61) | 0.253 | 57 |
+//! | exact_heading off | 59 (63) | 0.243 | 57 |
+//! | heading weight 0 | 59 (60) | 0.263 | 54 |
+//! | as printed (both off) | 61 (62) | 0.247 | 56 |
+//! | step-space-shepard | 59 (62) | 0.255 | 54 |
+//! | step-space-idw | 56 (60) | 0.275 | 45 |
+//!
+//! The completion's negative weights extrapolate the examples, and with
+//! them the gliding of their landing feet (cmu 09_04 held out: 127_06
+//! weighs 1.01 and 09_07, whose subject decelerates its feet in the air,
+//! −0.25). Without the completion the joins of 127_16 (1.38×: its blended
+//! left ankle, before any cleanup, stops from 0.25 m per frame within two
+//! frames at a touch-down) and 07_05 (1.27×) are over the bar. The default
+//! keeps the joins. cmu 09_04 skates more than its whole real clip with
+//! every one of these.
 
 use crate::candidates::{Candidate, Pool};
 use crate::error::BlendError;

@@ -27,14 +27,21 @@
 //! `HELDOUT_KEEP_SOURCE_HEIGHT=1` keeps the source's vertical foot motion in
 //! plants (`footskate_ik::PlantHeight::KeepSourceMotion`);
 //! `HELDOUT_SOLVER=NAME` blends with another solver (`blend::SOLVER_NAMES`);
+//! `HELDOUT_MIN_WEIGHT=W`, `HELDOUT_EXACT_HEADING=0|1` and
+//! `HELDOUT_HEADING_WEIGHT=M_PER_DEG` blend with the paper's solver with
+//! those settings (`blend::MousasSolver`, swapped in through
+//! `compose::Stages`; the others as its defaults);
 //! `HELDOUT_NO_CLEARANCE=1` turns off swing clearance
 //! (`ComposeOptions::swing_clearance`);
 //! `HELDOUT_CLIPS=A,B` evaluates only the clips whose path contains `A` or `B`
 //! (the p99 is still over the whole set).
 #![allow(clippy::unwrap_used, clippy::expect_used)] // a measuring script
 
-use composer::compose::ComposeOptions;
-use composer::eval::{SkatingPlaces, clips_of, held_out, real_accel_p99, real_frame_accel_p99};
+use blend::MousasSolver;
+use composer::compose::{ComposeOptions, Stages};
+use composer::eval::{
+    SkatingPlaces, clips_of, held_out_with, real_accel_p99, real_frame_accel_p99,
+};
 
 fn main() {
     let mut args: Vec<String> = std::env::args().skip(1).collect();
@@ -53,6 +60,30 @@ fn main() {
     if let Ok(name) = std::env::var("HELDOUT_SOLVER") {
         options.solver = name;
     }
+    let setting = |name: &str| -> Option<f64> {
+        std::env::var(name).ok().map(|v| {
+            v.trim()
+                .parse()
+                .unwrap_or_else(|_| panic!("{name} is a number"))
+        })
+    };
+    let (min_weight, exact, heading) = (
+        setting("HELDOUT_MIN_WEIGHT"),
+        setting("HELDOUT_EXACT_HEADING"),
+        setting("HELDOUT_HEADING_WEIGHT"),
+    );
+    let paper = MousasSolver::default();
+    let mousas = MousasSolver {
+        min_weight: min_weight.unwrap_or(paper.min_weight),
+        exact_heading: exact.map_or(paper.exact_heading, |e| e != 0.0),
+        heading_weight_m_per_deg: heading.unwrap_or(paper.heading_weight_m_per_deg),
+        ..paper
+    };
+    let stages = Stages {
+        solver: (min_weight.is_some() || exact.is_some() || heading.is_some())
+            .then_some(&mousas as &dyn blend::BlendSolver),
+        ..Stages::default()
+    };
     if std::env::var_os("HELDOUT_KEEP_SOURCE_HEIGHT").is_some() {
         options.footskate.plant_height = footskate_ik::PlantHeight::KeepSourceMotion;
     }
@@ -127,7 +158,7 @@ fn main() {
                 continue;
             }
             tried += 1;
-            match held_out(&dir, &db, clip, &options) {
+            match held_out_with(&dir, &db, clip, &options, stages) {
                 Ok(h) => {
                     let ratio = h.join_accel / p99;
                     println!(

@@ -24,7 +24,7 @@
 //!   99th percentile over every frame *and joint*, a stricter yardstick
 //!   that compares a maximum over joints with single joints.
 
-use crate::compose::{ComposeJob, ComposeOptions, Composer, Report};
+use crate::compose::{ComposeJob, ComposeOptions, Composer, Report, Stages};
 use crate::database::Database;
 use footskate_ik::metrics::{
     FootTrack, FootTracks, Skating, SkatingSettings, foot_skating, percentile, skating_pairs,
@@ -401,6 +401,19 @@ pub fn held_out(
     clip_rel: &str,
     options: &ComposeOptions,
 ) -> Result<HeldOut, String> {
+    held_out_with(mocap_dir, db, clip_rel, options, Stages::default())
+}
+
+/// [`held_out`] with a caller's own stages in place of the composer's
+/// ([`Stages`]): the same evaluation of another classifier, transition
+/// model, blend solver or footskate cleaner.
+pub fn held_out_with(
+    mocap_dir: &std::path::Path,
+    db: &StepDatabase,
+    clip_rel: &str,
+    options: &ComposeOptions,
+    stages: Stages<'_>,
+) -> Result<HeldOut, String> {
     let real = read_metres(&mocap_dir.join(clip_rel))?;
     let feet = db.feet;
     let plants = plants_of(&real, feet);
@@ -410,6 +423,7 @@ pub fn held_out(
     let composer = Composer::new(bundle).map_err(|e| e.to_string())?;
     let mut job = ComposeJob::new(&footprints, &composer);
     job.options = options.clone();
+    job.stages = stages;
     let c = job.run().map_err(|e| format!("{clip_rel}: {e}"))?;
     let r = &c.report;
     let planted: Vec<_> = r
