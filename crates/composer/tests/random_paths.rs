@@ -16,15 +16,21 @@
 //!
 //! Without the shared captures every property prints a notice and passes.
 
-use composer::compose::{ComposeError, ComposeJob, ComposeOptions, Composer, Composition};
+use blend::{BlendError, BlendSolver, ExampleWeight, LocalTarget, Pool, Selection, Tolerance};
+use composer::compose::{ComposeError, ComposeJob, ComposeOptions, Composer, Composition, Stages};
 use composer::database::Database;
 use glam::DVec3;
 use mocap_io::Side;
+use patterns::classify::ClassifyError;
 use patterns::correct::CorrectionMode;
+use patterns::{BehaviourClassifier, Classification, Patterns};
 use proptest::prelude::*;
 use std::sync::LazyLock;
 use step_db::build::{BuildOptions, build_database};
 use step_db::footprint::Footprint;
+use step_db::steps::{Feet, StepLabel};
+use transitions::model::PlanKind;
+use transitions::{Behaviour, TransitionError, TransitionModel, TransitionPlan};
 
 /// The composers of both sets, or `None` without the shared captures.
 static COMPOSERS: LazyLock<Option<Vec<Composer>>> = LazyLock::new(|| {
@@ -280,6 +286,160 @@ proptest! {
                 }
             }
             Err(e) => prop_assert!(e.to_string().contains("footprint"), "{e}"),
+        }
+    }
+}
+
+// --- stages swapped in that return anything ------------------------------
+
+/// A classifier that labels every footprint at random (any label, any
+/// take-off and landing feet, reachable or not), as a researcher's
+/// half-finished one might.
+struct RandomClassifier(u64);
+
+impl BehaviourClassifier for RandomClassifier {
+    fn classify(
+        &self,
+        footprints: &[Footprint],
+        _patterns: &Patterns,
+    ) -> Result<Vec<Classification>, ClassifyError> {
+        let mut r = Rng::new(self.0);
+        let feet = |r: &mut Rng| match (r.unit() * 4.0) as usize {
+            0 => None,
+            1 => Some(Feet::Both),
+            2 => Some(Feet::One(Side::Left)),
+            _ => Some(Feet::One(Side::Right)),
+        };
+        Ok(footprints
+            .iter()
+            .map(|_| {
+                let label = StepLabel::ALL[((r.unit() * 14.0) as usize).min(13)];
+                Classification {
+                    label,
+                    confidence: r.unit(),
+                    reason: "random".into(),
+                    takeoff: feet(&mut r),
+                    landing: feet(&mut r),
+                    unreachable: r.chance(0.1),
+                }
+            })
+            .collect())
+    }
+}
+
+/// A transition model that plans anything: no steps or many, any onset,
+/// speeds that are negative, not finite, huge or zero among ordinary ones.
+struct RandomModel(std::cell::Cell<u64>);
+
+impl TransitionModel for RandomModel {
+    fn plan(
+        &self,
+        from: Behaviour,
+        _from_speed: f64,
+        to: Behaviour,
+        _to_speed: f64,
+    ) -> Result<TransitionPlan, TransitionError> {
+        let mut r = Rng::new(self.0.get());
+        self.0.set(self.0.get().wrapping_add(0x9e37_79b9_7f4a_7c15));
+        let n = (r.unit() * 7.0) as usize;
+        let speeds = (0..n)
+            .map(|_| match (r.unit() * 8.0) as usize {
+                0 => f64::NAN,
+                1 => -1.0,
+                2 => 1e9,
+                3 => 0.0,
+                4 => f64::INFINITY,
+                _ => r.range(0.2, 6.0),
+            })
+            .collect();
+        Ok(TransitionPlan {
+            from,
+            to,
+            speeds,
+            onset: (r.unit() * (n + 4) as f64) as usize,
+            kind: PlanKind::Baseline,
+        })
+    }
+}
+
+/// A solver that blends one to five examples of the pool, at random, with
+/// weights from −3 to 3 (summing to 1).
+struct RandomSolver(std::cell::Cell<u64>);
+
+impl BlendSolver for RandomSolver {
+    fn name(&self) -> &str {
+        "random"
+    }
+    fn tolerance(&self) -> Tolerance {
+        Tolerance {
+            position_m: f64::INFINITY,
+            heading_deg: 180.0,
+        }
+    }
+    fn select(&self, _target: &LocalTarget, pool: &Pool<'_>) -> Result<Selection, BlendError> {
+        let mut r = Rng::new(self.0.get());
+        self.0.set(self.0.get().wrapping_add(0x9e37_79b9_7f4a_7c15));
+        let members: Vec<usize> = pool.members().collect();
+        let mut picked: Vec<usize> = (0..1 + (r.unit() * 5.0) as usize)
+            .map(|_| members[((r.unit() * members.len() as f64) as usize).min(members.len() - 1)])
+            .collect();
+        picked.sort_unstable();
+        picked.dedup();
+        let mut w: Vec<f64> = picked.iter().map(|_| r.range(-3.0, 3.0)).collect();
+        let sum: f64 = w.iter().sum();
+        if sum.abs() < 0.1 {
+            w = vec![1.0 / w.len() as f64; w.len()];
+        } else {
+            w.iter_mut().for_each(|x| *x /= sum);
+        }
+        let first = pool.candidate(picked[0]);
+        Ok(Selection {
+            examples: picked
+                .iter()
+                .zip(w)
+                .map(|(&candidate, weight)| ExampleWeight {
+                    candidate,
+                    step: pool.candidate(candidate).step.id,
+                    weight,
+                })
+                .collect(),
+            enclosed: false,
+            target_toe: first.params.toe.with_y(0.0),
+            polygons: Vec::new(),
+            mix: None,
+        })
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+    /// Whatever a swapped-in classifier, transition model or blend solver
+    /// returns (within its trait's contract: a solver's weights sum to 1),
+    /// the composition succeeds with a finite clip or fails with a
+    /// message, never a panic.
+    #[test]
+    fn any_labels_and_speed_plans_of_swapped_in_stages_compose_or_are_refused(
+        seed in any::<u64>(),
+        steps in 3usize..20,
+        set in 0usize..2,
+        which in 0usize..4,
+    ) {
+        let Some(composers) = COMPOSERS.as_ref() else { return Ok(()) };
+        let f = plausible(seed, steps, seed % 3 == 0);
+        let classifier = RandomClassifier(seed ^ 0x5eed);
+        let model = RandomModel(std::cell::Cell::new(seed));
+        let solver = RandomSolver(std::cell::Cell::new(seed ^ 0xb1e4d));
+        let mut job = ComposeJob::new(&f, &composers[set]);
+        job.stages = Stages {
+            classifier: (which == 0 || which == 2).then_some(&classifier as &dyn BehaviourClassifier),
+            transitions: (which == 1 || which == 2).then_some(&model as &dyn TransitionModel),
+            solver: (which == 3).then_some(&solver as &dyn BlendSolver),
+            ..Stages::default()
+        };
+        match job.run() {
+            Ok(c) => prop_assert!(is_finite(&c)),
+            Err(e) => prop_assert!(!e.to_string().is_empty()),
         }
     }
 }
