@@ -81,7 +81,7 @@ fn main() {
     };
     let stages = Stages {
         solver: (min_weight.is_some() || exact.is_some() || heading.is_some())
-            .then_some(&mousas as &dyn blend::BlendSolver),
+            .then_some(&mousas as &(dyn blend::BlendSolver + Sync)),
         ..Stages::default()
     };
     if std::env::var_os("HELDOUT_KEEP_SOURCE_HEIGHT").is_some() {

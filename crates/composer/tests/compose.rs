@@ -29,6 +29,7 @@ use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::sync::LazyLock;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use step_db::build::{BuildOptions, build_database};
 use step_db::footprint::{Footprint, FootprintFile};
 use transitions::{Behaviour, TransitionError, TransitionModel, TransitionPlan};
@@ -485,14 +486,14 @@ fn composing_twice_gives_the_same_clip() {
 
 /// Counts the calls of a stage it passes through to the composer's own.
 #[derive(Default)]
-struct Calls(std::cell::Cell<usize>);
+struct Calls(AtomicUsize);
 
 impl Calls {
     fn tick(&self) {
-        self.0.set(self.0.get() + 1);
+        self.0.fetch_add(1, Ordering::Relaxed);
     }
     fn get(&self) -> usize {
-        self.0.get()
+        self.0.load(Ordering::Relaxed)
     }
 }
 
@@ -509,7 +510,7 @@ impl BehaviourClassifier for CountingClassifier<'_> {
     }
 }
 
-struct CountingModel<'a>(&'a dyn TransitionModel, &'a Calls);
+struct CountingModel<'a>(&'a (dyn TransitionModel + Sync), &'a Calls);
 
 impl TransitionModel for CountingModel<'_> {
     fn plan(
@@ -607,6 +608,9 @@ fn refused(f: &[Footprint], composer: &Composer, stages: Stages<'_>) -> String {
 
 #[test]
 fn stages_swapped_in_run_in_place_of_the_composers_own() {
+    // A job, with whatever stages, can be shared by threads.
+    fn shareable<T: Send + Sync>() {}
+    shareable::<ComposeJob<'static>>();
     let Some(s) = shared() else { return };
     let c = &s.composer;
     let file = example("walk-run-walk.json");

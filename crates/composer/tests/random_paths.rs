@@ -26,6 +26,7 @@ use patterns::correct::CorrectionMode;
 use patterns::{BehaviourClassifier, Classification, Patterns};
 use proptest::prelude::*;
 use std::sync::LazyLock;
+use std::sync::atomic::{AtomicU64, Ordering};
 use step_db::build::{BuildOptions, build_database};
 use step_db::footprint::Footprint;
 use step_db::steps::{Feet, StepLabel};
@@ -329,7 +330,7 @@ impl BehaviourClassifier for RandomClassifier {
 
 /// A transition model that plans anything: no steps or many, any onset,
 /// speeds that are negative, not finite, huge or zero among ordinary ones.
-struct RandomModel(std::cell::Cell<u64>);
+struct RandomModel(AtomicU64);
 
 impl TransitionModel for RandomModel {
     fn plan(
@@ -339,8 +340,7 @@ impl TransitionModel for RandomModel {
         to: Behaviour,
         _to_speed: f64,
     ) -> Result<TransitionPlan, TransitionError> {
-        let mut r = Rng::new(self.0.get());
-        self.0.set(self.0.get().wrapping_add(0x9e37_79b9_7f4a_7c15));
+        let mut r = Rng::new(self.0.fetch_add(0x9e37_79b9_7f4a_7c15, Ordering::Relaxed));
         let n = (r.unit() * 7.0) as usize;
         let speeds = (0..n)
             .map(|_| match (r.unit() * 8.0) as usize {
@@ -364,7 +364,7 @@ impl TransitionModel for RandomModel {
 
 /// A solver that blends one to five examples of the pool, at random, with
 /// weights from −3 to 3 (summing to 1).
-struct RandomSolver(std::cell::Cell<u64>);
+struct RandomSolver(AtomicU64);
 
 impl BlendSolver for RandomSolver {
     fn name(&self) -> &str {
@@ -377,8 +377,7 @@ impl BlendSolver for RandomSolver {
         }
     }
     fn select(&self, _target: &LocalTarget, pool: &Pool<'_>) -> Result<Selection, BlendError> {
-        let mut r = Rng::new(self.0.get());
-        self.0.set(self.0.get().wrapping_add(0x9e37_79b9_7f4a_7c15));
+        let mut r = Rng::new(self.0.fetch_add(0x9e37_79b9_7f4a_7c15, Ordering::Relaxed));
         let members: Vec<usize> = pool.members().collect();
         let mut picked: Vec<usize> = (0..1 + (r.unit() * 5.0) as usize)
             .map(|_| members[((r.unit() * members.len() as f64) as usize).min(members.len() - 1)])
@@ -428,13 +427,13 @@ proptest! {
         let Some(composers) = COMPOSERS.as_ref() else { return Ok(()) };
         let f = plausible(seed, steps, seed % 3 == 0);
         let classifier = RandomClassifier(seed ^ 0x5eed);
-        let model = RandomModel(std::cell::Cell::new(seed));
-        let solver = RandomSolver(std::cell::Cell::new(seed ^ 0xb1e4d));
+        let model = RandomModel(AtomicU64::new(seed));
+        let solver = RandomSolver(AtomicU64::new(seed ^ 0xb1e4d));
         let mut job = ComposeJob::new(&f, &composers[set]);
         job.stages = Stages {
-            classifier: (which == 0 || which == 2).then_some(&classifier as &dyn BehaviourClassifier),
-            transitions: (which == 1 || which == 2).then_some(&model as &dyn TransitionModel),
-            solver: (which == 3).then_some(&solver as &dyn BlendSolver),
+            classifier: (which == 0 || which == 2).then_some(&classifier as &(dyn BehaviourClassifier + Sync)),
+            transitions: (which == 1 || which == 2).then_some(&model as &(dyn TransitionModel + Sync)),
+            solver: (which == 3).then_some(&solver as &(dyn BlendSolver + Sync)),
             ..Stages::default()
         };
         match job.run() {

@@ -681,6 +681,7 @@ pub struct ComposeJob<'a> {
 /// cleaned clip on the database skeleton with finite values and the frames
 /// the pipeline expects — and reports a stage that breaks that as a
 /// [`ComposeError::Stage`] naming it (and the footprint), never a panic.
+/// Stages are `Sync`, so a job can be shared by threads.
 ///
 /// ```no_run
 /// use blend::{BlendError, BlendSolver, LocalTarget, MousasSolver, Pool, Selection, Tolerance};
@@ -722,20 +723,20 @@ pub struct ComposeJob<'a> {
 pub struct Stages<'a> {
     /// Recognition: one behaviour per footprint of the corrected sequence.
     /// Default: `patterns::PaperClassifier` with the composer's look-ahead.
-    pub classifier: Option<&'a dyn BehaviourClassifier>,
+    pub classifier: Option<&'a (dyn BehaviourClassifier + Sync)>,
     /// Transition planning between behaviours. Default: the database's
     /// transition graphs. Each behaviour's typical speed, which the plan
     /// starts from, is the database's either way.
-    pub transitions: Option<&'a dyn TransitionModel>,
+    pub transitions: Option<&'a (dyn TransitionModel + Sync)>,
     /// Extraction and blending of each step. Default: the solver that
     /// [`ComposeOptions::solver`] names (which is then not used). The
     /// report's `solver` is this one's [`BlendSolver::name`].
-    pub solver: Option<&'a dyn BlendSolver>,
+    pub solver: Option<&'a (dyn BlendSolver + Sync)>,
     /// Footskate cleanup. Default: `footskate_ik::KovarCleaner` with
     /// [`ComposeOptions::footskate`] (which is then not used). The
     /// placement check after it measures what the stage did, as for the
     /// default.
-    pub cleaner: Option<&'a dyn FootskateCleaner>,
+    pub cleaner: Option<&'a (dyn FootskateCleaner + Sync)>,
 }
 
 impl std::fmt::Debug for Stages<'_> {
