@@ -79,9 +79,19 @@ fn main() {
         heading_weight_m_per_deg: heading.unwrap_or(paper.heading_weight_m_per_deg),
         ..paper
     };
+    let tuned = min_weight.is_some() || exact.is_some() || heading.is_some();
+    if tuned {
+        assert!(
+            std::env::var_os("HELDOUT_SOLVER").is_none(),
+            "HELDOUT_SOLVER and the mousas2014 settings exclude each other"
+        );
+        println!(
+            "solver: mousas2014 with min_weight {}, exact_heading {}, heading_weight_m_per_deg {}",
+            mousas.min_weight, mousas.exact_heading, mousas.heading_weight_m_per_deg
+        );
+    }
     let stages = Stages {
-        solver: (min_weight.is_some() || exact.is_some() || heading.is_some())
-            .then_some(&mousas as &(dyn blend::BlendSolver + Sync)),
+        solver: tuned.then_some(&mousas as &(dyn blend::BlendSolver + Sync)),
         ..Stages::default()
     };
     if std::env::var_os("HELDOUT_KEEP_SOURCE_HEIGHT").is_some() {

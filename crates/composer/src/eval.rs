@@ -406,7 +406,11 @@ pub fn held_out(
 
 /// [`held_out`] with a caller's own stages in place of the composer's
 /// ([`Stages`]): the same evaluation of another classifier, transition
-/// model, blend solver or footskate cleaner.
+/// model, blend solver or footskate cleaner. The composer's own learned
+/// parts (patterns, transition graphs, look-ahead) are learned again
+/// without the held-out clip; the stages are used as given, so one learned
+/// from data must have been learned without that clip for the evaluation
+/// to be held out.
 pub fn held_out_with(
     mocap_dir: &std::path::Path,
     db: &StepDatabase,

@@ -32,6 +32,7 @@ use std::sync::LazyLock;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use step_db::build::{BuildOptions, build_database};
 use step_db::footprint::{Footprint, FootprintFile};
+use transitions::model::PlanKind;
 use transitions::{Behaviour, TransitionError, TransitionModel, TransitionPlan};
 
 /// The capture folder, the database ready for composing, and the same
@@ -593,9 +594,40 @@ fn swapped(
     composer: &Composer,
     stages: Stages<'_>,
 ) -> Result<Composition, String> {
+    swapped_with(f, composer, ComposeOptions::default(), stages)
+}
+
+fn swapped_with(
+    f: &[Footprint],
+    composer: &Composer,
+    options: ComposeOptions,
+    stages: Stages<'_>,
+) -> Result<Composition, String> {
     let mut job = ComposeJob::new(f, composer);
+    job.options = options;
     job.stages = stages;
     job.run().map_err(|e| e.to_string())
+}
+
+/// A transition model whose every plan is three steps at one speed.
+struct ConstantModel(f64);
+
+impl TransitionModel for ConstantModel {
+    fn plan(
+        &self,
+        from: Behaviour,
+        _from_speed: f64,
+        to: Behaviour,
+        _to_speed: f64,
+    ) -> Result<TransitionPlan, TransitionError> {
+        Ok(TransitionPlan {
+            from,
+            to,
+            speeds: vec![self.0; 3],
+            onset: 1,
+            kind: PlanKind::Baseline,
+        })
+    }
 }
 
 /// The error of a composition that must fail.
@@ -640,8 +672,8 @@ fn stages_swapped_in_run_in_place_of_the_composers_own() {
     )
     .unwrap();
     let own = compose(f, c);
-    // Each stage ran, and only ours did: passing through to the composer's
-    // own, they give its motion bit for bit.
+    // Each stage ran; passing through to the composer's own, they give its
+    // motion bit for bit.
     assert_eq!(classified.get(), 1);
     assert!(
         planned.get() >= 2,
@@ -666,17 +698,49 @@ fn stages_swapped_in_run_in_place_of_the_composers_own() {
         mocap_io::bvh::to_string(&ours.clip) == mocap_io::bvh::to_string(&own.clip),
         "the stages passed through changed the motion"
     );
-    // A solver that does not blend at all changes the motion; the rest of
-    // the pipeline still puts every foot on its footprint.
-    let nearest = swapped(
+    // A transition model's speeds are the steps' target speeds in its
+    // windows (both transitions plan 0.777 m/s here; the walk's and the
+    // run's own speeds are elsewhere).
+    let constant = swapped(
         f,
         c,
+        Stages {
+            transitions: Some(&ConstantModel(0.777)),
+            ..Stages::default()
+        },
+    )
+    .unwrap();
+    let planned_speeds: Vec<f64> = constant
+        .report
+        .steps
+        .iter()
+        .filter_map(|st| st.target_speed_m_s)
+        .collect();
+    let at = planned_speeds
+        .iter()
+        .filter(|v| (**v - 0.777).abs() < 1e-12)
+        .count();
+    assert!(
+        (2..planned_speeds.len()).contains(&at),
+        "target speeds {planned_speeds:?}"
+    );
+    // A solver that does not blend at all changes the motion; the rest of
+    // the pipeline still puts every foot on its footprint. The solver the
+    // options name, which is not one of the composer's, is not used.
+    let nearest = swapped_with(
+        f,
+        c,
+        ComposeOptions {
+            solver: "nearest-example".into(),
+            ..ComposeOptions::default()
+        },
         Stages {
             solver: Some(&NearestExample),
             ..Stages::default()
         },
     )
     .unwrap();
+    assert_eq!(nearest.report.solver, "nearest-example");
     assert!(mocap_io::bvh::to_string(&nearest.clip) != mocap_io::bvh::to_string(&own.clip));
     assert!(nearest.report.steps.iter().all(|st| st.sources.len() == 1));
     assert!(clip_is_finite(&nearest.clip));
@@ -690,6 +754,26 @@ fn stages_swapped_in_run_in_place_of_the_composers_own() {
         max <= ComposeOptions::default().placement_tolerance_m,
         "max placement error {max} m"
     );
+    // Nor are footskate settings with a cleaner swapped in.
+    let mut options = ComposeOptions::default();
+    options.footskate.blend_s = f64::NAN;
+    assert!(options.validate().is_err());
+    let calls = Calls::default();
+    let kovar = CountingCleaner(
+        KovarCleaner::new(ComposeOptions::default().footskate),
+        &calls,
+    );
+    let cleaned_own = swapped_with(
+        f,
+        c,
+        options,
+        Stages {
+            cleaner: Some(&kovar),
+            ..Stages::default()
+        },
+    )
+    .unwrap();
+    assert!(mocap_io::bvh::to_string(&cleaned_own.clip) == mocap_io::bvh::to_string(&own.clip));
 }
 
 /// A classifier with one label too few.
@@ -726,9 +810,11 @@ impl FootskateCleaner for BrokenCleaner {
     }
 }
 
-/// A solver whose own `run` returns a step that lifts off after its last
-/// frame.
-struct BrokenSolver;
+/// A way of breaking a blend result.
+type Break = fn(&mut BlendResult);
+
+/// A solver whose own `run` breaks the step it returns the given way.
+struct BrokenSolver(Break);
 
 impl BlendSolver for BrokenSolver {
     fn name(&self) -> &str {
@@ -742,9 +828,25 @@ impl BlendSolver for BrokenSolver {
     }
     fn run(&self, job: &BlendJob<'_>) -> Result<BlendResult, BlendError> {
         let mut r = MousasSolver::default().run(job)?;
-        r.step.liftoff = r.step.clip.frame_count() + 3;
+        (self.0)(&mut r);
         Ok(r)
     }
+}
+
+/// `clip` with its frame time, or its first `frames` frames only.
+fn reclocked(clip: &Clip, frame_time: f64, frames: usize) -> Clip {
+    Clip::from_poses(
+        clip.skeleton().clone(),
+        frame_time,
+        frames,
+        (0..frames)
+            .flat_map(|fr| clip.frame_translations(fr).to_vec())
+            .collect(),
+        (0..frames)
+            .flat_map(|fr| clip.frame_rotations(fr).to_vec())
+            .collect(),
+    )
+    .unwrap()
 }
 
 #[test]
@@ -757,64 +859,97 @@ fn a_swapped_in_stage_that_breaks_its_contract_is_named() {
         lookahead: c.lookahead,
     });
     let dropped = BrokenCleaner(|clip| {
-        let n = clip.frame_count();
-        *clip = Clip::from_poses(
-            clip.skeleton().clone(),
-            clip.frame_time(),
-            n - 1,
-            (0..n - 1)
-                .flat_map(|fr| clip.frame_translations(fr).to_vec())
-                .collect(),
-            (0..n - 1)
-                .flat_map(|fr| clip.frame_rotations(fr).to_vec())
-                .collect(),
-        )
-        .unwrap();
+        *clip = reclocked(clip, clip.frame_time(), clip.frame_count() - 1);
     });
+    let slower = BrokenCleaner(|clip| *clip = reclocked(clip, 0.05, clip.frame_count()));
     let nan = BrokenCleaner(|clip| clip.frame_mut(3).0[0].x = f64::NAN);
+    let own = compose(f, c).clip;
+    let frames = own.frame_count();
+    let none = Stages::default();
+    let cleaner = |b| Stages {
+        cleaner: Some(b),
+        ..none
+    };
+    let solver = |b| Stages {
+        solver: Some(b),
+        ..none
+    };
+    let breaks: [(&str, Break); 7] = [
+        ("lift-off at frame", |r| {
+            r.step.liftoff = r.step.touchdown + 1;
+        }),
+        ("and touch-down at", |r| {
+            r.step.touchdown = r.step.clip.frame_count() + 3;
+        }),
+        ("sole heights for", |r| {
+            r.step.action_sole_height.pop();
+        }),
+        ("contacts over", |r| r.step.contacts.frames += 1),
+        ("carrier joint 99", |r| r.step.carrier.0 = 99),
+        ("a frame time of 0.00001 s (expected", |r| {
+            r.step.clip = reclocked(&r.step.clip, 1e-5, r.step.clip.frame_count());
+        }),
+        (
+            "a non-finite joint translation or rotation at frame 0",
+            |r| {
+                r.step.clip.frame_mut(0).1[1].w = f64::NAN;
+            },
+        ),
+    ];
+    let broken: Vec<(BrokenSolver, &str)> = breaks
+        .into_iter()
+        .map(|(says, b)| (BrokenSolver(b), says))
+        .collect();
     let labels = format!(
         "recognition: the classifier returned {} labels for {} footprints",
         f.len() - 1,
         f.len()
     );
-    let frames = compose(f, c).clip.frame_count();
-    let short_clip = format!(
-        "footskate cleanup: the cleaner returned {} frames for {frames}",
-        frames - 1
-    );
-    let none = Stages::default();
-    for (stages, says) in [
+    // (stages, the error's start, what it says after that)
+    let mut cases = vec![
         (
             Stages {
                 classifier: Some(&short),
                 ..none
             },
-            labels.as_str(),
+            labels,
+            "",
         ),
         (
-            Stages {
-                solver: Some(&BrokenSolver),
-                ..none
-            },
-            "blend: step to footprint 2 (corrected sequence): solver `broken` returned lift-off at frame",
+            cleaner(&dropped),
+            format!(
+                "footskate cleanup: the cleaner returned {} frames for {frames}",
+                frames - 1
+            ),
+            "",
         ),
         (
-            Stages {
-                cleaner: Some(&dropped),
-                ..none
-            },
-            short_clip.as_str(),
+            cleaner(&slower),
+            format!(
+                "footskate cleanup: the cleaner returned a frame time of 0.05 s for {} s",
+                own.frame_time()
+            ),
+            "",
         ),
         (
-            Stages {
-                cleaner: Some(&nan),
-                ..none
-            },
-            "footskate cleanup: the cleaner returned a non-finite joint translation or rotation at frame 3",
+            cleaner(&nan),
+            "footskate cleanup: the cleaner returned a non-finite joint translation or rotation at frame 3".into(),
+            "",
         ),
-    ] {
+    ];
+    for (b, says) in &broken {
+        cases.push((
+            solver(b),
+            "blend: step to footprint 2 (corrected sequence): solver `broken` returned ".into(),
+            says,
+        ));
+    }
+    for (stages, start, says) in cases {
         let err = refused(f, c, stages);
-        assert!(err.starts_with(says), "{err}");
+        assert!(
+            err.starts_with(&start) && err[start.len()..].contains(says),
+            "{err}\nexpected: {start}…{says}"
+        );
     }
 }
 

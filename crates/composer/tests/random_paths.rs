@@ -19,8 +19,11 @@
 use blend::{BlendError, BlendSolver, ExampleWeight, LocalTarget, Pool, Selection, Tolerance};
 use composer::compose::{ComposeError, ComposeJob, ComposeOptions, Composer, Composition, Stages};
 use composer::database::Database;
+use footskate_ik::{Cleaned, CleanupError, FootskateCleaner, PlantConstraint};
 use glam::DVec3;
+use mocap_io::Clip;
 use mocap_io::Side;
+use mocap_io::feet::FootJoints;
 use patterns::classify::ClassifyError;
 use patterns::correct::CorrectionMode;
 use patterns::{BehaviourClassifier, Classification, Patterns};
@@ -329,8 +332,9 @@ impl BehaviourClassifier for RandomClassifier {
 }
 
 /// A transition model that plans anything: no steps or many, any onset,
-/// speeds that are negative, not finite, huge or zero among ordinary ones.
-struct RandomModel(AtomicU64);
+/// speeds that are huge or zero among ordinary ones and, unless `.1`
+/// (speeds a model may give), negative or not finite.
+struct RandomModel(AtomicU64, bool);
 
 impl TransitionModel for RandomModel {
     fn plan(
@@ -344,11 +348,11 @@ impl TransitionModel for RandomModel {
         let n = (r.unit() * 7.0) as usize;
         let speeds = (0..n)
             .map(|_| match (r.unit() * 8.0) as usize {
-                0 => f64::NAN,
-                1 => -1.0,
+                0 if !self.1 => f64::NAN,
+                1 if !self.1 => -1.0,
+                4 if !self.1 => f64::INFINITY,
                 2 => 1e9,
                 3 => 0.0,
-                4 => f64::INFINITY,
                 _ => r.range(0.2, 6.0),
             })
             .collect();
@@ -410,31 +414,48 @@ impl BlendSolver for RandomSolver {
     }
 }
 
+/// A cleaner that cleans nothing.
+struct NoCleanup;
+
+impl FootskateCleaner for NoCleanup {
+    fn clean(
+        &self,
+        clip: &Clip,
+        _feet: &FootJoints,
+        _constraints: &[PlantConstraint],
+    ) -> Result<Cleaned, CleanupError> {
+        Ok(Cleaned {
+            clip: clip.clone(),
+            residuals: Vec::new(),
+        })
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
 
-    /// Whatever a swapped-in classifier, transition model or blend solver
-    /// returns (within its trait's contract: a solver's weights sum to 1),
-    /// the composition succeeds with a finite clip or fails with a
-    /// message, never a panic.
+    /// Whatever a swapped-in classifier, transition model, blend solver or
+    /// footskate cleaner returns (within its trait's contract: a solver's
+    /// weights sum to 1), the composition succeeds with a finite clip or
+    /// fails with a message, never a panic.
     #[test]
     fn any_labels_and_speed_plans_of_swapped_in_stages_compose_or_are_refused(
         seed in any::<u64>(),
         steps in 3usize..20,
         set in 0usize..2,
-        which in 0usize..4,
+        which in 0usize..5,
     ) {
         let Some(composers) = COMPOSERS.as_ref() else { return Ok(()) };
         let f = plausible(seed, steps, seed % 3 == 0);
         let classifier = RandomClassifier(seed ^ 0x5eed);
-        let model = RandomModel(AtomicU64::new(seed));
+        let model = RandomModel(AtomicU64::new(seed), which == 2);
         let solver = RandomSolver(AtomicU64::new(seed ^ 0xb1e4d));
         let mut job = ComposeJob::new(&f, &composers[set]);
         job.stages = Stages {
             classifier: (which == 0 || which == 2).then_some(&classifier as &(dyn BehaviourClassifier + Sync)),
             transitions: (which == 1 || which == 2).then_some(&model as &(dyn TransitionModel + Sync)),
-            solver: (which == 3).then_some(&solver as &(dyn BlendSolver + Sync)),
-            ..Stages::default()
+            solver: (which >= 3).then_some(&solver as &(dyn BlendSolver + Sync)),
+            cleaner: (which == 4).then_some(&NoCleanup as &(dyn FootskateCleaner + Sync)),
         };
         match job.run() {
             Ok(c) => prop_assert!(is_finite(&c)),

@@ -478,6 +478,13 @@ impl Default for ComposeOptions {
 impl ComposeOptions {
     /// Checks every value.
     pub fn validate(&self) -> Result<(), ComposeError> {
+        self.validate_for(&Stages::default())
+    }
+
+    /// Checks every value that `stages` leave in use: not the solver name
+    /// when a solver is swapped in, nor the footskate settings when a
+    /// cleaner is.
+    pub fn validate_for(&self, stages: &Stages<'_>) -> Result<(), ComposeError> {
         let bad = |m: String| ComposeError::Stage {
             stage: "options",
             message: m,
@@ -548,10 +555,14 @@ impl ComposeOptions {
         {
             return Err(bad(format!("stair_min_m = {h} must be ≥ 0")));
         }
-        self.footskate
-            .validate()
-            .map_err(|e| bad(format!("footskate: {e}")))?;
-        solver_by_name(&self.solver).map_err(|e| bad(e.to_string()))?;
+        if stages.cleaner.is_none() {
+            self.footskate
+                .validate()
+                .map_err(|e| bad(format!("footskate: {e}")))?;
+        }
+        if stages.solver.is_none() {
+            solver_by_name(&self.solver).map_err(|e| bad(e.to_string()))?;
+        }
         Ok(())
     }
 }
@@ -751,20 +762,40 @@ impl std::fmt::Debug for Stages<'_> {
     }
 }
 
-/// What is wrong with `clip` for the pipeline (`None`: nothing): a
-/// skeleton of another joint count than `joints`, fewer than two frames or
-/// not `frames` (when given), a non-finite value.
-fn clip_problem(clip: &Clip, joints: usize, frames: Option<usize>) -> Option<String> {
+/// The frame times a clip from a stage may have (seconds): 10 kHz to 1 Hz.
+const STAGE_FRAME_TIME_S: std::ops::RangeInclusive<f64> = 1e-4..=1.0;
+
+/// What is wrong with `clip` for the pipeline (`None`: nothing): another
+/// skeleton than `skeleton`, fewer than two frames, or other frames than
+/// `frames` (count and frame time, when given), a frame time outside
+/// [`STAGE_FRAME_TIME_S`], a non-finite value.
+fn clip_problem(
+    clip: &Clip,
+    skeleton: &mocap_io::Skeleton,
+    frames: Option<(usize, f64)>,
+) -> Option<String> {
     let n = clip.frame_count();
-    let has = clip.skeleton().joints().len();
-    if has != joints {
+    if clip.skeleton() != skeleton {
         return Some(format!(
-            "a clip of {has} joints (the database skeleton has {joints})"
+            "a clip on another skeleton ({} joints; the database's has {})",
+            clip.skeleton().joint_count(),
+            skeleton.joint_count()
         ));
     }
+    let dt = clip.frame_time();
     match frames {
-        Some(want) if n != want => return Some(format!("{n} frames for {want}")),
+        Some((want, _)) if n != want => return Some(format!("{n} frames for {want}")),
+        Some((_, want)) if (dt - want).abs() > 1e-9 * want => {
+            return Some(format!("a frame time of {dt} s for {want} s"));
+        }
         None if n < 2 => return Some(format!("a clip of {n} frames (at least 2 needed)")),
+        None if !STAGE_FRAME_TIME_S.contains(&dt) => {
+            return Some(format!(
+                "a frame time of {dt} s (expected {} to {} s)",
+                STAGE_FRAME_TIME_S.start(),
+                STAGE_FRAME_TIME_S.end()
+            ));
+        }
         _ => {}
     }
     (0..n)
@@ -776,15 +807,16 @@ fn clip_problem(clip: &Clip, joints: usize, frames: Option<usize>) -> Option<Str
 }
 
 /// What is wrong with a blended step for the pipeline (`None`: nothing):
-/// its clip ([`clip_problem`]), a lift-off after its touch-down or beyond
-/// its frames, per-frame sole heights of another length, contacts counted
-/// over other frames.
-fn step_problem(step: &blend::BlendedStep, joints: usize) -> Option<String> {
-    if let Some(p) = clip_problem(&step.clip, joints, None) {
+/// its clip ([`clip_problem`]), a lift-off after its touch-down or a
+/// touch-down after its last frame, per-frame sole heights of another
+/// length, contacts counted over other frames, a carrier joint it does not
+/// have.
+fn step_problem(step: &blend::BlendedStep, skeleton: &mocap_io::Skeleton) -> Option<String> {
+    if let Some(p) = clip_problem(&step.clip, skeleton, None) {
         return Some(p);
     }
     let n = step.clip.frame_count();
-    if step.liftoff >= n || step.liftoff > step.touchdown {
+    if step.liftoff > step.touchdown || step.touchdown >= n {
         return Some(format!(
             "lift-off at frame {} and touch-down at {} in {n} frames",
             step.liftoff, step.touchdown
@@ -803,8 +835,12 @@ fn step_problem(step: &blend::BlendedStep, joints: usize) -> Option<String> {
             step.contacts.frames
         ));
     }
-    if step.carrier.0 >= joints || !step.carrier.1.is_finite() {
-        return Some(format!("carrier joint {} of {joints}", step.carrier.0));
+    if step.carrier.0 >= skeleton.joint_count() || !step.carrier.1.is_finite() {
+        return Some(format!(
+            "carrier joint {} of {}",
+            step.carrier.0,
+            skeleton.joint_count()
+        ));
     }
     None
 }
@@ -1024,7 +1060,7 @@ impl ComposeJob<'_> {
     /// Checks the options and the footprints' numbers (reachability is the
     /// correction stage's business).
     pub fn validate(&self) -> Result<(), ComposeError> {
-        self.options.validate()?;
+        self.options.validate_for(&self.stages)?;
         patterns::correct::validate(self.footprints)?;
         let f = self.footprints;
         if f.len() >= 2 && f[0].foot == f[1].foot {
@@ -1110,7 +1146,7 @@ impl ComposeJob<'_> {
                 named.as_ref()
             }
         };
-        let joints = rig.skeleton.joints().len();
+        let skeleton = &rig.skeleton;
         let stair_data = comp
             .candidates
             .counts()
@@ -1228,7 +1264,7 @@ impl ComposeJob<'_> {
                     job.options = self.options.blend;
                     let run = job.run(solver);
                     if let Ok(r) = &run
-                        && let Some(p) = step_problem(&r.step, joints)
+                        && let Some(p) = step_problem(&r.step, skeleton)
                     {
                         return Err(ComposeError::Stage {
                             stage: "blend",
@@ -1726,7 +1762,8 @@ impl ComposeJob<'_> {
                     message: e.to_string(),
                 })?
                 .clip;
-            if let Some(p) = clip_problem(&cleaned, joints, Some(stitched.clip.frame_count())) {
+            let frames = (stitched.clip.frame_count(), stitched.clip.frame_time());
+            if let Some(p) = clip_problem(&cleaned, stitched.clip.skeleton(), Some(frames)) {
                 return Err(ComposeError::Stage {
                     stage: "footskate cleanup",
                     message: format!("the cleaner returned {p}"),
@@ -1815,7 +1852,10 @@ impl ComposeJob<'_> {
             frame_time: clip.frame_time(),
             frames: clip.frame_count(),
             database: db.steps.set.clone(),
-            solver: solver.name().to_owned(),
+            solver: self
+                .stages
+                .solver
+                .map_or_else(|| self.options.solver.clone(), |s| s.name().to_owned()),
             cleanup: self.options.cleanup,
             standing_pose: comp.standing.source.clone(),
             start: if stands_start {
