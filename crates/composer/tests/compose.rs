@@ -741,6 +741,17 @@ fn stages_swapped_in_run_in_place_of_the_composers_own() {
     )
     .unwrap();
     assert_eq!(nearest.report.solver, "nearest-example");
+    // Without one, the report names the solver the options name (two of
+    // them are the same solver type, MousasSolver, with other settings).
+    let printed = compose_with(
+        f,
+        c,
+        ComposeOptions {
+            solver: "mousas2014-as-printed".into(),
+            ..ComposeOptions::default()
+        },
+    );
+    assert_eq!(printed.report.solver, "mousas2014-as-printed");
     assert!(mocap_io::bvh::to_string(&nearest.clip) != mocap_io::bvh::to_string(&own.clip));
     assert!(nearest.report.steps.iter().all(|st| st.sources.len() == 1));
     assert!(clip_is_finite(&nearest.clip));
