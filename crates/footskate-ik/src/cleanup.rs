@@ -207,7 +207,7 @@ pub enum CleanupError {
 
 /// How well one constraint holds after cleanup (measured by forward
 /// kinematics of the cleaned clip at its planted frames).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct ConstraintResidual {
     /// Largest distance from the ankle to its target (m).
     pub max_position_error_m: f64,
@@ -1040,14 +1040,7 @@ impl FootskateCleaner for KovarCleaner {
         for c in constraints {
             let i = usize::from(c.foot == Side::Right);
             let (leg, plan) = (chains[i], &plans[i]);
-            let mut r = ConstraintResidual {
-                max_position_error_m: 0.0,
-                max_horizontal_error_m: 0.0,
-                max_heading_error_deg: 0.0,
-                unreached_frames: 0,
-                max_root_offset_m: 0.0,
-                max_length_change: 0.0,
-            };
+            let mut r = ConstraintResidual::default();
             for f in c.first_frame..=c.last_frame {
                 pose.compute(&out, f);
                 let a = pose.positions[leg.ankle];

@@ -25,6 +25,10 @@
 //!   with a [`ConstraintResidual`] per constraint; [`PlantHeight`] chooses
 //!   how a planted foot's height is set. Its module documentation lists the
 //!   steps.
+//! - [`conformance`]: the properties every [`FootskateCleaner`] must have
+//!   (plants held, clip shape kept, bones kept, idempotence, invalid
+//!   constraints refused), as functions any cleaner's tests can call;
+//!   `tests/cleaner_properties.rs` runs them against this crate's.
 //! - [`metrics`]: per-plant drift, distance to target and heading error, the
 //!   foot-skating ratio, and the joint jumps a cleanup introduces (at plant
 //!   boundaries and anywhere); `stepwise cleanup`'s report uses them.
@@ -77,6 +81,7 @@
 //! Everything is metres, Y up, `f64` glam, like the rest of stepwise.
 
 pub mod cleanup;
+pub mod conformance;
 pub mod constraint;
 pub mod ik;
 pub mod leg;
