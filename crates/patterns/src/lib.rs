@@ -9,6 +9,11 @@
 //! - [`classify`]: the [`BehaviourClassifier`] trait and the paper's rules
 //!   ([`PaperClassifier`]) with look-ahead continuity (Section 5); with
 //!   footprint times also speed and simultaneous two-feet landings.
+//! - [`conformance`]: the properties every [`BehaviourClassifier`] must
+//!   have (a label per footprint, determinism, invariance to moving,
+//!   turning and mirroring the sequence, hints followed), as functions any
+//!   classifier's tests can call; `tests/classifier_properties.rs` runs them
+//!   against this crate's.
 //! - [`correct`]: repair of footprints the database cannot reach (Section
 //!   6.1, Eqs. 4–5), every change reported; a strict mode refuses instead.
 //! - [`plot`]: Figure 4 (stride distributions and overlaps) and the jump
@@ -19,6 +24,7 @@
 //! footprint's frame, so results do not depend on where the sequence is.
 
 pub mod classify;
+pub mod conformance;
 pub mod correct;
 pub mod learn;
 pub mod plot;

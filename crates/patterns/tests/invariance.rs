@@ -6,13 +6,13 @@
 
 mod common;
 
-use common::Rigid;
+use common::{Rigid, rigid};
 use mocap_io::Side;
+use patterns::conformance;
 use patterns::correct::{CorrectionMode, correct};
 use patterns::{BehaviourClassifier, Classification, PaperClassifier, Patterns};
 use proptest::prelude::*;
 use step_db::footprint::Footprint;
-use step_db::steps::Feet;
 
 /// Every real sequence with its patterns, plus variants the database cannot
 /// reach (strides stretched by 1.8, every fifth footprint raised 0.45 m), so
@@ -66,16 +66,12 @@ fn recognise(f: &[Footprint], p: &Patterns) -> (Vec<Footprint>, usize, Vec<Class
     (c.footprints, c.corrections.len(), labels)
 }
 
-fn mirrored_feet(f: Option<Feet>, mirror: bool) -> Option<Feet> {
-    if mirror { f.map(Feet::mirrored) } else { f }
-}
-
 /// Checks one transform on every sequence; returns the first difference.
 fn check(t: Rigid) -> Result<(), String> {
     let mut exercised = 0usize;
     for (p, name, f) in sequences() {
         let (base_f, base_n, base) = recognise(f, p);
-        let moved = t.apply_all(f);
+        let moved: Vec<Footprint> = f.iter().map(|x| t.apply(x)).collect();
         let (got_f, got_n, got) = recognise(&moved, p);
         if got_n != base_n {
             return Err(format!("{name}: {base_n} corrections, {got_n} after {t:?}"));
@@ -98,39 +94,12 @@ fn check(t: Rigid) -> Result<(), String> {
                 ));
             }
         }
-        for (i, (a, b)) in base.iter().zip(&got).enumerate() {
-            let same = a.label == b.label
-                && mirrored_feet(a.takeoff, t.mirror) == b.takeoff
-                && mirrored_feet(a.landing, t.mirror) == b.landing
-                && a.unreachable == b.unreachable
-                && (a.confidence - b.confidence).abs() < 1e-12;
-            if !same {
-                return Err(format!(
-                    "{name} footprint {i}: {} ({}) became {} ({}) after {t:?}",
-                    a.label, a.reason, b.label, b.reason
-                ));
-            }
-        }
+        conformance::same_after(t, &base, &got).map_err(|e| format!("{name}: {e}"))?;
     }
     if exercised == 0 {
         return Err("no sequence needed a correction".into());
     }
     Ok(())
-}
-
-fn rigid() -> impl Strategy<Value = Rigid> {
-    (
-        any::<bool>(),
-        -720.0..720.0f64,
-        -5000.0..5000.0f64,
-        -50.0..50.0f64,
-        -5000.0..5000.0f64,
-    )
-        .prop_map(|(mirror, angle_deg, x, y, z)| Rigid {
-            mirror,
-            angle_deg,
-            translation: [x, y, z],
-        })
 }
 
 proptest! {

@@ -89,41 +89,25 @@ pub fn step_at<'a>(db: &'a StepDatabase, clip: &RealClip, i: usize) -> Option<&'
     })
 }
 
-/// A rigid motion of the ground plane (rotation about +Y by `angle_deg`,
-/// then translation), optionally after mirroring across x = 0.
-#[derive(Debug, Clone, Copy)]
-pub struct Rigid {
-    pub mirror: bool,
-    pub angle_deg: f64,
-    pub translation: [f64; 3],
-}
+/// A motion of a whole footprint sequence (moved, turned, mirrored).
+pub type Rigid = patterns::conformance::RigidMotion;
 
-impl Rigid {
-    pub fn apply(&self, f: &Footprint) -> Footprint {
-        let mut out = f.clone();
-        let [mut x, y, z] = f.position;
-        let mut h = f.heading_deg;
-        if self.mirror {
-            x = -x;
-            h = -h;
-            out.foot = f.foot.other();
-        }
-        // Rotating a heading h by a about +Y: forward (sin h, 0, cos h)
-        // becomes (sin(h + a), 0, cos(h + a)).
-        let (s, c) = self.angle_deg.to_radians().sin_cos();
-        let (rx, rz) = (c * x + s * z, -s * x + c * z);
-        out.position = [
-            rx + self.translation[0],
-            y + self.translation[1],
-            rz + self.translation[2],
-        ];
-        out.heading_deg = h + self.angle_deg;
-        out
-    }
-
-    pub fn apply_all(&self, f: &[Footprint]) -> Vec<Footprint> {
-        f.iter().map(|x| self.apply(x)).collect()
-    }
+/// Any motion: mirrored or not, turned by up to two turns either way,
+/// moved up to 5 km horizontally and 50 m vertically.
+pub fn rigid() -> impl proptest::strategy::Strategy<Value = Rigid> {
+    use proptest::prelude::*;
+    (
+        any::<bool>(),
+        -720.0..720.0f64,
+        -5000.0..5000.0f64,
+        -50.0..50.0f64,
+        -5000.0..5000.0f64,
+    )
+        .prop_map(|(mirror, angle_deg, x, y, z)| Rigid {
+            mirror,
+            angle_deg,
+            translation: [x, y, z],
+        })
 }
 
 /// A footprint without hint or time.
