@@ -27,6 +27,10 @@
 //!   [`TransitionGraphs`], the baseline [`LinearRamp`]) and
 //!   [`speed_profile`], per-step target speeds for a labelled footprint
 //!   sequence.
+//! - [`conformance`]: the properties every [`TransitionModel`] must have
+//!   (well-formed plans that run from the origin speed to the target speed,
+//!   bad speeds refused), as functions any model's tests can call;
+//!   `tests/model_properties.rs` runs them against this crate's.
 //! - [`plot`]: Figure 8 as SVG and PNG (plotters, embedded DejaVu Sans).
 //!
 //! ## Choices where the paper is vague
@@ -106,6 +110,7 @@
 //! `< len` and its `onset` `≤ len`.
 
 pub mod behaviour;
+pub mod conformance;
 pub mod graph;
 pub mod identify;
 pub mod learned;
