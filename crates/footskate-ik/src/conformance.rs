@@ -9,7 +9,8 @@
 //!   frame time, only finite values and one residual per constraint, and
 //!   at every planted frame the ankle is on its target horizontally, the
 //!   foot on its heading, and the ankle does not drift (within a
-//!   [`Tolerance`]).
+//!   [`Tolerance`]); each residual's horizontal error is what the result
+//!   has (1 µm).
 //! - [`keeps_bone_lengths`]: no bone changes length (for cleaners that do
 //!   not stretch legs).
 //! - [`keeps_a_clip_whose_constraints_hold`]: constraints that already hold
@@ -18,10 +19,12 @@
 //!   it ([`crate::PlantHeight::OnGround`]) lifts a swing that one-frame
 //!   plants in mid-swing put "below the ground".
 //! - [`is_idempotent`]: cleaning the cleaned clip again with the same
-//!   constraints changes nothing. Optional: a cleaner that settles a
-//!   landing onto the ground from the source's own height
-//!   ([`crate::PlantHeight::OnGround`] with `settle_s` > 0) corrects its own
-//!   output again (by up to 3 cm on these clips).
+//!   constraints changes nothing (within a bound the caller gives). A
+//!   cleaner that settles a landing onto the ground from the source's own
+//!   height ([`crate::PlantHeight::OnGround`] with `settle_s` > 0) corrects
+//!   its own output again: by up to 5.9 cm (7.2 cm with the composer's
+//!   0.5 s fades) on 400 random synthetic walks, so
+//!   its tests hold it to 10 cm (no blow-up) instead of 1 µm.
 //! - [`rejects_invalid_constraints`]: a constraint beyond the clip's
 //!   frames, with its frames reversed, or with a non-finite position or
 //!   heading is an error, not a panic and not a clip.
@@ -46,8 +49,9 @@ pub struct Tolerance {
 }
 
 impl Default for Tolerance {
-    /// 0.1 mm, 0.001°, 1 µm per frame: what an exact cleaner meets on
-    /// reachable plants (the composer asks for 1 cm, 2° and 1 mm/frame).
+    /// 0.1 mm, 0.001°, 1 µm per frame: what an exact cleaner (IK solved in
+    /// closed form, as `KovarCleaner`'s) meets on reachable plants; an
+    /// iterative one may need a looser tolerance.
     fn default() -> Self {
         Tolerance {
             position_m: 1e-4,
@@ -130,6 +134,13 @@ pub fn holds_plants(
             return Err(format!(
                 "constraint {i} ({:?} foot, frames {}..={}): ankle {distance} m off, heading {heading}° off, drift {drift} mm/frame",
                 c.foot, c.first_frame, c.last_frame
+            ));
+        }
+        // The residual tells the truth about the result.
+        let said = cleaned.residuals[i].max_horizontal_error_m;
+        if (said - distance).abs() > 1e-6 || !said.is_finite() {
+            return Err(format!(
+                "constraint {i}: its residual says the ankle is {said} m off, the result has it {distance} m off"
             ));
         }
     }
@@ -223,59 +234,59 @@ pub fn is_idempotent(
     Ok(())
 }
 
-/// `valid` (a constraint `cleaner` accepts on `clip`) broken four ways —
-/// beyond the last frame, frames reversed, a non-finite position, a
-/// non-finite heading — is refused each time, alone and (on the other
-/// foot) next to `valid`.
+/// `valid` (constraints `cleaner` accepts together on `clip`), with its
+/// first constraint broken four ways — beyond the last frame, frames
+/// reversed, a non-finite position, a non-finite heading — is refused each
+/// time, as is that broken constraint alone.
 pub fn rejects_invalid_constraints(
     cleaner: &dyn FootskateCleaner,
     clip: &Clip,
     feet: &FootJoints,
-    valid: PlantConstraint,
+    valid: &[PlantConstraint],
 ) -> Result<(), String> {
-    clean(cleaner, clip, feet, &[valid]).map_err(|e| format!("the valid constraint: {e}"))?;
+    let Some(&first) = valid.first() else {
+        return Err("no valid constraint to break".into());
+    };
+    clean(cleaner, clip, feet, valid).map_err(|e| format!("the valid constraints: {e}"))?;
     let n = clip.frame_count();
     let broken = [
         (
             "beyond the last frame",
             PlantConstraint {
                 last_frame: n,
-                ..valid
+                ..first
             },
         ),
         (
             "with its frames reversed",
             PlantConstraint {
-                first_frame: valid.last_frame + 1,
-                last_frame: valid.last_frame,
-                ..valid
+                first_frame: first.last_frame + 1,
+                last_frame: first.last_frame,
+                ..first
             },
         ),
         (
             "with a NaN position",
             PlantConstraint {
-                position: DVec3::new(valid.position.x, f64::NAN, valid.position.z),
-                ..valid
+                position: DVec3::new(first.position.x, f64::NAN, first.position.z),
+                ..first
             },
         ),
         (
             "with an infinite heading",
             PlantConstraint {
                 heading_deg: f64::INFINITY,
-                ..valid
+                ..first
             },
         ),
     ];
     for (what, bad) in broken {
-        let beside = PlantConstraint {
-            foot: valid.foot.other(),
-            ..bad
-        };
-        for list in [vec![bad], vec![valid, beside]] {
+        let mut list = valid.to_vec();
+        list[0] = bad;
+        for list in [vec![bad], list] {
             if cleaner.clean(clip, feet, &list).is_ok() {
                 return Err(format!(
-                    "a constraint {what} ({} in a list of {}) was accepted",
-                    list.len() - 1,
+                    "a constraint {what} (the first of {}) was accepted",
                     list.len()
                 ));
             }

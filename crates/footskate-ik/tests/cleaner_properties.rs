@@ -3,8 +3,7 @@
 //! the problems random synthetic walking clips (`common`) with random
 //! plants near the feet.
 //!
-//! To check a new cleaner, add one line to the `cleaner_properties!` call
-//! at the bottom.
+//! To check a new cleaner, add one line to the `cleaner_properties!` call.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)] // test code
 
@@ -16,14 +15,16 @@ use footskate_ik::{CleanupOptions, FootskateCleaner, KovarCleaner, PlantConstrai
 use mocap_io::{Clip, FootJoints};
 use proptest::prelude::*;
 
-/// Which of the optional checks a cleaner is held to.
+/// What a cleaner is held to.
 #[derive(Debug, Clone, Copy)]
-struct Optional {
-    /// `conformance::is_idempotent`: not for a cleaner that settles a
-    /// landing onto the ground from the source's own height
-    /// (`PlantHeight::OnGround` with `settle_s` > 0), which corrects its
-    /// own output again.
-    idempotent: bool,
+struct Expect {
+    tolerance: Tolerance,
+    /// `conformance::is_idempotent`'s bound (m): 1 µm, or 10 cm for a
+    /// cleaner that settles a landing onto the ground from the source's own
+    /// height (`PlantHeight::OnGround` with `settle_s` > 0), which corrects
+    /// its own output again (up to 5.9 cm, 7.2 cm with 0.5 s fades, on 400
+    /// of these problems).
+    idempotent_m: f64,
     /// `conformance::keeps_a_clip_whose_constraints_hold`: not for a
     /// cleaner that also keeps a swinging foot above the ground of the
     /// plants around it (`PlantHeight::OnGround`): one-frame plants in
@@ -34,24 +35,27 @@ struct Optional {
 /// Runs every `conformance` check on `cleaner` for one problem.
 fn check_all(
     cleaner: &dyn FootskateCleaner,
-    optional: Optional,
+    expect: Expect,
     (clip, feet, constraints): (Clip, FootJoints, Vec<PlantConstraint>),
     every: usize,
 ) -> Result<(), String> {
-    let cleaned =
-        conformance::holds_plants(cleaner, &clip, &feet, &constraints, Tolerance::default())?;
+    let cleaned = conformance::holds_plants(cleaner, &clip, &feet, &constraints, expect.tolerance)?;
     conformance::keeps_bone_lengths(&clip, &cleaned.clip, 1e-6)?;
-    if optional.idempotent {
-        conformance::is_idempotent(cleaner, &cleaned.clip, &feet, &constraints, 1e-6)?;
-    }
-    if optional.keeps_holding {
+    conformance::is_idempotent(
+        cleaner,
+        &cleaned.clip,
+        &feet,
+        &constraints,
+        expect.idempotent_m,
+    )?;
+    if expect.keeps_holding {
         conformance::keeps_a_clip_whose_constraints_hold(cleaner, &clip, &feet, every, 1e-6)?;
     }
-    conformance::rejects_invalid_constraints(cleaner, &clip, &feet, constraints[0])
+    conformance::rejects_invalid_constraints(cleaner, &clip, &feet, &constraints)
 }
 
 macro_rules! cleaner_properties {
-    ($($name:ident => $cleaner:expr, $optional:expr);+ $(;)?) => {$(
+    ($($name:ident => $cleaner:expr, $expect:expr);+ $(;)?) => {$(
         mod $name {
             use super::*;
 
@@ -59,7 +63,7 @@ macro_rules! cleaner_properties {
                 $cleaner
             }
 
-            const OPTIONAL: Optional = $optional;
+            const EXPECT: Expect = $expect;
 
             proptest! {
                 #![proptest_config(ProptestConfig::with_cases(64))]
@@ -74,32 +78,38 @@ macro_rules! cleaner_properties {
                     every in 2usize..6,
                 ) {
                     let p = problem(&m, starts, lengths, shift, turn);
-                    check_all(&cleaner(), OPTIONAL, p, every).map_err(TestCaseError::fail)?;
+                    check_all(&cleaner(), EXPECT, p, every).map_err(TestCaseError::fail)?;
                 }
             }
 
             #[test]
             fn conforms_on_the_fixed_walk() {
                 let p = problem(&Motion::fixed(1.0), (0.1, 0.6), (0.2, 0.15), (0.02, -0.01), 5.0);
-                check_all(&cleaner(), OPTIONAL, p, 3).unwrap();
+                check_all(&cleaner(), EXPECT, p, 3).unwrap();
             }
         }
     )+};
 }
 
-const ALL: Optional = Optional {
-    idempotent: true,
+const EXACT: Tolerance = Tolerance {
+    position_m: 1e-4,
+    heading_deg: 1e-3,
+    drift_mm_per_frame: 1e-3,
+};
+const ALL: Expect = Expect {
+    tolerance: EXACT,
+    idempotent_m: 1e-6,
     keeps_holding: true,
 };
 /// `PlantHeight::OnGround`.
-const ON_GROUND: Optional = Optional {
-    idempotent: true,
+const ON_GROUND: Expect = Expect {
     keeps_holding: false,
+    ..ALL
 };
 /// `PlantHeight::OnGround` with landings that settle.
-const SETTLING: Optional = Optional {
-    idempotent: false,
-    keeps_holding: false,
+const SETTLING: Expect = Expect {
+    idempotent_m: 0.1,
+    ..ON_GROUND
 };
 
 cleaner_properties! {
@@ -121,26 +131,58 @@ cleaner_properties! {
     }), SETTLING;
 }
 
-/// A cleaner that returns its input (and one empty residual per
-/// constraint): the checks must catch it.
-struct Nothing;
+/// Cleaners that break the contract, which the checks must catch: one that
+/// returns its input (and one empty residual per constraint), one that
+/// moves the root 1 cm along x each time, one that makes the left thigh
+/// 10 % longer.
+#[derive(Clone, Copy)]
+enum Broken {
+    Nothing,
+    MovesTheRoot,
+    LongerThigh,
+}
 
-impl FootskateCleaner for Nothing {
+impl FootskateCleaner for Broken {
     fn clean(
         &self,
         clip: &Clip,
         _feet: &FootJoints,
         constraints: &[PlantConstraint],
     ) -> Result<footskate_ik::Cleaned, footskate_ik::CleanupError> {
+        let mut clip = clip.clone();
+        for f in 0..clip.frame_count() {
+            let (t, _) = clip.frame_mut(f);
+            match self {
+                Broken::Nothing => {}
+                Broken::MovesTheRoot => t[0].x += 0.01,
+                Broken::LongerThigh => t[3] *= 1.1,
+            }
+        }
         Ok(footskate_ik::Cleaned {
-            clip: clip.clone(),
+            clip,
             residuals: vec![footskate_ik::ConstraintResidual::default(); constraints.len()],
         })
     }
 }
 
+/// `KovarCleaner` whose first residual says its ankle is 5 cm off.
+struct Misreports;
+
+impl FootskateCleaner for Misreports {
+    fn clean(
+        &self,
+        clip: &Clip,
+        feet: &FootJoints,
+        constraints: &[PlantConstraint],
+    ) -> Result<footskate_ik::Cleaned, footskate_ik::CleanupError> {
+        let mut c = KovarCleaner::default().clean(clip, feet, constraints)?;
+        c.residuals[0].max_horizontal_error_m = 0.05;
+        Ok(c)
+    }
+}
+
 #[test]
-fn a_cleaner_that_cleans_nothing_fails_the_checks() {
+fn cleaners_that_break_the_contract_fail_the_checks() {
     let (clip, feet, constraints) = problem(
         &Motion::fixed(1.0),
         (0.1, 0.6),
@@ -148,14 +190,37 @@ fn a_cleaner_that_cleans_nothing_fails_the_checks() {
         (0.02, -0.01),
         5.0,
     );
-    let e = conformance::holds_plants(&Nothing, &clip, &feet, &constraints, Tolerance::default())
+    let e = conformance::holds_plants(&Broken::Nothing, &clip, &feet, &constraints, EXACT)
         .map(|_| ())
         .unwrap_err();
     assert!(e.starts_with("constraint 0 (Left foot"), "{e}");
-    let e = conformance::rejects_invalid_constraints(&Nothing, &clip, &feet, constraints[0])
+    let e = conformance::rejects_invalid_constraints(&Broken::Nothing, &clip, &feet, &constraints)
         .unwrap_err();
     assert!(e.contains("beyond the last frame"), "{e}");
-    // It does keep the clip as it is, bones and all.
-    conformance::keeps_a_clip_whose_constraints_hold(&Nothing, &clip, &feet, 2, 0.0).unwrap();
-    conformance::keeps_bone_lengths(&clip, &clip, 0.0).unwrap();
+    // It does keep a clip whose constraints hold.
+    conformance::keeps_a_clip_whose_constraints_hold(&Broken::Nothing, &clip, &feet, 2, 0.0)
+        .unwrap();
+    // A residual that is not what the result has is caught.
+    let e = conformance::holds_plants(&Misreports, &clip, &feet, &constraints, EXACT)
+        .map(|_| ())
+        .unwrap_err();
+    assert!(
+        e.starts_with("constraint 0: its residual says the ankle is 0.05 m off"),
+        "{e}"
+    );
+    let kovar = KovarCleaner::default()
+        .clean(&clip, &feet, &constraints)
+        .unwrap();
+    let e = conformance::is_idempotent(
+        &Broken::MovesTheRoot,
+        &kovar.clip,
+        &feet,
+        &constraints,
+        1e-6,
+    )
+    .unwrap_err();
+    assert!(e.contains("0.01"), "{e}");
+    let longer = Broken::LongerThigh.clean(&clip, &feet, &[]).unwrap();
+    let e = conformance::keeps_bone_lengths(&clip, &longer.clip, 1e-6).unwrap_err();
+    assert!(e.starts_with("a bone changed length"), "{e}");
 }

@@ -10,8 +10,13 @@
 //!   confidence in 0..=1.
 //! - [`is_deterministic`]: the same footprints give the same labels.
 //! - [`invariant_under_rigid_motion`]: moving, turning (about the vertical)
-//!   and mirroring the whole sequence changes no label, confidence or
-//!   reachability (mirroring swaps the take-off and landing feet).
+//!   and mirroring the whole sequence changes no label, confidence (1e-9)
+//!   or reachability (mirroring swaps the take-off and landing feet). The
+//!   tests move sequences by up to 5 km, and real footprints sit exactly on
+//!   the limits learned from them: a classifier should compare with its
+//!   limits with a tolerance, as `PaperClassifier` does
+//!   (`LIMIT_TOLERANCE_M`), or the rounding of a far-moved footprint can
+//!   flip a label.
 //! - [`follows_hints`]: a footprint with a `behaviour` hint gets that
 //!   label, with confidence 1; an unknown hint is an error naming the
 //!   footprint.
@@ -20,7 +25,7 @@
 //! ([`crate::correct`]), so these are checked on sequences as given; the
 //! composer corrects first.
 
-use crate::classify::{BehaviourClassifier, Classification};
+use crate::classify::{BehaviourClassifier, Classification, ClassifyError};
 use crate::learn::Patterns;
 use step_db::footprint::Footprint;
 use step_db::steps::{Feet, StepLabel};
@@ -122,15 +127,17 @@ pub fn invariant_under_rigid_motion(
     let base = classify(c, f, p)?;
     let moved: Vec<Footprint> = f.iter().map(|x| t.apply(x)).collect();
     let got = classify(c, &moved, p)?;
-    same_after(t, &base, &got)
+    same_after(t, &base, &got, 1e-9)
 }
 
 /// `got` (the classification of a sequence moved by `t`) equals `base`
-/// (the sequence's own) as [`invariant_under_rigid_motion`] requires.
+/// (the sequence's own) as [`invariant_under_rigid_motion`] requires, with
+/// confidences within `confidence_tol`.
 pub fn same_after(
     t: RigidMotion,
     base: &[Classification],
     got: &[Classification],
+    confidence_tol: f64,
 ) -> Result<(), String> {
     if got.len() != base.len() {
         return Err(format!("{} labels, {} after {t:?}", base.len(), got.len()));
@@ -140,7 +147,7 @@ pub fn same_after(
             && mirrored(a.takeoff, t.mirror) == b.takeoff
             && mirrored(a.landing, t.mirror) == b.landing
             && a.unreachable == b.unreachable
-            && (a.confidence - b.confidence).abs() < 1e-9;
+            && (a.confidence - b.confidence).abs() <= confidence_tol;
         if !same {
             return Err(format!(
                 "footprint {i}: {} ({}) became {} ({}) after {t:?}",
@@ -192,12 +199,12 @@ pub fn follows_hints(
         bad[i].behaviour = Some("moonwalk".into());
         match c.classify(&bad, p) {
             Ok(_) => return Err(format!("footprint {i}: the hint `moonwalk` was accepted")),
-            Err(e) if !e.to_string().contains(&format!("footprint {i}")) => {
+            Err(ClassifyError::UnknownHint { index, .. }) if index == i => {}
+            Err(e) => {
                 return Err(format!(
-                    "the unknown hint's error does not name footprint {i}: {e}"
+                    "the unknown hint on footprint {i} gave another error: {e}"
                 ));
             }
-            Err(_) => {}
         }
     }
     Ok(())

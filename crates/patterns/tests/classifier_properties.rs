@@ -5,7 +5,7 @@
 //! patterns), moved, turned and mirrored at random.
 //!
 //! To check a new classifier, add one line to the `classifier_properties!`
-//! call at the bottom.
+//! call.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)] // test code
 

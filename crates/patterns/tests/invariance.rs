@@ -94,7 +94,7 @@ fn check(t: Rigid) -> Result<(), String> {
                 ));
             }
         }
-        conformance::same_after(t, &base, &got).map_err(|e| format!("{name}: {e}"))?;
+        conformance::same_after(t, &base, &got, 1e-12).map_err(|e| format!("{name}: {e}"))?;
     }
     if exercised == 0 {
         return Err("no sequence needed a correction".into());

@@ -8,10 +8,14 @@
 //! - [`plans_are_well_formed`]: a plan between two behaviours at valid
 //!   speeds names them, and its speeds are finite and non-negative, with
 //!   its onset at most its length.
-//! - [`runs_between_the_given_speeds`]: a plan of two or more steps starts
+//! - [`runs_between_the_given_speeds`]: a plan between two different
+//!   behaviours has at least one step; a plan of two or more steps starts
 //!   at the origin speed and ends at the target speed; a plan of one step is
-//!   at the target speed when its onset is 0, else at the origin speed (so
-//!   `speed_profile` joins it to the steps around it without a jump).
+//!   at the target speed when its onset is 0, else at the origin speed.
+//!   This is the convention of [`TransitionModel`] (its docs): the plan
+//!   includes both end speeds, so `speed_profile` joins it to the steps
+//!   around it without a jump. (A model that lists only the steps in
+//!   between fails it; state that in its docs if it is deliberate.)
 //! - [`rejects_bad_speeds`]: a NaN, infinite or negative origin or target
 //!   speed is an error.
 
@@ -76,6 +80,7 @@ pub fn runs_between_the_given_speeds(m: &dyn TransitionModel, r: Request) -> Res
     let p = plans_are_well_formed(m, r)?;
     let near = |a: f64, b: f64| (a - b).abs() <= SPEED_EPS * (1.0 + b.abs());
     match p.speeds.as_slice() {
+        [] if r.from != r.to => Err(format!("{r}: a plan of no steps")),
         [] => Ok(()),
         [only] => {
             let want = if p.onset == 0 {

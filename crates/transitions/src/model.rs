@@ -83,7 +83,12 @@ impl TransitionPlan {
 /// A model of behaviour transitions.
 pub trait TransitionModel {
     /// The transition from `from` at `from_speed` to `to` at `to_speed`
-    /// (m/s, finite and non-negative).
+    /// (m/s, finite and non-negative; others are errors). Between different
+    /// behaviours the plan has at least one step, its first step at
+    /// `from_speed` and its last at `to_speed` (a one-step plan: at
+    /// `to_speed` when its onset is 0, else at `from_speed`), so that
+    /// [`speed_profile`] joins it to the steps around it without a jump;
+    /// [`crate::conformance`] checks this.
     fn plan(
         &self,
         from: Behaviour,

@@ -3,8 +3,7 @@
 //! `transitions::conformance`'s, the problems random pairs of behaviours at
 //! random speeds (0–12 m/s, zero included).
 //!
-//! To check a new model, add one line to the `model_properties!` call at
-//! the bottom.
+//! To check a new model, add one line to the `model_properties!` call.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)] // test code
 
