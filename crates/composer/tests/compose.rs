@@ -846,8 +846,13 @@ impl BlendSolver for BrokenSolver {
 
 /// `clip` with its frame time, or its first `frames` frames only.
 fn reclocked(clip: &Clip, frame_time: f64, frames: usize) -> Clip {
+    reposed(clip, clip.skeleton().clone(), frame_time, frames)
+}
+
+/// `clip`'s motion on `skeleton` (of as many joints).
+fn reposed(clip: &Clip, skeleton: mocap_io::Skeleton, frame_time: f64, frames: usize) -> Clip {
     Clip::from_poses(
-        clip.skeleton().clone(),
+        skeleton,
         frame_time,
         frames,
         (0..frames)
@@ -885,7 +890,14 @@ fn a_swapped_in_stage_that_breaks_its_contract_is_named() {
         solver: Some(b),
         ..none
     };
-    let breaks: [(&str, Break); 7] = [
+    let breaks: [(&str, Break); 8] = [
+        ("a clip on another skeleton", |r| {
+            let c = &r.step.clip;
+            let mut joints = c.skeleton().joints().to_vec();
+            joints[1].name.push_str("_renamed");
+            let s = mocap_io::Skeleton::new(joints, c.skeleton().end_sites().to_vec()).unwrap();
+            r.step.clip = reposed(c, s, c.frame_time(), c.frame_count());
+        }),
         ("lift-off at frame", |r| {
             r.step.liftoff = r.step.touchdown + 1;
         }),
