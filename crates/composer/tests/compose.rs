@@ -12,9 +12,10 @@
 mod common;
 
 use blend::{
-    BlendError, BlendJob, BlendResult, BlendSolver, ExampleWeight, LocalTarget, MousasSolver, Pool,
-    Selection, Tolerance,
+    BlendError, BlendJob, BlendResult, BlendSolver, LocalTarget, MousasSolver, Pool, Selection,
+    Tolerance,
 };
+use common::stages::{EditingCleaner, NO_PROMISE, selection_of};
 use common::{UNPLACED, check_in_threejs, joint_names, text};
 use composer::compose::{ComposeJob, ComposeOptions, Composer, Composition, Stages};
 use composer::database::Database;
@@ -564,10 +565,7 @@ impl BlendSolver for NearestExample {
         "nearest-example"
     }
     fn tolerance(&self) -> Tolerance {
-        Tolerance {
-            position_m: f64::INFINITY,
-            heading_deg: 180.0,
-        }
+        NO_PROMISE
     }
     fn select(&self, target: &LocalTarget, pool: &Pool<'_>) -> Result<Selection, BlendError> {
         let miss = |i: usize| horizontal(pool.candidate(i).params.ankle - target.end);
@@ -575,17 +573,7 @@ impl BlendSolver for NearestExample {
             .members()
             .min_by(|&a, &b| miss(a).total_cmp(&miss(b)))
             .ok_or(BlendError::EmptyCandidates)?;
-        Ok(Selection {
-            examples: vec![ExampleWeight {
-                candidate: best,
-                step: pool.candidate(best).step.id,
-                weight: 1.0,
-            }],
-            enclosed: false,
-            target_toe: pool.candidate(best).params.toe.with_y(0.0),
-            polygons: Vec::new(),
-            mix: None,
-        })
+        Ok(selection_of(pool, &[(best, 1.0)]))
     }
 }
 
@@ -802,25 +790,6 @@ impl BehaviourClassifier for ShortClassifier {
     }
 }
 
-/// A cleaner that breaks its output the given way.
-struct BrokenCleaner(fn(&mut Clip));
-
-impl FootskateCleaner for BrokenCleaner {
-    fn clean(
-        &self,
-        clip: &Clip,
-        _feet: &FootJoints,
-        _constraints: &[PlantConstraint],
-    ) -> Result<Cleaned, CleanupError> {
-        let mut clip = clip.clone();
-        (self.0)(&mut clip);
-        Ok(Cleaned {
-            clip,
-            residuals: Vec::new(),
-        })
-    }
-}
-
 /// A way of breaking a blend result.
 type Break = fn(&mut BlendResult);
 
@@ -874,11 +843,11 @@ fn a_swapped_in_stage_that_breaks_its_contract_is_named() {
     let short = ShortClassifier(PaperClassifier {
         lookahead: c.lookahead,
     });
-    let dropped = BrokenCleaner(|clip| {
+    let dropped = EditingCleaner(|clip| {
         *clip = reclocked(clip, clip.frame_time(), clip.frame_count() - 1);
     });
-    let slower = BrokenCleaner(|clip| *clip = reclocked(clip, 0.05, clip.frame_count()));
-    let nan = BrokenCleaner(|clip| clip.frame_mut(3).0[0].x = f64::NAN);
+    let slower = EditingCleaner(|clip| *clip = reclocked(clip, 0.05, clip.frame_count()));
+    let nan = EditingCleaner(|clip| clip.frame_mut(3).0[0].x = f64::NAN);
     let own = compose(f, c).clip;
     let frames = own.frame_count();
     let none = Stages::default();

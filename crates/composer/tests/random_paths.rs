@@ -16,14 +16,15 @@
 //!
 //! Without the shared captures every property prints a notice and passes.
 
-use blend::{BlendError, BlendSolver, ExampleWeight, LocalTarget, Pool, Selection, Tolerance};
+mod common;
+
+use blend::{BlendError, BlendSolver, LocalTarget, Pool, Selection, Tolerance};
+use common::stages::{EditingCleaner, NO_PROMISE, selection_of};
 use composer::compose::{ComposeError, ComposeJob, ComposeOptions, Composer, Composition, Stages};
 use composer::database::Database;
-use footskate_ik::{Cleaned, CleanupError, FootskateCleaner, PlantConstraint};
+use footskate_ik::FootskateCleaner;
 use glam::DVec3;
-use mocap_io::Clip;
 use mocap_io::Side;
-use mocap_io::feet::FootJoints;
 use patterns::classify::ClassifyError;
 use patterns::correct::CorrectionMode;
 use patterns::{BehaviourClassifier, Classification, Patterns};
@@ -375,10 +376,7 @@ impl BlendSolver for RandomSolver {
         "random"
     }
     fn tolerance(&self) -> Tolerance {
-        Tolerance {
-            position_m: f64::INFINITY,
-            heading_deg: 180.0,
-        }
+        NO_PROMISE
     }
     fn select(&self, _target: &LocalTarget, pool: &Pool<'_>) -> Result<Selection, BlendError> {
         let mut r = Rng::new(self.0.fetch_add(0x9e37_79b9_7f4a_7c15, Ordering::Relaxed));
@@ -395,39 +393,8 @@ impl BlendSolver for RandomSolver {
         } else {
             w.iter_mut().for_each(|x| *x /= sum);
         }
-        let first = pool.candidate(picked[0]);
-        Ok(Selection {
-            examples: picked
-                .iter()
-                .zip(w)
-                .map(|(&candidate, weight)| ExampleWeight {
-                    candidate,
-                    step: pool.candidate(candidate).step.id,
-                    weight,
-                })
-                .collect(),
-            enclosed: false,
-            target_toe: first.params.toe.with_y(0.0),
-            polygons: Vec::new(),
-            mix: None,
-        })
-    }
-}
-
-/// A cleaner that cleans nothing.
-struct NoCleanup;
-
-impl FootskateCleaner for NoCleanup {
-    fn clean(
-        &self,
-        clip: &Clip,
-        _feet: &FootJoints,
-        _constraints: &[PlantConstraint],
-    ) -> Result<Cleaned, CleanupError> {
-        Ok(Cleaned {
-            clip: clip.clone(),
-            residuals: Vec::new(),
-        })
+        let examples: Vec<(usize, f64)> = picked.into_iter().zip(w).collect();
+        Ok(selection_of(pool, &examples))
     }
 }
 
@@ -450,12 +417,13 @@ proptest! {
         let classifier = RandomClassifier(seed ^ 0x5eed);
         let model = RandomModel(AtomicU64::new(seed), which == 2);
         let solver = RandomSolver(AtomicU64::new(seed ^ 0xb1e4d));
+        let no_cleanup = EditingCleaner(|_| {});
         let mut job = ComposeJob::new(&f, &composers[set]);
         job.stages = Stages {
             classifier: (which == 0 || which == 2).then_some(&classifier as &(dyn BehaviourClassifier + Sync)),
             transitions: (which == 1 || which == 2).then_some(&model as &(dyn TransitionModel + Sync)),
             solver: (which >= 3).then_some(&solver as &(dyn BlendSolver + Sync)),
-            cleaner: (which == 4).then_some(&NoCleanup as &(dyn FootskateCleaner + Sync)),
+            cleaner: (which == 4).then_some(&no_cleanup as &(dyn FootskateCleaner + Sync)),
         };
         match job.run() {
             Ok(c) => prop_assert!(is_finite(&c)),
