@@ -113,7 +113,7 @@ CASES = [
 
 def main():
     check = "--check" in sys.argv
-    subprocess.run(["cargo", "build", "--quiet", "-p", "composer", "--bin", "stepwise"], cwd=ROOT, check=True)
+    subprocess.run(["cargo", "build", "--quiet", "-p", "stepwise", "--bin", "stepwise"], cwd=ROOT, check=True)
     exe = ROOT / "target/debug/stepwise"
     db = ROOT / "out/cache/cmu-deepmimic.stepdb"
     # A missing cache, or one an older stepwise wrote (another format

@@ -16,8 +16,6 @@
 //!   against this crate's.
 //! - [`correct`]: repair of footprints the database cannot reach (Section
 //!   6.1, Eqs. 4–5), every change reported; a strict mode refuses instead.
-//! - [`plot`]: Figure 4 (stride distributions and overlaps) and the jump
-//!   patterns (θ against d with the thresholds) as SVG and PNG.
 //!
 //! Footprints are `step_db::footprint::Footprint` (metres, Y up, heading
 //! forward = (sin h, 0, cos h)); every measure is taken in the support
@@ -27,7 +25,6 @@ pub mod classify;
 pub mod conformance;
 pub mod correct;
 pub mod learn;
-pub mod plot;
 
 pub use classify::{BehaviourClassifier, Classification, PaperClassifier};
 pub use learn::Patterns;

@@ -31,7 +31,6 @@
 //!   (well-formed plans that run from the origin speed to the target speed,
 //!   bad speeds refused), as functions any model's tests can call;
 //!   `tests/model_properties.rs` runs them against this crate's.
-//! - [`plot`]: Figure 8 as SVG and PNG (plotters, embedded DejaVu Sans).
 //!
 //! ## Choices where the paper is vague
 //!
@@ -115,7 +114,6 @@ pub mod graph;
 pub mod identify;
 pub mod learned;
 pub mod model;
-pub mod plot;
 
 pub use behaviour::{Behaviour, Extreme};
 pub use graph::TransitionGraph;
@@ -172,6 +170,4 @@ pub enum TransitionError {
     Encode(String),
     #[error("cannot decode the transition graphs: {0}")]
     Decode(String),
-    #[error("{path}: {message}")]
-    Plot { path: String, message: String },
 }

@@ -1,4 +1,5 @@
-//! Helpers shared by the integration tests of this crate (`mod common;`).
+//! Helpers shared by the integration tests of this crate (`mod common;`)
+//! and of the `stepwise` crate (its `tests/common` includes this module).
 //!
 //! [`check_in_threejs`] opens a BVH file with three.js's BVHLoader under
 //! node through `scripts/threejs-bvh/check.mjs`, whose packages `npm ci
@@ -13,6 +14,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+pub mod shared;
 pub mod stages;
 
 /// The workspace root (this crate is `crates/composer`).
@@ -27,23 +29,6 @@ pub fn joint_names(skeleton: &mocap_io::Skeleton) -> Vec<&str> {
 
 pub fn text(b: &[u8]) -> String {
     String::from_utf8_lossy(b).into_owned()
-}
-
-/// Runs this crate's `stepwise` binary with `args` in `cwd` (where its
-/// database cache, `out/cache/`, goes); panics with its stderr unless it
-/// succeeds; returns its stderr.
-pub fn stepwise_in(args: &[&std::ffi::OsStr], cwd: &Path) -> String {
-    let out = Command::new(env!("CARGO_BIN_EXE_stepwise"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("run stepwise");
-    assert!(
-        out.status.success(),
-        "stepwise {args:?} failed:\n{}",
-        text(&out.stderr)
-    );
-    text(&out.stderr)
 }
 
 pub fn in_ci() -> bool {

@@ -436,7 +436,7 @@ fn round(v: f64) -> f64 {
 }
 
 /// The page for `clip` (metres, Y up) with footprints from `report` (a
-/// composer [`Report`](crate::compose::Report) as JSON — `serde_json::to_value`
+/// composer [`Report`](composer::compose::Report) as JSON — `serde_json::to_value`
 /// of one, or the file `stepwise compose --report` writes) or, without one,
 /// from `footprints`.
 pub fn html(clip: &Clip, footprints: Option<&[Footprint]>, report: Option<&Value>) -> String {

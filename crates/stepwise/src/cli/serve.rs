@@ -1,14 +1,14 @@
 //! `stepwise serve [--db DB | --mocap DIR --set NAME] [--port P] [--host ADDR]`:
-//! the local web editor (`composer::serve`). The database is loaded (or
+//! the local web editor (`stepwise::serve`). The database is loaded (or
 //! built and cached in `out/cache/`, as for `stepwise compose`) once at
 //! start; the server listens on 127.0.0.1 unless `--host` names another
 //! address, prints the page's URL and runs until stopped (Ctrl-C).
 
 use super::CliResult;
 use composer::compose::Composer;
-use composer::serve::{ServeOptions, start};
 use std::io::Write as _;
 use std::net::{IpAddr, Ipv4Addr, SocketAddr};
+use stepwise::serve::{ServeOptions, start};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {

@@ -20,7 +20,8 @@ pub fn run(args: Args) -> CliResult {
     let graphs = composer::database::Database::load(&args.db)?.transitions;
     let mut out = graphs.summary();
     if let Some(dir) = &args.plot {
-        let files = transitions::plot::plot_all(&graphs, dir).map_err(|e| e.to_string())?;
+        let files =
+            stepwise::plots::transitions::plot_all(&graphs, dir).map_err(|e| e.to_string())?;
         out.push_str(&format!(
             "\nwrote {} plots of {} graphs to {}\n",
             files.len(),

@@ -2,7 +2,7 @@
 //!
 //! The footprint patterns learned from a step database (`Patterns::learn`):
 //! the summary of the limits recognition and correction use, and with
-//! `--plot`, the pictures of `patterns::plot` in DIR: Figure 4
+//! `--plot`, the pictures of `stepwise::plots::patterns` in DIR: Figure 4
 //! (`global-patterns.svg`/`.png`: per-family stride distributions and
 //! ranges with the overlaps shaded) and the jump patterns
 //! (`jump-patterns.svg`/`.png`: θ against d of every two-feet take-off and
@@ -25,7 +25,7 @@ pub fn run(args: Args) -> CliResult {
     let p = composer::database::Database::load(&args.db)?.patterns;
     print!("{}", p.summary());
     if let Some(dir) = &args.plot {
-        let files = patterns::plot::plot_all(&p, dir).map_err(|e| e.to_string())?;
+        let files = stepwise::plots::patterns::plot_all(&p, dir).map_err(|e| e.to_string())?;
         for f in files {
             println!("wrote {}", f.display());
         }

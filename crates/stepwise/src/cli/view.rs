@@ -1,17 +1,17 @@
 //! `stepwise view OUT.bvh [--footprints F.json] [--report R.json] --out view.html [--plots DIR]`.
 //!
-//! Writes the offline viewer ([`composer::view`]): one self-contained HTML
+//! Writes the offline viewer ([`stepwise::view`]): one self-contained HTML
 //! file that plays the clip in 3D with the footprints, and/or the plots
-//! ([`composer::plots`]) into a folder. The clip is scaled to metres first
+//! ([`stepwise::plots`]) into a folder. The clip is scaled to metres first
 //! (unit detected from the leg length, or `--unit`); the footprints come from
 //! the report when there is one, else from the footprint file.
 
 use super::{CliResult, SkeletonArgs, load};
-use composer::view::{Overlay, ViewOptions};
 use mocap_io::FootJoints;
 use mocap_io::summary::summarize;
 use std::path::PathBuf;
 use step_db::footprint::FootprintFile;
+use stepwise::view::{Overlay, ViewOptions};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -93,7 +93,7 @@ pub fn run(args: Args) -> CliResult {
             title: Some(title),
             feet,
         };
-        let page = composer::view::page(&clip, &overlay, &options);
+        let page = stepwise::view::page(&clip, &overlay, &options);
         mocap_io::atomic::write_atomic(out, page.as_bytes())
             .map_err(|e| format!("{}: {e}", out.display()))?;
         let from = match overlay.source.as_str() {
@@ -109,7 +109,8 @@ pub fn run(args: Args) -> CliResult {
         );
     }
     if let Some(dir) = &args.plots {
-        let files = composer::plots::write_all(dir, &clip, &overlay).map_err(|e| e.to_string())?;
+        let files = stepwise::plots::composition::write_all(dir, &clip, &overlay)
+            .map_err(|e| e.to_string())?;
         eprintln!("wrote {} plots to {}", files.len(), dir.display());
     }
     Ok(())

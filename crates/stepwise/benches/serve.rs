@@ -8,19 +8,20 @@
 //!
 //! Database: cmu-deepmimic from the shared captures (skipped with a notice
 //! when missing); paths from `support::walking_path`.
-//! `cargo bench -p composer --bench serve` (a few seconds).
+//! `cargo bench -p stepwise --bench serve` (a few seconds).
 
 #![allow(clippy::unwrap_used, clippy::expect_used)] // bench code
 
 #[allow(dead_code)] // this bench uses only some of the helpers
+#[path = "../../composer/benches/support/mod.rs"]
 mod support;
 
 use composer::compose::ComposeJob;
-use composer::serve::{ServeOptions, start};
 use patterns::correct::CorrectionMode;
 use std::io::{Read, Write};
 use std::net::{SocketAddr, TcpStream};
 use std::time::{Duration, Instant};
+use stepwise::serve::{ServeOptions, start};
 
 /// Calls per measurement.
 const RUNS: usize = 30;

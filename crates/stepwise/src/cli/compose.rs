@@ -162,7 +162,7 @@ fn html_of(
     footprints: &[step_db::footprint::Footprint],
 ) -> Result<String, String> {
     let report = serde_json::to_value(&c.report).map_err(|e| e.to_string())?;
-    Ok(composer::view::html(
+    Ok(stepwise::view::html(
         &c.clip,
         Some(footprints),
         Some(&report),
@@ -294,14 +294,14 @@ pub fn demo(args: DemoArgs) -> CliResult {
     write_outputs(&c, &out, Some(&report))?;
     write_text(&html, &page)?;
     let report_value = serde_json::to_value(&c.report).map_err(|e| e.to_string())?;
-    let overlay = composer::view::Overlay::new(
+    let overlay = stepwise::view::Overlay::new(
         &c.clip,
         Some(composer.database.steps.feet),
         Some(&file.footprints),
         Some(&report_value),
     );
-    let plots =
-        composer::plots::write_all(&args.out_dir, &c.clip, &overlay).map_err(|e| e.to_string())?;
+    let plots = stepwise::plots::composition::write_all(&args.out_dir, &c.clip, &overlay)
+        .map_err(|e| e.to_string())?;
     println!(
         "examples/mixed.json on the `{}` database (standing pose from {})",
         c.report.database, c.report.standing_pose

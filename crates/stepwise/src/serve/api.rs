@@ -1,7 +1,6 @@
 //! Handlers of `stepwise serve` (see the module docs of [`super`]).
 
 use super::{MAX_BODY_BYTES, MAX_FOOTPRINTS, MAX_HEADING_DEG, MAX_TIME_S, PAGE, State};
-use crate::compose::{ComposeError, ComposeJob, ComposeOptions, Composer, Report};
 use axum::Router;
 use axum::body::{Body, Bytes};
 use axum::extract::rejection::BytesRejection;
@@ -9,6 +8,7 @@ use axum::extract::{DefaultBodyLimit, Path, State as Shared};
 use axum::http::{StatusCode, header};
 use axum::response::{IntoResponse, Response};
 use axum::routing::{get, post};
+use composer::compose::{ComposeError, ComposeJob, ComposeOptions, Composer, Report};
 use mocap_io::Clip;
 use mocap_io::fk::ClipPositions;
 use patterns::correct::{Correction, CorrectionMode};
@@ -267,7 +267,7 @@ async fn blocking<T: Send + 'static>(
 #[derive(Serialize)]
 struct ClassifyAnswer {
     #[serde(flatten)]
-    report: crate::classify::Report,
+    report: composer::classify::Report,
     /// Input index of each row (`null`: inserted).
     origin: Vec<Option<usize>>,
     corrections: Vec<Correction>,
@@ -281,7 +281,7 @@ async fn classify_handler(
     blocking(move || {
         let patterns = &state.composer.database.patterns;
         let mode = request.mode();
-        let c = crate::classify::classify(
+        let c = composer::classify::classify(
             &request.footprints,
             patterns,
             mode,
@@ -355,7 +355,7 @@ fn compose_error(e: &ComposeError) -> ApiError {
     let footprint = match e {
         ComposeError::Footprints { index, .. } => *index,
         ComposeError::Correction(c) => {
-            crate::classify::Error::Correction(c.clone()).footprint(None)
+            composer::classify::Error::Correction(c.clone()).footprint(None)
         }
         // Only returned in strict mode, where nothing is corrected: the
         // index is the input's.

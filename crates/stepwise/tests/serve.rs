@@ -9,7 +9,6 @@ mod common;
 
 use composer::compose::{ComposeJob, Composer};
 use composer::database::{Database, cached};
-use composer::serve::{MAX_BODY_BYTES, ServeOptions, Server, start};
 use serde_json::{Value, json};
 use std::io::{Read, Write};
 use std::net::{SocketAddr, TcpStream};
@@ -17,6 +16,7 @@ use std::path::{Path, PathBuf};
 use std::sync::LazyLock;
 use std::time::{Duration, Instant};
 use step_db::footprint::FootprintFile;
+use stepwise::serve::{MAX_BODY_BYTES, ServeOptions, Server, start};
 
 struct Shared {
     server: Server,

@@ -17,16 +17,15 @@
 //!   `d ≤ d_max` is what recognition calls "side by side"; dashed lines mark
 //!   `±` the mean `|θ|` (the paper's averaged angle).
 //!
-//! Text is drawn with DejaVu Sans, embedded in the program (the `dejavu`
-//! crate; the same set-up as the transition graphs' Figure 8), so no system
-//! font is needed. The SVG names the family `sans-serif`.
+//! Drawn on the program's one plotting set-up ([`super`]).
 
-use crate::learn::{DistanceRange, Patterns};
+use super::{DrawResult, FONT, PlotError, render_png, render_svg, write_files};
+use patterns::Patterns;
+use patterns::learn::DistanceRange;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::{Path, PathBuf};
-use std::sync::OnceLock;
 use step_db::steps::StepLabel;
 
 /// Size of Figure 4, pixels.
@@ -36,49 +35,12 @@ pub const JUMPS_SIZE: (u32, u32) = (900, 620);
 /// Histogram bin width, metres.
 pub const BIN_M: f64 = 0.1;
 
-/// The family name the embedded font is registered under ([`font`]).
-pub const FONT: &str = "sans-serif";
 const WALK: RGBColor = RGBColor(33, 113, 181);
 const RUN: RGBColor = RGBColor(230, 120, 20);
 const JUMP: RGBColor = RGBColor(200, 30, 40);
 const WALK_RUN: RGBColor = RGBColor(117, 61, 168);
 const RUN_JUMP: RGBColor = RGBColor(110, 110, 110);
 const INSIDE: RGBColor = RGBColor(26, 152, 80);
-
-/// Why a picture could not be made or written.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{what}: {message}")]
-pub struct PlotError {
-    /// The picture or file.
-    pub what: String,
-    pub message: String,
-}
-
-fn plot_error(what: &str, message: impl ToString) -> PlotError {
-    PlotError {
-        what: what.to_owned(),
-        message: message.to_string(),
-    }
-}
-
-/// Registers the embedded DejaVu Sans as [`FONT`] once (the composer's
-/// plots use it too).
-pub fn font() -> Result<(), PlotError> {
-    static REGISTERED: OnceLock<bool> = OnceLock::new();
-    let ok = *REGISTERED.get_or_init(|| {
-        plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular()).is_ok()
-    });
-    if ok {
-        Ok(())
-    } else {
-        Err(plot_error(
-            "font",
-            "the embedded DejaVu Sans font cannot be read",
-        ))
-    }
-}
-
-type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
 
 /// The families with examples: name, range, colour.
 fn families(p: &Patterns) -> Vec<(&'static str, &DistanceRange, RGBColor)> {
@@ -430,31 +392,11 @@ impl Figure {
 }
 
 fn svg_of(fig: Figure, p: &Patterns) -> Result<String, PlotError> {
-    font()?;
-    let mut text = String::new();
-    {
-        let root = SVGBackend::with_string(&mut text, fig.size()).into_drawing_area();
-        fig.draw(&root, p).map_err(|e| plot_error(fig.name(), e))?;
-    }
-    Ok(text)
+    render_svg(fig.name(), fig.size(), |root| fig.draw(root, p))
 }
 
 fn png_of(fig: Figure, p: &Patterns) -> Result<Vec<u8>, PlotError> {
-    font()?;
-    let what = fig.name();
-    let (w, h) = fig.size();
-    let mut rgb = vec![0u8; w as usize * h as usize * 3];
-    {
-        let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
-        fig.draw(&root, p).map_err(|e| plot_error(what, e))?;
-    }
-    let image = image::RgbImage::from_raw(w, h, rgb)
-        .ok_or_else(|| plot_error(what, "the picture buffer has the wrong size"))?;
-    let mut bytes = std::io::Cursor::new(Vec::new());
-    image
-        .write_to(&mut bytes, image::ImageFormat::Png)
-        .map_err(|e| plot_error(what, e))?;
-    Ok(bytes.into_inner())
+    render_png(fig.name(), fig.size(), |root| fig.draw(root, p))
 }
 
 /// Figure 4 as SVG text.
@@ -481,21 +423,18 @@ pub fn jumps_png(p: &Patterns) -> Result<Vec<u8>, PlotError> {
 /// `jump-patterns.svg`/`.png` into `dir` (created if needed; each file
 /// written atomically). Returns the files written.
 pub fn plot_all(p: &Patterns, dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
-    std::fs::create_dir_all(dir).map_err(|e| plot_error(&dir.display().to_string(), e))?;
-    let files: [(&str, Vec<u8>); 4] = [
-        ("global-patterns.svg", global_svg(p)?.into_bytes()),
-        ("global-patterns.png", global_png(p)?),
-        ("jump-patterns.svg", jumps_svg(p)?.into_bytes()),
-        ("jump-patterns.png", jumps_png(p)?),
-    ];
-    let mut out = Vec::with_capacity(files.len());
-    for (name, bytes) in files {
-        let path = dir.join(name);
-        mocap_io::atomic::write_atomic(&path, &bytes)
-            .map_err(|e| plot_error(&path.display().to_string(), e))?;
-        out.push(path);
-    }
-    Ok(out)
+    write_files(
+        dir,
+        [
+            (
+                "global-patterns.svg".to_owned(),
+                global_svg(p)?.into_bytes(),
+            ),
+            ("global-patterns.png".to_owned(), global_png(p)?),
+            ("jump-patterns.svg".to_owned(), jumps_svg(p)?.into_bytes()),
+            ("jump-patterns.png".to_owned(), jumps_png(p)?),
+        ],
+    )
 }
 
 #[cfg(test)]

@@ -7,24 +7,17 @@
 //! each aligned recording is a thin line. A dashed vertical line marks the
 //! characteristic step, a dotted one where the target behaviour starts.
 //!
-//! Text is drawn with DejaVu Sans, embedded in the program (the `dejavu`
-//! crate, MIT/Apache-2.0; the font itself is under the Bitstream Vera
-//! licence with public-domain DejaVu changes, whose notice must go with a
-//! distributed binary), so no system font is needed. The SVG names the
-//! family `sans-serif` and is laid out with the same font's metrics.
+//! Drawn on the program's one plotting set-up ([`super`]).
 
-use crate::TransitionError;
-use crate::graph::{Provenance, TransitionGraph};
-use crate::learned::TransitionGraphs;
+use super::{DrawResult, FONT, PlotError, error, render_png, render_svg, write_files};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
-use std::sync::OnceLock;
+use transitions::graph::{Provenance, TransitionGraph};
+use transitions::learned::TransitionGraphs;
 
 /// Picture size, pixels.
 pub const SIZE: (u32, u32) = (900, 600);
-
-const FONT: &str = "sans-serif";
 
 /// Colours of the individual recordings (dark enough on white).
 const PALETTE: [RGBColor; 8] = [
@@ -38,22 +31,6 @@ const PALETTE: [RGBColor; 8] = [
     RGBColor(102, 102, 102),
 ];
 
-/// Registers the embedded font once.
-fn font() -> Result<(), TransitionError> {
-    static REGISTERED: OnceLock<bool> = OnceLock::new();
-    let ok = *REGISTERED.get_or_init(|| {
-        plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular()).is_ok()
-    });
-    if ok {
-        Ok(())
-    } else {
-        Err(TransitionError::Plot {
-            path: String::new(),
-            message: "the embedded DejaVu Sans font cannot be read".into(),
-        })
-    }
-}
-
 /// Base name of a graph's pictures: `walk-to-run`.
 pub fn file_stem(g: &TransitionGraph) -> String {
     format!("{}-to-{}", g.from.name(), g.to.name())
@@ -64,10 +41,7 @@ fn clip_name(path: &str) -> &str {
     file.strip_suffix(".bvh").unwrap_or(file)
 }
 
-fn draw<DB: DrawingBackend>(
-    root: &DrawingArea<DB, Shift>,
-    g: &TransitionGraph,
-) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, g: &TransitionGraph) -> DrawResult<DB> {
     root.fill(&WHITE)?;
     let n = g.steps();
     let c = g.characteristic;
@@ -242,76 +216,27 @@ fn draw<DB: DrawingBackend>(
 }
 
 /// The SVG text of one graph's figure.
-pub fn svg(g: &TransitionGraph) -> Result<String, TransitionError> {
-    g.validate()?;
-    font()?;
-    let mut text = String::new();
-    {
-        let root = SVGBackend::with_string(&mut text, SIZE).into_drawing_area();
-        draw(&root, g).map_err(|e| TransitionError::Plot {
-            path: file_stem(g),
-            message: e.to_string(),
-        })?;
-    }
-    Ok(text)
+pub fn svg(g: &TransitionGraph) -> Result<String, PlotError> {
+    let stem = file_stem(g);
+    g.validate().map_err(|e| error(&stem, e))?;
+    render_svg(&stem, SIZE, |root| draw(root, g))
 }
 
 /// The PNG bytes of one graph's figure.
-pub fn png(g: &TransitionGraph) -> Result<Vec<u8>, TransitionError> {
-    g.validate()?;
-    font()?;
-    let err = |message: String| TransitionError::Plot {
-        path: file_stem(g),
-        message,
-    };
-    let (w, h) = SIZE;
-    let mut rgb = vec![0u8; w as usize * h as usize * 3];
-    {
-        let root = BitMapBackend::with_buffer(&mut rgb, SIZE).into_drawing_area();
-        draw(&root, g).map_err(|e| err(e.to_string()))?;
-    }
-    let image = image::RgbImage::from_raw(w, h, rgb)
-        .ok_or_else(|| err("the picture buffer has the wrong size".into()))?;
-    let mut bytes = std::io::Cursor::new(Vec::new());
-    image
-        .write_to(&mut bytes, image::ImageFormat::Png)
-        .map_err(|e| err(e.to_string()))?;
-    Ok(bytes.into_inner())
-}
-
-/// Draws one graph into `svg` and `png` (each written atomically).
-pub fn plot_graph(
-    g: &TransitionGraph,
-    svg_path: &Path,
-    png_path: &Path,
-) -> Result<(), TransitionError> {
-    let write = |path: &Path, bytes: &[u8]| {
-        mocap_io::atomic::write_atomic(path, bytes).map_err(|e| TransitionError::Plot {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })
-    };
-    write(svg_path, svg(g)?.as_bytes())?;
-    write(png_path, &png(g)?)
+pub fn png(g: &TransitionGraph) -> Result<Vec<u8>, PlotError> {
+    let stem = file_stem(g);
+    g.validate().map_err(|e| error(&stem, e))?;
+    render_png(&stem, SIZE, |root| draw(root, g))
 }
 
 /// Draws Figure 8 for every learned pair into `dir` (created if needed):
 /// `FROM-to-TO.svg` and `.png`. Returns the files written.
-pub fn plot_all(graphs: &TransitionGraphs, dir: &Path) -> Result<Vec<PathBuf>, TransitionError> {
-    std::fs::create_dir_all(dir).map_err(|e| TransitionError::Plot {
-        path: dir.display().to_string(),
-        message: e.to_string(),
-    })?;
-    let mut out = Vec::new();
+pub fn plot_all(graphs: &TransitionGraphs, dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
+    let mut files = Vec::new();
     for g in &graphs.graphs {
         let stem = file_stem(g);
-        let (svg, png) = (
-            dir.join(format!("{stem}.svg")),
-            dir.join(format!("{stem}.png")),
-        );
-        plot_graph(g, &svg, &png)?;
-        out.push(svg);
-        out.push(png);
+        files.push((format!("{stem}.svg"), svg(g)?.into_bytes()));
+        files.push((format!("{stem}.png"), png(g)?));
     }
-    Ok(out)
+    write_files(dir, files)
 }

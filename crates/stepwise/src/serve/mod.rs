@@ -10,7 +10,7 @@
 //!   and the behaviour colours.
 //! - `POST /api/classify`: a footprint file (`{"footprints": […]}`, plus
 //!   optional `"options": {"strict": bool}`) → the rows of
-//!   [`crate::classify::Report`], the input index of each row (`origin`)
+//!   [`composer::classify::Report`], the input index of each row (`origin`)
 //!   and the corrections.
 //! - `POST /api/compose`: the same with `"options": {"strict", "cleanup"}`
 //!   → `{"id", "report", "motion"}`: the composer's report and per frame the
@@ -32,7 +32,7 @@
 
 mod api;
 
-use crate::compose::Composer;
+use composer::compose::Composer;
 use mocap_io::Clip;
 use std::collections::VecDeque;
 use std::net::SocketAddr;

@@ -20,13 +20,12 @@
 //!   a measurement as a grey cross.
 //!
 //! The data comes from the clip (metres, Y up) and an [`Overlay`] (the
-//! report or footprint file read by [`Overlay::new`]). Text uses DejaVu Sans
-//! embedded in the program (registered by `patterns::plot::font`, shared with
-//! the patterns' figures), so no system font is needed.
+//! report or footprint file read by [`Overlay::new`]), drawn on the
+//! program's one plotting set-up ([`super`]).
 
+use super::{DrawResult, FONT, PlotError, render_png, render_svg, write_files};
 use crate::view::{Overlay, ViewFootprint, behaviour_colour};
 use mocap_io::{Clip, Side};
-use patterns::plot::{FONT, PlotError, font};
 use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
@@ -90,15 +89,6 @@ impl Plot {
     }
 }
 
-type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
-
-fn error(what: &str, message: impl ToString) -> PlotError {
-    PlotError {
-        what: what.to_owned(),
-        message: message.to_string(),
-    }
-}
-
 fn rgb(c: [u8; 3]) -> RGBColor {
     RGBColor(c[0], c[1], c[2])
 }
@@ -109,54 +99,30 @@ fn colour_of(f: &ViewFootprint) -> RGBColor {
 
 /// One picture as SVG text.
 pub fn svg(plot: Plot, clip: &Clip, overlay: &Overlay) -> Result<String, PlotError> {
-    font()?;
-    let mut text = String::new();
-    {
-        let root = SVGBackend::with_string(&mut text, plot.size()).into_drawing_area();
-        plot.draw(&root, clip, overlay)
-            .map_err(|e| error(plot.stem(), e))?;
-    }
-    Ok(text)
+    render_svg(plot.stem(), plot.size(), |root| {
+        plot.draw(root, clip, overlay)
+    })
 }
 
 /// One picture as PNG bytes.
 pub fn png(plot: Plot, clip: &Clip, overlay: &Overlay) -> Result<Vec<u8>, PlotError> {
-    font()?;
-    let (w, h) = plot.size();
-    let mut buffer = vec![0u8; w as usize * h as usize * 3];
-    {
-        let root = BitMapBackend::with_buffer(&mut buffer, (w, h)).into_drawing_area();
-        plot.draw(&root, clip, overlay)
-            .map_err(|e| error(plot.stem(), e))?;
-    }
-    let image = image::RgbImage::from_raw(w, h, buffer)
-        .ok_or_else(|| error(plot.stem(), "the picture buffer has the wrong size"))?;
-    let mut bytes = std::io::Cursor::new(Vec::new());
-    image
-        .write_to(&mut bytes, image::ImageFormat::Png)
-        .map_err(|e| error(plot.stem(), e))?;
-    Ok(bytes.into_inner())
+    render_png(plot.stem(), plot.size(), |root| {
+        plot.draw(root, clip, overlay)
+    })
 }
 
 /// Writes `plan`, `speed` and `placement` as `.svg` and `.png` into `dir`
 /// (created if needed; each file written atomically). Returns the files.
 pub fn write_all(dir: &Path, clip: &Clip, overlay: &Overlay) -> Result<Vec<PathBuf>, PlotError> {
-    std::fs::create_dir_all(dir).map_err(|e| error(&dir.display().to_string(), e))?;
-    let mut out = Vec::new();
+    let mut files = Vec::new();
     for plot in Plot::ALL {
-        let svg_path = dir.join(format!("{}.svg", plot.stem()));
-        let png_path = dir.join(format!("{}.png", plot.stem()));
-        for (path, bytes) in [
-            (&svg_path, svg(plot, clip, overlay)?.into_bytes()),
-            (&png_path, png(plot, clip, overlay)?),
-        ] {
-            mocap_io::atomic::write_atomic(path, &bytes)
-                .map_err(|e| error(&path.display().to_string(), e))?;
-        }
-        out.push(svg_path);
-        out.push(png_path);
+        files.push((
+            format!("{}.svg", plot.stem()),
+            svg(plot, clip, overlay)?.into_bytes(),
+        ));
+        files.push((format!("{}.png", plot.stem()), png(plot, clip, overlay)?));
     }
-    Ok(out)
+    write_files(dir, files)
 }
 
 /// The sole outline (see `view.html`): x towards the foot's left, z forward.

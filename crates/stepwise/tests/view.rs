@@ -17,12 +17,12 @@
 mod common;
 
 use common::{in_ci, text, workspace_root};
-use composer::plots::Plot;
 use serde_json::Value;
 use std::ffi::{OsStr, OsString};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
+use stepwise::plots::composition::Plot;
 
 /// Window size of the headless browser.
 const WINDOW: (u32, u32) = (1200, 800);

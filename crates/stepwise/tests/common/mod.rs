@@ -1,0 +1,31 @@
+//! Helpers shared by the integration tests of this crate (`mod common;`):
+//! the composer's test helpers (`crates/composer/tests/common`) and the
+//! program runner [`stepwise_in`].
+
+// Each test binary uses only some of these helpers.
+#![allow(dead_code)]
+#![allow(clippy::unwrap_used, clippy::expect_used)] // test code: a failed unwrap is a failed test
+
+#[path = "../../../composer/tests/common/mod.rs"]
+mod composer_common;
+
+pub use composer_common::*;
+use std::path::Path;
+use std::process::Command;
+
+/// Runs the `stepwise` binary with `args` in `cwd` (where its
+/// database cache, `out/cache/`, goes); panics with its stderr unless it
+/// succeeds; returns its stderr.
+pub fn stepwise_in(args: &[&std::ffi::OsStr], cwd: &Path) -> String {
+    let out = Command::new(env!("CARGO_BIN_EXE_stepwise"))
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("run stepwise");
+    assert!(
+        out.status.success(),
+        "stepwise {args:?} failed:\n{}",
+        text(&out.stderr)
+    );
+    text(&out.stderr)
+}
