@@ -1,7 +1,7 @@
 //! Foot contacts: when each foot is planted.
 //!
 //! The default [`VelocityHeightDetector`] follows the velocity-and-height
-//! detector the paper cites ([11]), with every threshold in physical units so
+//! detector the paper cites (\[11\]), with every threshold in physical units so
 //! that it does not depend on the frame rate. A foot is a set of *sole
 //! points* (ankle, toe joint and the End Sites below the ankle), so heel
 //! strike (ankle low, toe up) and toe-off (toe low, heel up) both count as

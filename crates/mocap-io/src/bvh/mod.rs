@@ -1,4 +1,4 @@
-//! BVH (Biovision Hierarchy) files: [`read`] and [`write`].
+//! BVH (Biovision Hierarchy) files: [`read`] and [`write`](mod@write).
 
 pub mod read;
 pub mod write;
