@@ -321,7 +321,10 @@ pub struct Candidate {
     canonical: Arc<OnceLock<CanonicalMotion>>,
     /// The blend parameters: the action foot as the step's own motion lands
     /// it (forward kinematics over the frames of its final contact inside
-    /// the step, i.e. the touch-down frame or frames), support frame.
+    /// the step, i.e. the touch-down frame or frames), support frame; not
+    /// the database's `p_end`.
+    ///
+    /// Why: `docs/decisions/blend-landing-features.md`.
     pub params: Landing,
     /// Ground height of the landing, `p_end.position.y` (support frame).
     pub ground: f64,

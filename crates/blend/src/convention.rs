@@ -5,10 +5,9 @@
 //! per-joint corrections that make, for many joints, the twin's rotation
 //! differ from an original's for the same pose by a large twist about the
 //! bone (about 180° at the hips, spine and shoulders of the shared
-//! skeletons, whose joint frames are not the world's at rest). Quaternion
-//! blending of such rotations is meaningless: a 50/50 blend of an original
-//! step and a twin that lands within 3 cm of it lands 12–28 cm off, while
-//! original/original pairs stay within 1 mm.
+//! skeletons, whose joint frames are not the world's at rest), so
+//! quaternion blending of such rotations as stored is meaningless.
+//! Why: `docs/decisions/blend-mirror-convention.md`.
 //!
 //! A twist about the axis of a joint's child offsets changes nothing in
 //! forward kinematics if the children's rotations are compensated:

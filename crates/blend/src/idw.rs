@@ -15,10 +15,7 @@
 //! landing and the selection is not `enclosed`. The same projection
 //! completes the paper's solver ([`crate::MousasSolver::exact_heading`]).
 //!
-//! The defaults (`k` from {4, 6, 8}, `heading_scale_m` from {0.15, 0.3},
-//! `start_weight` from {0, 0.5}, `min_weight` from {0, −0.1, −0.25}) were
-//! chosen on the held-out evaluation (`examples/heldout.rs`); there is no
-//! separate validation set.
+//! Why these defaults: `docs/decisions/blend-idw-settings.md`.
 
 use crate::candidates::Pool;
 use crate::error::BlendError;
@@ -91,11 +88,12 @@ impl BlendSolver for StepSpaceIdw {
         }
     }
 
-    /// Measured, not derived: the largest landing errors over 10,000
-    /// generated inside targets on each of cmu-deepmimic and bandai-namco
-    /// ([`crate::conformance::inside_target`]) were 4.2 cm and 6.3° with
-    /// the default settings, 7.1 cm and 10.4° for plain Shepard weights
-    /// (`linear_precision: false`); declared with about 30% margin.
+    /// 5.5 cm and 8° (9 cm and 14° for plain Shepard weights,
+    /// `linear_precision: false`) for targets inside the examples
+    /// ([`crate::conformance::inside_target`]): declared, not derived:
+    /// about 30% above the largest errors seen.
+    ///
+    /// Why: `docs/decisions/blend-solver-tolerance.md`.
     fn tolerance(&self) -> Tolerance {
         if self.linear_precision {
             Tolerance {
@@ -227,13 +225,13 @@ const MU: f64 = 1e-10;
 /// this is the smallest change, in the metric `Σ δ_i² / hat_i`, that
 /// reproduces it (to well under 0.1 mm); for an unreachable one the closest
 /// reachable landing. The problem is strictly convex, so its solution is
-/// unique and depends continuously on the input (which the step-wise
-/// projections tried first did not: which weight reached the bound first
-/// changed their whole path). Solved exactly by a primal active-set method
-/// on the bounds, as a stacked least-squares system (conditioning √(1/μ),
-/// not the 1/μ of the normal equations). Returns the weights (normalised to
-/// sum 1) and whether they reproduce the targets within 0.1 mm with no
-/// negative weight.
+/// unique and depends continuously on the input. Solved exactly by a
+/// primal active-set method on the bounds, as a stacked least-squares
+/// system (conditioning √(1/μ), not the 1/μ of the normal equations).
+/// Returns the weights (normalised to sum 1) and whether they reproduce
+/// the targets within 0.1 mm with no negative weight.
+///
+/// Why: `docs/decisions/blend-weight-projection.md`.
 pub fn project(
     hat: &[f64],
     points: &[(DVec2, DVec2)],
@@ -361,10 +359,10 @@ fn bounded_least_squares(
 }
 
 /// Least squares `min |C x − d|` for a tall `C` of full column rank, by
-/// Householder QR (`R x = Qᵀ d`). nalgebra's SVD `solve` was tried first
-/// and is not reliable here: on a 9 × 4 face of the projection it returned
-/// a solution off by 0.37 after a 1e-14 change of the input, which made
-/// the active-set method cycle (see also dimforge/nalgebra#1313).
+/// Householder QR (`R x = Qᵀ d`), not nalgebra's SVD `solve`, which made
+/// the active-set method cycle (dimforge/nalgebra#1313).
+///
+/// Why: `docs/decisions/blend-weight-projection.md`.
 fn least_squares(c: DMatrix<f64>, d: &DVector<f64>) -> Option<DVector<f64>> {
     if c.nrows() < c.ncols() || c.ncols() == 0 {
         return None;

@@ -44,43 +44,11 @@
 //! whatever its position-chosen weights give, and so is the toe blend's.
 //! So the eight weights are then changed as little as possible (in the
 //! metric `Σ δ_i² / u_i`) to put ankle and toe on their targets, no weight
-//! below `min_weight` ([`crate::idw`]'s bounded least squares). On held-out
-//! bandai-namco steps the mean heading error is 3.0° with the defaults and
-//! 6.1° with `exact_heading: false, heading_weight_m_per_deg: 0` (the paper
-//! as printed); `examples/heldout.rs` prints both. The defaults
-//! (`heading_weight_m_per_deg` from {0, 0.005, 0.01, 0.02}, `min_weight`
-//! from {0, −0.1, −0.25}) were chosen on that same evaluation; there is no
-//! separate validation set.
+//! below `min_weight` ([`crate::idw`]'s bounded least squares).
+//! `exact_heading: false, heading_weight_m_per_deg: 0` is the paper as
+//! printed.
 //!
-//! **In the whole composition** the cleanup puts every foot on its
-//! footprint and heading anyway, so these settings matter there for the
-//! motion they give. Measured with the composer's leave-one-clip-out
-//! evaluation (`crates/composer/examples/heldout.rs`, 63 clips of cmu-deepmimic and
-//! bandai-namco; clips whose skating is no worse than the real clip's,
-//! whole and over the span the output shows; mean skating; clips whose
-//! joins are within 1.2× the real clips' p99, of 59; the example's
-//! `HELDOUT_MIN_WEIGHT`, `HELDOUT_EXACT_HEADING`, `HELDOUT_HEADING_WEIGHT`
-//! and `HELDOUT_SOLVER` give each row):
-//!
-//! | solver | skating ≤ real (span) | mean | joins |
-//! |---|---|---|---|
-//! | default (min_weight −0.25) | 59 (58) | 0.262 | 59 |
-//! | min_weight −0.1 | 59 (60) | 0.258 | 55 |
-//! | min_weight 0 | 59 (61) | 0.253 | 57 |
-//! | exact_heading off | 59 (63) | 0.243 | 57 |
-//! | heading weight 0 | 59 (60) | 0.263 | 54 |
-//! | as printed (both off) | 61 (62) | 0.247 | 56 |
-//! | step-space-shepard | 59 (62) | 0.255 | 54 |
-//! | step-space-idw | 56 (60) | 0.275 | 45 |
-//!
-//! The completion's negative weights extrapolate the examples, and with
-//! them the gliding of their landing feet (cmu 09_04 held out: 127_06
-//! weighs 1.01 and 09_07, whose subject decelerates its feet in the air,
-//! −0.25). Without the completion the joins of 127_16 (1.38×: its blended
-//! left ankle, before any cleanup, stops from 0.25 m per frame within two
-//! frames at a touch-down) and 07_05 (1.27×) are over the bar. The default
-//! keeps the joins. cmu 09_04 skates more than its whole real clip with
-//! every one of these.
+//! Why these defaults: `docs/decisions/blend-solver-settings.md`.
 
 use crate::candidates::{Candidate, Pool};
 use crate::error::BlendError;
@@ -109,14 +77,9 @@ pub struct MousasSolver {
     /// triangles, for polygons of four (the cheapest polygon is an
     /// enclosing triangle plus the cheapest fourth vertex, see
     /// `Search::quads`), so with the default 48 neighbours (17,296
-    /// triangles) the search is exact. It was a bound on polygons of four,
-    /// searched depth-first: 20,000 (of 194,580) made examples/mixed.json
-    /// on bandai-namco, whose walking footprints are all outside that
-    /// set's walking examples, 2.84 → 0.86 ms per step. The search over
-    /// triangles gives the same polygons (the same held-out tables and
-    /// example outputs compared, byte for byte) and halves that again: the whole
-    /// composition of mixed.json on bandai-namco 1.46 → 0.77 ms per step,
-    /// two alternating runs of `examples/bench_compose.rs`, one core.
+    /// triangles) the search is exact.
+    ///
+    /// Why: `docs/decisions/blend-polygon-search.md`.
     pub max_subsets: usize,
     /// After Eq. (1)–(3), move the weights of the (up to eight) examples by
     /// the smallest change that puts ankle *and* toe on their targets, no
@@ -512,12 +475,11 @@ impl BlendSolver for MousasSolver {
         "mousas2014"
     }
 
-    /// Measured, not derived: the largest landing errors over 10,000
-    /// generated inside targets on each of cmu-deepmimic and bandai-namco
-    /// ([`crate::conformance::inside_target`]) were 3.9 cm and 12.1° with
-    /// the default settings (`exact_heading`), 4.0 cm and 35.4° without
-    /// (Eq. (1)–(3) as printed); declared with about 30% margin. Medians
-    /// are 0.01–0.03 cm and 0.02–0.2°.
+    /// 5 cm and 16° (45° without `exact_heading`) for targets inside the
+    /// examples ([`crate::conformance::inside_target`]): declared, not
+    /// derived: about 30% above the largest errors seen.
+    ///
+    /// Why: `docs/decisions/blend-solver-tolerance.md`.
     fn tolerance(&self) -> Tolerance {
         if self.exact_heading {
             Tolerance {

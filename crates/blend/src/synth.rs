@@ -6,24 +6,16 @@
 //! support-foot touch-down (for an example that starts with its support
 //! foot in the air, as running steps do; its lift-off time for one whose
 //! support is already down, which then holds its lift-off pose while the
-//! others' support lands), support-foot
-//! lift-off (only when every blended example has a flight that it starts,
-//! in the same order), action-foot touch-down, last frame. Without the
-//! support's touch-down among the keys, running examples whose support
-//! lands at different points of their flight were blended out of step:
-//! the blended support foot stood for a frame or two instead of its
-//! stance, and held-out compositions had knee jumps of up to 5× the real
-//! clips' p99 acceleration (measured: 127_21 4.2× → 1.8×, 127_22
-//! 5.2× → 2.4×). Measured and not kept: the key only when every example
-//! has it (127_22 back to 5.4×: its blends mix both kinds); for an example
-//! without it, the key at the others' mean fraction of the segment after
-//! lift-off instead of at its lift-off (held-out tables the same within
-//! one clip, but a 34° per-frame knee turn on examples/mixed.json, beyond
-//! the 33° the data itself reaches at its 99.99th percentile). The output's key times are the
+//! others' support lands), support-foot lift-off (only when every blended
+//! example has a flight that it starts, in the same order), action-foot
+//! touch-down, last frame, so the examples' support landings line up and
+//! the blended support foot lands once. The output's key times are the
 //! weighted mean of the examples' (seconds, then rounded to whole output
 //! frames); an output frame maps linearly into each example's matching
-//! segment, so plants and flights line up, and the output's touch-down frame
-//! samples every example exactly at its own touch-down.
+//! segment, so plants and flights line up, and the output's touch-down
+//! frame samples every example exactly at its own touch-down.
+//!
+//! Why these keys: `docs/decisions/blend-time-keys.md`.
 //!
 //! **Blending.** Examples are blended in canonical form ([`Rig`]: the
 //! support-frame motion carried by one joint, mirrored twins in the
