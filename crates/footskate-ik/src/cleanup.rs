@@ -13,21 +13,17 @@
 //!    End Sites below the ankle). Heel strike and toe-off keep their
 //!    vertical motion; only horizontal sliding is removed — right for
 //!    captured motion. Synthesised motion may sink through its stance (the
-//!    composer's blended steps: over held-out compositions the source sole's
-//!    lowest point in a plant is a median 27 mm below where it lands), which
-//!    that rule turns into a foot landing high and sinking;
-//!    [`PlantHeight::OnGround`] adds a per-frame settling `ground_source −
-//!    sole_y(f) ≤ 0` that puts the lowest sole point on the ground at every
-//!    planted frame, so the foot rolls about its heel and toe and no longer
+//!    composer's blended steps), which that rule turns into a foot landing
+//!    high and sinking; [`PlantHeight::OnGround`] adds a per-frame settling
+//!    `ground_source − sole_y(f) ≤ 0` that puts the lowest sole point on the
+//!    ground at every planted frame, so the foot rolls about its heel and toe and no longer
 //!    slides vertically. The settling comes in over the plant's first
 //!    `settle_s` (a landing settles onto the ground instead of being pulled
 //!    down before it touches; a plant at the clip's first frame has no
 //!    landing) and fades out over `lift_release_s` after it, while the
 //!    constant part is spread over the swing as in step 5, so a swinging
-//!    foot keeps its clearance above the source's own ground (measured on
-//!    the held-out compositions: mid-swing clearance 48 mm when the whole
-//!    per-frame offset is spread instead, 68 mm with the split, 70 mm in the
-//!    real clips). The foot is turned about
+//!    foot keeps its clearance above the source's own ground (why:
+//!    `docs/decisions/footskate-ik-settling.md`). The foot is turned about
 //!    the vertical to the constraint's heading — or, with
 //!    `pivot_tolerance_deg = Some(t)`, held there while the source foot
 //!    stays within ±t of it and turned with the source beyond: a foot that
@@ -56,10 +52,9 @@
 //!    and the foot's rotation are known at planted frames. Across a gap of
 //!    at most `2 · blend_s` between two plants of one foot they are
 //!    interpolated (smoothstep), scaled by the smooth union `a + b − a·b`
-//!    of the two fades below (the larger of the two has a corner where
-//!    they cross: measured on the held-out compositions, cmu 127_25's
-//!    largest join acceleration 1.22× → 0.97× the real clips' p99, mean
-//!    skating 0.311 → 0.307); across a longer gap they fade to zero over
+//!    of the two fades below (not the larger of the two, which has a
+//!    corner where they cross; why:
+//!    `docs/decisions/footskate-ik-blend-union.md`); across a longer gap they fade to zero over
 //!    `blend_s` after a plant and before the next. Where the offset is
 //!    zero the IK keeps the source ankle's world position, so a lowered
 //!    root does not drag a swinging foot into the floor. Frames with no
@@ -83,8 +78,11 @@
 //!    small length adjustment). It needs position channels on the knee and
 //!    ankle (a BVH cannot store a per-frame bone length otherwise).
 //!
-//! Residuals are measured by forward kinematics of the result at every
+//! Residuals are taken by forward kinematics of the result at every
 //! planted frame.
+//!
+//! Where this departs from Kovar et al.:
+//! `docs/decisions/footskate-ik-kovar-deviations.md`.
 
 use crate::constraint::{ConstraintError, PlantConstraint, validate};
 use crate::ik::{
@@ -524,17 +522,15 @@ fn blend_out_offsets(planted: &[Option<usize>], values: &mut [DVec3], window: us
 /// point below that ground or below the source's, when that is lower: a
 /// plant pulled down by a few centimetres lowers the frames before and
 /// after it, whose source foot may already be at ground level. Then a
-/// swinging foot still below the ground (the source's own: blended
-/// held-out compositions swung a toe up to 131 mm through the floor; the
-/// real clips go at most 26 mm below their nearest footprint, on sloping
-/// floors) is lifted onto it, by a smooth envelope of the shortfall that
-/// eases in and out over `lift_window` frames and tapers to nothing at the
-/// plants, and never less than the frame's own shortfall, counting the
-/// heel-lift lag still being released (`plan.lift`, blended before this:
-/// uncounted, it took toes up to 11 mm below the floor in the frame after
-/// a toe-off on the held-out compositions). The foot's turn, blended
-/// later, is not counted. `None` leaves the source's swings as they are
-/// (captured motion).
+/// swinging foot still below the ground (the source's own) is lifted onto
+/// it, by a smooth envelope of the shortfall that eases in and out over
+/// `lift_window` frames and tapers to nothing at the plants, and never
+/// less than the frame's own shortfall, counting the heel-lift lag still
+/// being released (`plan.lift`, blended before this). The foot's turn,
+/// blended later, is not counted. `None` leaves the source's swings as
+/// they are (captured motion).
+///
+/// Why: `docs/decisions/footskate-ik-settling.md`.
 fn keep_above_ground(
     leg: &LegChain,
     poses: &WorldPoses,

@@ -22,9 +22,8 @@
 //!   constraints changes nothing (within a bound the caller gives). A
 //!   cleaner that settles a landing onto the ground from the source's own
 //!   height ([`crate::PlantHeight::OnGround`] with `settle_s` > 0) corrects
-//!   its own output again: by up to 5.9 cm (7.2 cm with the composer's
-//!   0.5 s fades) on 400 random synthetic walks, so
-//!   its tests hold it to 10 cm (no blow-up) instead of 1 µm.
+//!   its own output again, so its tests hold it to 10 cm (no blow-up)
+//!   instead of 1 µm. Why: `docs/decisions/footskate-ik-idempotence-bound.md`.
 //! - [`rejects_invalid_constraints`]: a constraint beyond the clip's
 //!   frames, with its frames reversed, or with a non-finite position or
 //!   heading is an error, not a panic and not a clip.

@@ -21,14 +21,7 @@
 //!    (sine of the bend below 0.05, about 3°) it is the hinge axis made
 //!    perpendicular to the thigh, with a smooth blend up to 0.26 (15°);
 //!    for a nearly folded one, within 0.3° and 1.1° of folded (a turn about
-//!    an axis off the plane cannot fold a leg completely). A
-//!    knee bent a few degrees has its exact plane set by small off-hinge
-//!    rotations (blended motion has them), so bending it far in that plane
-//!    swung the knee from side to side frame by frame: with the blend from
-//!    0.005 to 0.02 held-out compositions had knees accelerating 216 mm/frame²
-//!    (cmu 49_04) and 267 (bandai walk-turn-left_031) sideways; with 0.05 to
-//!    0.26, 142 and 70 (140 with the exact turn below), and no other clip's
-//!    largest joint acceleration changed by more than 1 mm/frame². The knee
+//!    an axis off the plane cannot fold a leg completely). The knee
 //!    turns about that normal by the angle that puts the ankle at the goal
 //!    distance from the hip, solved about that axis itself (the solution
 //!    nearest the change from the current signed bend to the bend the law
@@ -36,9 +29,7 @@
 //!    folded; the current bend comes from the same formula, so a distance
 //!    that is already right turns nothing), always on the hinge's side (no
 //!    knee flips). About the plane's own normal the two are the same angle;
-//!    about a blended normal the law-of-cosines turn falls short, and three
-//!    passes left random slightly bent, off-hinge knees up to 4.4 µm from
-//!    their targets (the property test's case).
+//!    about a blended normal the law-of-cosines turn falls short.
 //! 3. **Hip.** The shortest rotation that points hip → ankle at the target
 //!    (computed so that it stays exact for tiny angles, unlike glam's
 //!    `from_rotation_arc`, which snaps below ~3e-8 rad), then a twist about
@@ -51,6 +42,8 @@
 //! ankle is within 1e-12 of the (softened) target; more than one is needed
 //! only when no turn about the bend normal reaches the goal distance (an
 //! axis nearly along the shank), where each pass takes the closest.
+//!
+//! Why this bend plane and turn: `docs/decisions/footskate-ik-knee-plane.md`.
 
 use glam::{DQuat, DVec3};
 use serde::{Deserialize, Serialize};
