@@ -53,17 +53,7 @@
 //!    at least `turn_deg` a turn.
 //!
 //! The reaches (5, 6), walking-only stair steps (7) and the two-feet rule of
-//! 5 are ours, not the paper's. Measured on 1,000 random paths (0–3 m
-//! strides, turns up to 30° a step, lateral spacing up to 0.25 m a side,
-//! height steps of 0.17 m), paths with a footprint composed more than 5 mm
-//! from its planted ankle: cmu-deepmimic 68 → 8 with the walking reach and
-//! walking-only stairs (reach alone 34, stairs alone 46), → 4 with the
-//! running reach, → 1 (7.3 mm; the worst was 498 mm) with two-feet landings
-//! of two feet; bandai-namco (no jumps) 41 → 0 with the first two (reach
-//! alone 42, stairs alone 0). Leave-one-clip-out recognition went from 345
-//! to 346 of 359 steps and jump feet from 41 to 42 of 42 (cmu 49_04's leap,
-//! a run before); in the held-out compositions only 49_04 changed (skating
-//! 0.325 → 0.208, the real clip's 0.344).
+//! 5 are ours, not the paper's. Why: `docs/decisions/patterns-reach-rules.md`.
 //!
 //! Everything is measured in the support footprint's frame, so recognition
 //! does not change when the whole sequence is moved, turned or mirrored.

@@ -3,12 +3,9 @@
 //! - **Global patterns** (Figure 4): per behaviour family (walk, run,
 //!   travelling jump), the distribution of the plane distance between the two
 //!   stances of the action foot (`StepRecord::stride`) over the database's
-//!   complete steps. The paper takes each family's maximum as its limit; on
-//!   real data one exaggerated stride or one decelerating run step would then
-//!   swallow most of the other family (CMU 08_07's 2.1 m walking strides,
-//!   run-to-stop strides of 0.7 m, decelerating), so each family's *upper*
-//!   limit is its maximum, as in the paper, and its *lower* limit the 5th
-//!   percentile: `A_walk ∩ A_run = [run.p05, walk.max]`,
+//!   complete steps. Each family's *upper* limit is its maximum, as in the
+//!   paper, and its *lower* limit the 5th percentile:
+//!   `A_walk ∩ A_run = [run.p05, walk.max]`,
 //!   `A_run ∩ A_jump = [jump.p05, run.max]` (kept when non-empty). The
 //!   longest example of all is the limit of what the database can reach
 //!   (correction, Section 6.1). Beside the strides, the walking and running
@@ -23,10 +20,9 @@
 //!   walking from running examples (candidate splits between distinct
 //!   speeds only: mirrored twins repeat every value). A step that starts at
 //!   its foot's first plant in the clip has no speed: that plant is where
-//!   the capture begins, not a touch-down (the same rule as for footprints;
-//!   counting them made walks look up to 60 % faster and moved the split
-//!   above some running speeds). Also the longest time between the two
-//!   touch-downs of a hop (`hop_max_s`). Footprints carry an optional
+//!   the capture begins, not a touch-down (the same rule as for
+//!   footprints). Also the longest time between the two touch-downs of a
+//!   hop (`hop_max_s`). Footprints carry an optional
 //!   `time`; when they have one, recognition uses the speed where walking
 //!   and running strides overlap instead of the look-ahead, which cannot
 //!   tell a decelerating run from a long walk. As the
@@ -39,15 +35,15 @@
 //!   the database, `Π = {θ, d}`: the angle of the line from the support foot
 //!   to the other foot against the support foot's lateral axis (0° = side by
 //!   side, + = the other foot ahead) and the distance between them. The
-//!   thresholds are the largest `|θ|` and `d` of the examples (the paper
-//!   suggests the mean angle; the mean would reject half of the examples it
-//!   was learned from, so we keep the mean beside the maximum and use the
-//!   maximum). The examples of walking and running steps give the same
+//!   thresholds are the largest `|θ|` and `d` of the examples, not the
+//!   mean angle the paper suggests (kept beside them). The examples of walking and running steps give the same
 //!   measure for ordinary gait, and the learner checks the two do not
 //!   overlap.
 //! - **Height**: stair steps' height changes when the database has stair
 //!   steps; otherwise the segmentation's stair threshold and a documented
 //!   fallback upper limit (see [`DEFAULT_STAIR_LIMIT_M`]).
+//!
+//! Why these limits: `docs/decisions/patterns-stride-limits.md`.
 
 use glam::DVec3;
 use mocap_io::Side;
