@@ -18,7 +18,9 @@
 //!    consecutive steps of a bout in the data.
 //!
 //! The summary decides 3. with the behaviours' typical speeds; the model
-//! decides it with the speeds it is given.
+//! decides it with the speeds it is given. When both directions of a pair
+//! are learned, the summary shows the learned inverse beside the reversed
+//! graph. Why 1. before 2.: `docs/decisions/transitions-learned-graphs.md`.
 //!
 //! **Typical speed** of a behaviour: the median root speed of its original
 //! steps (enclosing steps left out), with the mean, sample standard
