@@ -3,20 +3,17 @@
 //! Section 3.1 of the paper and the preprocessing of Sections 4–6. Map:
 //!
 //! - [`contact`]: the [`contact::ContactDetector`] trait and the default
-//!   velocity/height detector (physical thresholds, hysteresis, minimum
-//!   duration, local ground), over the sole points of each foot.
-//! - [`steps`]: plants (footprints of a clip), step segmentation, data-derived
-//!   labels ([`steps::StepLabel`]) and the [`steps::StepRecord`]
-//!   `m = {p_sup, p_start, p_end, v_root, ξ}` with the step's motion in the
-//!   support foot's frame, and how abrupt its capture is where a
-//!   composition joins it to its neighbours (`join_accel`).
+//!   [`contact::VelocityHeightDetector`].
+//! - [`steps`]: plants, step segmentation, data-derived labels
+//!   ([`steps::StepLabel`]) and the [`steps::StepRecord`]
+//!   `m = {p_sup, p_start, p_end, v_root, ξ}` with the step's motion.
 //! - [`mirror`]: the left/right reflection of a clip ([`mirror::MirrorMap`]).
 //! - [`manifest`]: the committed data manifest (clip behaviours and frame
-//!   segments) that gives clip-level labels.
-//! - [`footprint`]: the footprint file format (JSON/RON) used by every command.
+//!   segments).
+//! - [`footprint`]: the footprint file format (JSON/RON) every command uses.
 //! - [`db`]: [`db::StepDatabase`], its RON and binary encodings, versioning.
-//! - [`build`]: [`build::build_database`], the one function behind
-//!   `stepwise build-db` and `cargo xtask build-db`.
+//! - [`build`]: [`build::build_database`], behind `stepwise build-db` and
+//!   `cargo xtask build-db`.
 //!
 //! Invariants: everything is in metres, Y up, seconds; frames are indices of
 //! the source clip; a step record's `p_start`/`p_end` and its motion's root
