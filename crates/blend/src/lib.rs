@@ -44,7 +44,7 @@
 //! - [`conformance`]: the properties every solver must have, as functions
 //!   (`tests/solver_properties.rs` runs them).
 //! - [`eval`]: leave-one-clip-out evaluation on real steps.
-//! - [`error`]: [`BlendError`].
+//! - [`error`]: [`BlendError`], why a job could not run.
 //!
 //! ## Conventions
 //!
