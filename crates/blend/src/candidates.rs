@@ -8,12 +8,13 @@ use crate::kdtree::KdTree;
 use crate::target::family;
 use glam::{DQuat, DVec2, DVec3};
 use mocap_io::fk::{Pose, compute_local};
+use mocap_io::geometry::yaw_deg;
 use mocap_io::{FootJoints, Side, Skeleton, ToePoint};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::sync::{Arc, OnceLock};
 use step_db::db::StepDatabase;
-use step_db::steps::{StepLabel, StepMotion, StepRecord, yaw_deg};
+use step_db::steps::{StepLabel, StepMotion, StepRecord};
 
 /// What synthesis needs of a database besides its steps.
 ///

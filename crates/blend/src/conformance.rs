@@ -24,7 +24,7 @@ use crate::synth::measure_landing;
 use crate::target::{Footprint, TargetStep};
 use glam::{DQuat, DVec2, DVec3};
 use mocap_io::fk::Pose;
-use step_db::steps::{wrap_deg, yaw_deg};
+use mocap_io::geometry::{wrap_deg, yaw_deg};
 
 fn run(solver: &dyn BlendSolver, set: &CandidateSet, t: TargetStep) -> Result<BlendResult, String> {
     BlendJob::new(t, set).run(solver).map_err(|e| e.to_string())

@@ -10,9 +10,10 @@ use crate::solver::{BlendJob, BlendOptions, BlendSolver};
 use crate::synth::measure_landing;
 use crate::target::TargetStep;
 use glam::DVec3;
+use mocap_io::geometry::wrap_deg;
 use std::collections::{BTreeMap, BTreeSet};
 use step_db::db::StepDatabase;
-use step_db::steps::{StepLabel, StepRecord, wrap_deg};
+use step_db::steps::{StepLabel, StepRecord};
 
 /// The outcome of one held-out target.
 #[derive(Debug, Clone, PartialEq)]

@@ -22,9 +22,9 @@ use crate::error::BlendError;
 use crate::solver::{BlendSolver, ExampleWeight, Selection, Tolerance};
 use crate::target::LocalTarget;
 use glam::{DVec2, DVec3};
+use mocap_io::geometry::wrap_deg;
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
-use step_db::steps::wrap_deg;
 
 /// Settings of the step-space solver.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

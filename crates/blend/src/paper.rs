@@ -56,9 +56,9 @@ use crate::geometry::{closest_on_hull, encloses, in_triangle, mean_value_weights
 use crate::solver::{BlendSolver, ExampleWeight, Polygon, PolygonJoint, Selection, Tolerance};
 use crate::target::LocalTarget;
 use glam::{DVec2, DVec3};
+use mocap_io::geometry::wrap_deg;
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
-use step_db::steps::wrap_deg;
 
 /// Settings of the paper's solver.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -5,8 +5,8 @@ use crate::error::BlendError;
 use crate::synth::{BlendedStep, Plan};
 use crate::target::{LocalTarget, TargetStep};
 use glam::{DVec2, DVec3};
+use mocap_io::geometry::{wrap_deg, yaw_deg};
 use serde::{Deserialize, Serialize};
-use step_db::steps::{wrap_deg, yaw_deg};
 
 /// How closely a solver's [`BlendSolver::run`] promises to land the foot
 /// (forward kinematics of the blended step) on a target inside the convex

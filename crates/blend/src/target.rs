@@ -3,8 +3,9 @@
 use crate::error::{BlendError, MAX_COORDINATE_M};
 use glam::DVec3;
 use mocap_io::Side;
+use mocap_io::geometry::wrap_deg;
 use serde::{Deserialize, Serialize};
-use step_db::steps::{StepLabel, StepRecord, SupportFrame, wrap_deg};
+use step_db::steps::{Family, StepLabel, StepRecord, SupportFrame};
 
 /// A foot on the ground: the point under the ankle (metres, Y up) and the
 /// yaw of the foot (ankle → toe), degrees, forward = `(sin h, 0, cos h)`.
@@ -166,22 +167,42 @@ pub fn parse_behaviour(name: &str) -> Result<StepLabel, BlendError> {
 }
 
 /// Behaviours whose steps may stand in for each other when a behaviour has
-/// no example of its own (`LabelMatch::Family`): the walking family (walk,
-/// walk-turn, walk-back, side-step, stand) and the running family (run,
-/// run-turn). Jumps, hops, leaps and stairs only match themselves.
+/// no example of its own (`LabelMatch::Family`): the walking family with
+/// standing (walk, walk-turn, walk-back, side-step, stand) and the running
+/// family (run, run-turn), in `StepLabel::ALL` order
+/// ([`step_db::steps::Family`]). Jumps, hops, leaps and stairs only match
+/// themselves.
 pub fn family(label: StepLabel) -> &'static [StepLabel] {
     use StepLabel::*;
-    const WALKING: &[StepLabel] = &[Walk, WalkTurn, WalkBack, SideStep, Stand];
-    const RUNNING: &[StepLabel] = &[Run, RunTurn];
-    match label {
-        Walk | WalkTurn | WalkBack | SideStep | Stand => WALKING,
-        Run | RunTurn => RUNNING,
-        JumpTwoFeet => &[JumpTwoFeet],
-        JumpOneFoot => &[JumpOneFoot],
-        JumpLandOneFoot => &[JumpLandOneFoot],
-        Leap => &[Leap],
-        Hop => &[Hop],
-        StairUp => &[StairUp],
-        StairDown => &[StairDown],
+    const WALKING_OR_STANDING: &[StepLabel] = &[Walk, WalkTurn, WalkBack, SideStep, Stand];
+    static LABELS: [StepLabel; StepLabel::ALL.len()] = StepLabel::ALL;
+    match label.family() {
+        Family::Walking | Family::Standing => WALKING_OR_STANDING,
+        Family::Running => Family::Running.labels(),
+        Family::Jumping | Family::Stairs => LABELS
+            .iter()
+            .find(|l| **l == label)
+            .map_or(&[], std::slice::from_ref),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn families_that_stand_in_for_each_other() {
+        let walking: Vec<StepLabel> = [Family::Walking, Family::Standing]
+            .into_iter()
+            .flat_map(|f| f.labels().iter().copied())
+            .collect();
+        for l in StepLabel::ALL {
+            let expected: Vec<StepLabel> = match l.family() {
+                Family::Walking | Family::Standing => walking.clone(),
+                Family::Running => vec![StepLabel::Run, StepLabel::RunTurn],
+                Family::Jumping | Family::Stairs => vec![l],
+            };
+            assert_eq!(family(l), expected.as_slice(), "{l}");
+        }
     }
 }

@@ -78,7 +78,7 @@ impl Rng {
 }
 
 fn forward(h: f64) -> DVec3 {
-    mocap_io::angles::heading_dir(h)
+    mocap_io::geometry::heading_dir(h)
 }
 
 /// The unit vector to the right of heading `h` (Y up).

@@ -87,10 +87,10 @@
 use crate::constraint::{ConstraintError, PlantConstraint, validate};
 use crate::ik::{
     IkError, JointTransform, TwoBoneIkJob, corrected_local_rotation, foot_correction, foot_pitch,
-    wrap_deg, yaw_deg,
 };
 use crate::leg::{LegChain, LegError, Legs, WorldPoses};
 use glam::{DQuat, DVec3};
+use mocap_io::geometry::{horizontal_yaw_deg, smoothstep, wrap_deg};
 use mocap_io::{Clip, FootJoints, Pose, Side, ToePoint};
 use serde::{Deserialize, Serialize};
 
@@ -330,11 +330,6 @@ struct LegPlan {
     settle: Vec<f64>,
     /// Thigh and shank length scale.
     scale: Vec<f64>,
-}
-
-fn smoothstep(x: f64) -> f64 {
-    let x = x.clamp(0.0, 1.0);
-    x * x * (3.0 - 2.0 * x)
 }
 
 /// Raised-cosine kernel of half-width `half` frames (1 at 0, 0 at ±(half+1)).
@@ -778,7 +773,7 @@ impl KovarCleaner {
                 plan.lift[f] = lift;
                 // (A toe straight above or below the ankle has no heading:
                 // the previous frame's is kept.)
-                let heading = match (self.options.pivot_tolerance_deg, yaw_deg(toe)) {
+                let heading = match (self.options.pivot_tolerance_deg, horizontal_yaw_deg(toe)) {
                     (Some(t), Some(source)) => {
                         let d = wrap_deg(source - c.heading_deg);
                         c.heading_deg + (d - d.clamp(-t, t))
@@ -1045,7 +1040,8 @@ impl FootskateCleaner for KovarCleaner {
                     ToePoint::EndSite(e) => pose.end_sites[e],
                 };
                 let horizontal = (a - c.position) * DVec3::new(1.0, 0.0, 1.0);
-                let heading = yaw_deg(toe - a).map_or(0.0, |y| wrap_deg(c.heading_deg - y).abs());
+                let heading =
+                    horizontal_yaw_deg(toe - a).map_or(0.0, |y| wrap_deg(c.heading_deg - y).abs());
                 r.max_position_error_m = r.max_position_error_m.max((a - plan.target[f]).length());
                 r.max_horizontal_error_m = r.max_horizontal_error_m.max(horizontal.length());
                 r.max_heading_error_deg = r.max_heading_error_deg.max(heading);

@@ -1,10 +1,10 @@
 //! Plant constraints: which foot is planted over which frames, where and
 //! facing which way.
 
-use crate::ik::yaw_deg;
 use crate::leg::{Legs, WorldPoses};
 use glam::DVec3;
 use mocap_io::Side;
+use mocap_io::geometry::horizontal_yaw_deg;
 use serde::{Deserialize, Serialize};
 
 /// One foot plant. Metres, Y up, frames of the clip being cleaned.
@@ -116,7 +116,7 @@ impl PlantConstraint {
             first_frame: first,
             last_frame: last,
             position: DVec3::new(ankle.x, ground, ankle.z),
-            heading_deg: yaw_deg(dir).unwrap_or(0.0),
+            heading_deg: horizontal_yaw_deg(dir).unwrap_or(0.0),
         })
     }
 }

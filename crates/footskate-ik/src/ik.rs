@@ -46,6 +46,7 @@
 //! Why this bend plane and turn: `docs/decisions/footskate-ik-knee-plane.md`.
 
 use glam::{DQuat, DVec3};
+use mocap_io::geometry::{horizontal_yaw_deg, smoothstep, wrap_deg, wrap_rad};
 use serde::{Deserialize, Serialize};
 
 /// Position and rotation of a joint in world space.
@@ -171,11 +172,6 @@ fn check_unit_rotation(q: DQuat, what: &'static str) -> Result<(), IkError> {
     Ok(())
 }
 
-fn smoothstep(x: f64) -> f64 {
-    let x = x.clamp(0.0, 1.0);
-    x * x * (3.0 - 2.0 * x)
-}
-
 /// The knee bend (0 = straight) that puts the ankle at distance `d` from the
 /// hip: the law of cosines in half-angle form, `tan(β/2) = √((L − d)(L + d))
 /// / √((d − δ)(d + δ))` with `L = L1 + L2` and `δ = |L1 − L2|`, which stays
@@ -215,13 +211,6 @@ fn turn_for_distance(u: DVec3, v: DVec3, n: DVec3, d: f64, guess: f64) -> f64 {
     } else {
         t2
     }
-}
-
-/// An angle wrapped into (−π, π].
-fn wrap_rad(x: f64) -> f64 {
-    let t = std::f64::consts::TAU;
-    let y = x.rem_euclid(t);
-    if y > std::f64::consts::PI { y - t } else { y }
 }
 
 /// The knee's bend normal: the exact plane normal of `u × v` signed to agree
@@ -447,15 +436,6 @@ impl TwoBoneIkJob {
     }
 }
 
-/// Yaw (degrees) of a horizontal direction: 0 = +Z, 90 = +X, the footprint
-/// convention (forward = (sin h, 0, cos h)). `None` for a vertical or zero vector.
-pub fn yaw_deg(v: DVec3) -> Option<f64> {
-    let horizontal = v.x.hypot(v.z);
-    (horizontal > 1e-9 * v.length().max(1e-300)).then(|| v.x.atan2(v.z).to_degrees())
-}
-
-pub use mocap_io::angles::wrap_deg;
-
 /// Pitch of a foot's ankle → toe vector in radians: positive when the toe
 /// is below the ankle. `None` for a zero vector.
 pub fn foot_pitch(toe_vector: DVec3) -> Option<f64> {
@@ -470,7 +450,7 @@ pub fn foot_pitch(toe_vector: DVec3) -> Option<f64> {
 /// `None` when the toe vector has no horizontal direction.
 pub fn foot_correction(toe_vector: DVec3, heading_deg: f64, pitch: Option<f64>) -> Option<DQuat> {
     let length = toe_vector.length();
-    let heading_now = yaw_deg(toe_vector)?;
+    let heading_now = horizontal_yaw_deg(toe_vector)?;
     let yaw = DQuat::from_rotation_y(wrap_deg(heading_deg - heading_now).to_radians());
     let Some(pitch) = pitch else {
         return Some(yaw);
@@ -667,7 +647,7 @@ mod tests {
         let toe = DVec3::new(0.1, -0.05, 0.08);
         let q = foot_correction(toe, 30.0, Some(0.6)).unwrap();
         let turned = q * toe;
-        assert!((yaw_deg(turned).unwrap() - 30.0).abs() < 1e-9);
+        assert!((horizontal_yaw_deg(turned).unwrap() - 30.0).abs() < 1e-9);
         assert!((foot_pitch(turned).unwrap() - 0.6).abs() < 1e-12);
         assert!((turned.length() - toe.length()).abs() < 1e-15);
         // The axis across the foot stays horizontal.
@@ -681,9 +661,9 @@ mod tests {
 
     #[test]
     fn yaw_and_wrap() {
-        assert!((yaw_deg(DVec3::X).unwrap() - 90.0).abs() < 1e-12);
-        assert!(yaw_deg(DVec3::Z).unwrap().abs() < 1e-12);
-        assert_eq!(yaw_deg(DVec3::Y), None);
+        assert!((horizontal_yaw_deg(DVec3::X).unwrap() - 90.0).abs() < 1e-12);
+        assert!(horizontal_yaw_deg(DVec3::Z).unwrap().abs() < 1e-12);
+        assert_eq!(horizontal_yaw_deg(DVec3::Y), None);
         assert!((wrap_deg(270.0) + 90.0).abs() < 1e-12);
         assert!((wrap_deg(-180.0) - 180.0).abs() < 1e-12);
     }

@@ -31,9 +31,9 @@
 //!   against.
 
 use crate::constraint::PlantConstraint;
-use crate::ik::{wrap_deg, yaw_deg};
 use glam::DVec3;
 use mocap_io::fk::ClipPositions;
+use mocap_io::geometry::{horizontal_yaw_deg, wrap_deg};
 use mocap_io::{Clip, FootJoints, Side, ToePoint};
 use serde::{Deserialize, Serialize};
 
@@ -288,7 +288,7 @@ pub fn plant_metrics(
             (first..=last).map(|f| horizontal(track.ankle[f] - c.position) * 1000.0),
         ),
         heading_error_deg: Stat::of((first..=last).map(|f| {
-            yaw_deg(track.toe[f] - track.ankle[f])
+            horizontal_yaw_deg(track.toe[f] - track.ankle[f])
                 .map_or(0.0, |y| wrap_deg(c.heading_deg - y).abs())
         })),
     })

@@ -395,8 +395,8 @@ fn pivot_tolerance_holds_small_turns_and_follows_large_ones() {
     // synthetic root sways), so the followed part is 20° ± that wander.
     let toe = |f: usize| legs.left.toe_position(&poses, f) - poses.position(f, legs.left.ankle);
     let wander = (10..=25)
-        .filter_map(|f| footskate_ik::ik::yaw_deg(toe(f)))
-        .map(|y| mocap_io::angles::wrap_deg(y - held.heading_deg).abs())
+        .filter_map(|f| mocap_io::geometry::horizontal_yaw_deg(toe(f)))
+        .map(|y| mocap_io::geometry::wrap_deg(y - held.heading_deg).abs())
         .fold(0.0, f64::max);
     assert!(wander < 10.0, "the synthetic foot turns {wander}°");
     let followed = heading_error(Some(30.0));

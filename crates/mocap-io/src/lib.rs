@@ -17,7 +17,8 @@
 //! - [`units`]: length-unit ([`LengthUnit`]) and up-axis detection.
 //! - [`gltf`]: glTF 2.0 export ([`gltf::write_file`], `.gltf` or `.glb`).
 //! - [`summary`]: the clip report behind `stepwise inspect`.
-//! - [`angles`]: the yaw convention (0° = +Z, 90° = +X) every stage shares.
+//! - [`geometry`]: the yaw convention (0° = +Z, 90° = +X), angle wrapping
+//!   and the smoothstep ease every stage shares.
 //! - [`atomic`]: write-to-temporary-then-rename, used by every output.
 //! - [`data`]: where the capture data is found (`--mocap`,
 //!   `$STEPWISE_MOCAP`, `../shared/mocap`).
@@ -27,7 +28,6 @@
 //! [`LengthUnit::metres_per_unit`] gives metres, which everything downstream
 //! of this crate uses (Y up).
 
-pub mod angles;
 pub mod atomic;
 pub mod bvh;
 pub mod clip;
@@ -36,6 +36,7 @@ pub mod error;
 pub mod euler;
 pub mod feet;
 pub mod fk;
+pub mod geometry;
 pub mod gltf;
 pub mod skeleton;
 pub mod summary;

@@ -61,6 +61,7 @@
 use crate::learn::{Area, Patterns, pair_measure};
 use glam::{DQuat, DVec3};
 use mocap_io::Side;
+use mocap_io::geometry::wrap_deg;
 use serde::{Deserialize, Serialize};
 use step_db::footprint::Footprint;
 use step_db::steps::{Feet, StepLabel};
@@ -133,8 +134,6 @@ pub fn plane_distance(a: &Footprint, b: &Footprint) -> f64 {
 fn same_foot_before(f: &[Footprint], i: usize) -> Option<usize> {
     (0..i).rev().find(|&j| f[j].foot == f[i].foot)
 }
-
-pub use mocap_io::angles::wrap_deg as wrap;
 
 /// The speed of the step ending at `i` from footprint times (m/s): its
 /// stride over the time since its start's touch-down, or else half a cycle
@@ -546,7 +545,7 @@ impl BehaviourClassifier for PaperClassifier {
             let h = f[i].position[1] - f[start].position[1];
             let travel = local(&f[i], &f[start]) * -1.0;
             let travel_deg = travel.x.atan2(travel.z).to_degrees().abs();
-            let turn = wrap(f[i].heading_deg - f[start].heading_deg);
+            let turn = wrap_deg(f[i].heading_deg - f[start].heading_deg);
             let (lo, hi) = patterns.side_step_deg;
             let label = if !running && h >= patterns.height.stair_threshold {
                 StepLabel::StairUp

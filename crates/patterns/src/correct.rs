@@ -42,6 +42,7 @@
 
 use crate::classify::{plane_distance, stride};
 use crate::learn::{LIMIT_TOLERANCE_M, Patterns};
+use mocap_io::geometry::wrap_deg;
 use serde::{Deserialize, Serialize};
 use step_db::footprint::Footprint;
 
@@ -167,7 +168,7 @@ fn lerp(a: &Footprint, b: &Footprint, t: f64, foot: mocap_io::Side) -> Footprint
     Footprint {
         foot,
         position: p.to_array(),
-        heading_deg: a.heading_deg + crate::classify::wrap(b.heading_deg - a.heading_deg) * t,
+        heading_deg: a.heading_deg + wrap_deg(b.heading_deg - a.heading_deg) * t,
         behaviour: None,
         time: None,
     }
@@ -189,7 +190,7 @@ fn stride_pair(start: &Footprint, support: &Footprint, target: &Footprint) -> [F
         let mut y = support.clone();
         y.position = (support.position() + along * t).to_array();
         y.heading_deg = support.heading_deg
-            + crate::classify::wrap(target.heading_deg - support.heading_deg) * (2.0 * t).min(1.0);
+            + wrap_deg(target.heading_deg - support.heading_deg) * (2.0 * t).min(1.0);
         y.behaviour = None;
         y.time = None;
         y

@@ -51,7 +51,7 @@ use mocap_io::fk::Pose;
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use step_db::db::StepDatabase;
-use step_db::steps::{Feet, StepLabel, StepRecord};
+use step_db::steps::{Family as LabelFamily, Feet, StepLabel, StepRecord};
 
 /// Version of the stored patterns; bump when the fields change.
 pub const PATTERNS_VERSION: u32 = 3;
@@ -77,19 +77,14 @@ pub enum Family {
 }
 
 impl Family {
-    /// The family of a database label (`None` for stand and stairs).
+    /// The family of a database label (its [`step_db::steps::Family`];
+    /// `None` for stand and stairs, which have no stride pattern).
     pub fn of(label: StepLabel) -> Option<Family> {
-        match label {
-            StepLabel::Walk | StepLabel::WalkTurn | StepLabel::WalkBack | StepLabel::SideStep => {
-                Some(Family::Walk)
-            }
-            StepLabel::Run | StepLabel::RunTurn => Some(Family::Run),
-            StepLabel::JumpTwoFeet
-            | StepLabel::JumpOneFoot
-            | StepLabel::JumpLandOneFoot
-            | StepLabel::Leap
-            | StepLabel::Hop => Some(Family::Jump),
-            StepLabel::StairUp | StepLabel::StairDown | StepLabel::Stand => None,
+        match label.family() {
+            LabelFamily::Walking => Some(Family::Walk),
+            LabelFamily::Running => Some(Family::Run),
+            LabelFamily::Jumping => Some(Family::Jump),
+            LabelFamily::Stairs | LabelFamily::Standing => None,
         }
     }
 

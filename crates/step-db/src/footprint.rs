@@ -38,7 +38,7 @@ impl Footprint {
 
     /// The unit forward direction `(sin h, 0, cos h)`.
     pub fn forward(&self) -> DVec3 {
-        mocap_io::angles::heading_dir(self.heading_deg)
+        mocap_io::geometry::heading_dir(self.heading_deg)
     }
 }
 

@@ -19,6 +19,7 @@
 //! the source clip; a step record's `p_start`/`p_end` and its motion's root
 //! are in the support foot's frame (origin at `p_sup`, +Z along its heading).
 
+mod blob;
 pub mod build;
 pub mod contact;
 pub mod db;

@@ -146,16 +146,31 @@ impl StepLabel {
         }
     }
 
-    /// True for the airborne behaviours (jumps, leap, hop).
-    pub fn is_jump(self) -> bool {
-        matches!(
-            self,
+    /// The family this label belongs to ([`Family`]).
+    pub fn family(self) -> Family {
+        match self {
+            StepLabel::Walk | StepLabel::WalkTurn | StepLabel::WalkBack | StepLabel::SideStep => {
+                Family::Walking
+            }
+            StepLabel::Run | StepLabel::RunTurn => Family::Running,
             StepLabel::JumpTwoFeet
-                | StepLabel::JumpOneFoot
-                | StepLabel::JumpLandOneFoot
-                | StepLabel::Leap
-                | StepLabel::Hop
-        )
+            | StepLabel::JumpOneFoot
+            | StepLabel::JumpLandOneFoot
+            | StepLabel::Leap
+            | StepLabel::Hop => Family::Jumping,
+            StepLabel::StairUp | StepLabel::StairDown => Family::Stairs,
+            StepLabel::Stand => Family::Standing,
+        }
+    }
+
+    /// True for the airborne behaviours (jumps, leap, hop): [`Family::Jumping`].
+    pub fn is_jump(self) -> bool {
+        self.family() == Family::Jumping
+    }
+
+    /// True for a stair step up or down: [`Family::Stairs`].
+    pub fn is_stair(self) -> bool {
+        self.family() == Family::Stairs
     }
 
     /// The manifest segment labels (labels.csv vocabulary) this label agrees with.
@@ -177,6 +192,57 @@ impl StepLabel {
             StepLabel::Stand => &["stand", "start", "stop", "walk-turn"],
         };
         accepted.contains(&manifest)
+    }
+}
+
+/// The families of [`StepLabel`]s, defined here once for every crate:
+/// walking (walk, walk-turn, walk-back, side-step), running (run,
+/// run-turn), jumping (the three jumps, leap and hop: every step with a
+/// flight that is not a running stride), stairs (up and down) and standing.
+/// A stage that groups labels otherwise (blending lets standing steps stand
+/// in for walking ones; transition planning keeps the leap apart from the
+/// other jumps) builds on these and says so.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Family {
+    Walking,
+    Running,
+    Jumping,
+    Stairs,
+    Standing,
+}
+
+impl Family {
+    /// Every family.
+    pub const ALL: [Family; 5] = [
+        Family::Walking,
+        Family::Running,
+        Family::Jumping,
+        Family::Stairs,
+        Family::Standing,
+    ];
+
+    /// The family's labels, in [`StepLabel::ALL`] order.
+    pub fn labels(self) -> &'static [StepLabel] {
+        use StepLabel::*;
+        match self {
+            Family::Walking => &[Walk, WalkTurn, WalkBack, SideStep],
+            Family::Running => &[Run, RunTurn],
+            Family::Jumping => &[JumpTwoFeet, JumpOneFoot, JumpLandOneFoot, Leap, Hop],
+            Family::Stairs => &[StairUp, StairDown],
+            Family::Standing => &[Stand],
+        }
+    }
+
+    /// The lower-case name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Family::Walking => "walking",
+            Family::Running => "running",
+            Family::Jumping => "jumping",
+            Family::Stairs => "stairs",
+            Family::Standing => "standing",
+        }
     }
 }
 
@@ -291,7 +357,7 @@ impl ClipKinematics {
     }
 }
 
-pub use mocap_io::angles::{wrap_deg, yaw_deg};
+use mocap_io::geometry::{wrap_deg, yaw_deg};
 
 /// The End Sites below an ankle (the sole points a foot has besides its
 /// ankle and toe).
@@ -440,16 +506,16 @@ pub struct StepMotion {
     pub frame_time: f64,
     pub frames: usize,
     /// Root translation per frame, support frame, metres.
-    #[serde(with = "crate::db::blob")]
+    #[serde(with = "crate::blob")]
     pub root_translation: Vec<DVec3>,
     /// Root rotation per frame, support frame.
-    #[serde(with = "crate::db::blob")]
+    #[serde(with = "crate::blob")]
     pub root_rotation: Vec<DQuat>,
     /// Local rotations of joints 1.., frame-major (`frame * (joints-1) + j-1`).
-    #[serde(with = "crate::db::blob")]
+    #[serde(with = "crate::blob")]
     pub rotations: Vec<DQuat>,
     /// Local translations of the database's `translated_joints`, frame-major.
-    #[serde(with = "crate::db::blob")]
+    #[serde(with = "crate::blob")]
     pub translations: Vec<DVec3>,
 }
 
@@ -986,6 +1052,28 @@ pub fn join_frames(first: usize, touchdown: usize) -> impl Iterator<Item = usize
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn every_label_is_in_exactly_its_familys_labels() {
+        for l in StepLabel::ALL {
+            let homes: Vec<Family> = Family::ALL
+                .into_iter()
+                .filter(|f| f.labels().contains(&l))
+                .collect();
+            assert_eq!(homes, vec![l.family()], "{l}");
+        }
+        // In StepLabel::ALL order.
+        for f in Family::ALL {
+            let in_order: Vec<StepLabel> = StepLabel::ALL
+                .into_iter()
+                .filter(|l| l.family() == f)
+                .collect();
+            assert_eq!(f.labels(), in_order.as_slice(), "{}", f.name());
+        }
+        assert!(StepLabel::Leap.is_jump() && StepLabel::Hop.is_jump());
+        assert!(!StepLabel::Run.is_jump() && !StepLabel::Stand.is_jump());
+        assert!(StepLabel::StairDown.is_stair() && !StepLabel::Walk.is_stair());
+    }
 
     #[test]
     fn angles_wrap_and_yaw_follows_the_footprint_convention() {

@@ -21,7 +21,7 @@
 //! jumping column of Table 1.
 
 use serde::{Deserialize, Serialize};
-use step_db::steps::StepLabel;
+use step_db::steps::{Family, StepLabel};
 
 /// A behaviour as the transition stage sees it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
@@ -47,19 +47,16 @@ impl Behaviour {
     ];
 
     /// The coarse behaviour of a step label (the table above).
+    /// Its label's [`Family`], except that the leap is a behaviour of its
+    /// own (its speed is a run's, not a jump's).
     pub fn of_label(label: StepLabel) -> Behaviour {
-        match label {
-            StepLabel::Stand => Behaviour::Stand,
-            StepLabel::Walk | StepLabel::WalkTurn | StepLabel::WalkBack | StepLabel::SideStep => {
-                Behaviour::Walk
-            }
-            StepLabel::Run | StepLabel::RunTurn => Behaviour::Run,
-            StepLabel::JumpTwoFeet
-            | StepLabel::JumpOneFoot
-            | StepLabel::JumpLandOneFoot
-            | StepLabel::Hop => Behaviour::Jump,
-            StepLabel::Leap => Behaviour::Leap,
-            StepLabel::StairUp | StepLabel::StairDown => Behaviour::Stairs,
+        match label.family() {
+            Family::Standing => Behaviour::Stand,
+            Family::Walking => Behaviour::Walk,
+            Family::Running => Behaviour::Run,
+            Family::Jumping if label == StepLabel::Leap => Behaviour::Leap,
+            Family::Jumping => Behaviour::Jump,
+            Family::Stairs => Behaviour::Stairs,
         }
     }
 

@@ -30,17 +30,15 @@ use crate::TransitionError;
 use crate::behaviour::{Behaviour, characteristic};
 use crate::graph::{Provenance, TransitionGraph};
 use crate::identify::{self, ExcludedStep, Recording};
-use crate::model::{PlanKind, TransitionModel, TransitionPlan, check_speed, fit, ramp};
+use crate::model::{
+    MAX_RAMP_STEPS, PlanKind, TransitionModel, TransitionPlan, check_speed, fit, ramp,
+};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use step_db::db::StepDatabase;
 
 /// Version of the [`TransitionGraphs`] layout; bump on any change to it.
 pub const FORMAT_VERSION: u32 = 1;
-
-/// Guard against degenerate data or speeds: a fallback ramp longer than
-/// this is an error, not an allocation.
-pub const MAX_RAMP_STEPS: usize = 1000;
 
 /// Root speeds of one behaviour's steps.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

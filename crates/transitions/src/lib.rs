@@ -73,7 +73,7 @@ pub enum TransitionError {
     NoStepRate { from: Behaviour, to: Behaviour },
     #[error(
         "cannot plan {from} → {to}: the fallback ramp would take {steps} steps (more than {max}); the speeds are far apart for the data's per-step speed change",
-        max = learned::MAX_RAMP_STEPS
+        max = model::MAX_RAMP_STEPS
     )]
     RampTooLong {
         from: Behaviour,
@@ -82,7 +82,7 @@ pub enum TransitionError {
     },
     #[error(
         "a linear ramp needs at least 2 steps (the origin's speed and the target's) and at most {max}, not {0}",
-        max = learned::MAX_RAMP_STEPS
+        max = model::MAX_RAMP_STEPS
     )]
     RampSteps(usize),
     #[error(

@@ -29,6 +29,10 @@ use crate::behaviour::Behaviour;
 use crate::graph::TransitionGraph;
 use serde::{Deserialize, Serialize};
 
+/// Guard against degenerate data or speeds: a ramp (a fallback or a
+/// [`LinearRamp`]) longer than this is an error, not an allocation.
+pub const MAX_RAMP_STEPS: usize = 1000;
+
 /// How a plan was made.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -159,9 +163,9 @@ pub struct LinearRamp {
 
 impl LinearRamp {
     /// A ramp of `steps` steps (at least 2, at most
-    /// [`crate::learned::MAX_RAMP_STEPS`]).
+    /// [`MAX_RAMP_STEPS`]).
     pub fn new(steps: usize) -> Result<LinearRamp, TransitionError> {
-        if !(2..=crate::learned::MAX_RAMP_STEPS).contains(&steps) {
+        if !(2..=MAX_RAMP_STEPS).contains(&steps) {
             return Err(TransitionError::RampSteps(steps));
         }
         Ok(LinearRamp { steps })

@@ -148,10 +148,10 @@ use blend::{
     BlendError, BlendJob, BlendOptions, BlendSolver, CandidateSet, LabelMatch, TargetStep,
     solver_by_name,
 };
-use footskate_ik::ik::yaw_deg;
 use footskate_ik::metrics::{FootTracks, nearest_plant, plant_metrics};
 use footskate_ik::{FootskateCleaner, KovarCleaner, PlantConstraint};
 use glam::DVec3;
+use mocap_io::geometry::horizontal_yaw_deg as yaw_deg;
 use mocap_io::{Clip, Side};
 use patterns::correct::{CorrectionError, CorrectionMode, correct};
 use patterns::{BehaviourClassifier, Classification, PaperClassifier};
@@ -1035,7 +1035,7 @@ fn free_plants(
 /// side (at most 0.3 m apart along their mean heading, 0.05–0.6 m across)
 /// and at about one height (within 5 cm).
 pub fn is_stance(a: &Footprint, b: &Footprint) -> bool {
-    let h = mocap_io::angles::heading_dir(mean_heading(a.heading_deg, b.heading_deg));
+    let h = mocap_io::geometry::heading_dir(mean_heading(a.heading_deg, b.heading_deg));
     let d = b.position() - a.position();
     let along = (d.x * h.x + d.z * h.z).abs();
     let across = (d.x * h.z - d.z * h.x).abs();

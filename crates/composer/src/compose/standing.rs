@@ -14,8 +14,8 @@
 
 use blend::{CandidateSet, Rig};
 use glam::{DQuat, DVec3};
-use mocap_io::angles::{heading_dir, yaw_deg};
 use mocap_io::fk::{Pose, compute_local};
+use mocap_io::geometry::{heading_dir, yaw_deg};
 use mocap_io::{Clip, Side};
 
 /// A window of standing frames (canonical form, the source step's support
