@@ -164,7 +164,7 @@ pub struct StepReport {
     pub blend_ankle_error_m: f64,
     pub blend_heading_error_deg: f64,
     /// How far the body was moved to carry the landing miss
-    /// (`ComposeOptions::landing_warp`, [`super::warp`]), metres.
+    /// (`BlendingOptions::landing_warp`, [`super::warp`]), metres.
     #[serde(default)]
     pub carried_m: f64,
     pub target_speed_m_s: Option<f64>,
@@ -209,7 +209,7 @@ pub struct Report {
     pub steps: Vec<StepReport>,
     /// What a stage skipped or could not meet, one sentence each: a speed
     /// plan not made, a swing clearance skipped, a footprint whose foot
-    /// could not be placed on it (`ComposeOptions::placement_tolerance_m`).
+    /// could not be placed on it (`CleanupOptions::placement_tolerance_m`).
     /// `stepwise compose` and `demo` print them.
     pub notes: Vec<String>,
     pub timings_ms: BTreeMap<String, f64>,

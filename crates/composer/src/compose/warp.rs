@@ -30,7 +30,7 @@
 //! 06_09's side steps, blended from walks 0.3–0.5 m off, joins 0.85 →
 //! 1.09× the real clips' p99, still within the criterion). Time scaling
 //! measures the step's speed after the warp, so the distance carried
-//! counts. The share is [`super::ComposeOptions::landing_warp`].
+//! counts. The share is [`super::BlendingOptions::landing_warp`].
 
 use super::smoothstep;
 use blend::BlendResult;
