@@ -266,10 +266,10 @@ fn main() {
     let c = path_100.expect("a path was composed");
     let targets = blend_targets(&c);
     let options = ComposeOptions::default();
-    let solver = solver_by_name(&options.solver).expect("the default solver");
+    let solver = solver_by_name(&options.blending.solver).expect("the default solver");
     let run = |t: &TargetStep| {
         let mut job = BlendJob::new(*t, &composer.candidates);
-        job.options = options.blend;
+        job.options = options.blending.blend;
         black_box(job.run(solver.as_ref()).expect("a step of the path blends"))
     };
     // Mean time per step of `targets` (median over repetitions).
@@ -291,7 +291,7 @@ fn main() {
     let blend_step = per_step(&targets, 5 * scale);
     println!(
         "baseline: one BlendJob (extraction + blending, {} solver, {} candidates) {:.3} ms per step (median over the {} steps of the {}-footprint path)",
-        options.solver,
+        options.blending.solver,
         composer.database.steps.steps.len(),
         blend_step,
         targets.len(),

@@ -23,7 +23,7 @@
 //! report;
 //! `HELDOUT_HALF_LIFE=S` overrides the join half-life (seconds);
 //! `HELDOUT_TIME_SCALE=LO,HI` and `HELDOUT_RUN_TIME_SCALE=LO,HI` override
-//! the time-scaling ranges (`ComposeOptions::time_scale`, `run_time_scale`);
+//! the time-scaling ranges (`SpeedOptions::time_scale`, `run_time_scale`);
 //! `HELDOUT_KEEP_SOURCE_HEIGHT=1` keeps the source's vertical foot motion in
 //! plants (`footskate_ik::PlantHeight::KeepSourceMotion`);
 //! `HELDOUT_SOLVER=NAME` blends with another solver (`blend::SOLVER_NAMES`);
@@ -32,7 +32,7 @@
 //! those settings (`blend::MousasSolver`, swapped in through
 //! `compose::Stages`; the others as its defaults);
 //! `HELDOUT_NO_CLEARANCE=1` turns off swing clearance
-//! (`ComposeOptions::swing_clearance`);
+//! (`BlendingOptions::swing_clearance`);
 //! `HELDOUT_CLIPS=A,B` evaluates only the clips whose path contains `A` or `B`
 //! (the p99 is still over the whole set).
 #![allow(clippy::unwrap_used, clippy::expect_used)] // a measuring script
@@ -53,12 +53,10 @@ fn main() {
         args
     };
     let dir = mocap_io::data::mocap_dir(None).expect("capture folder");
-    let mut options = ComposeOptions {
-        cleanup: !no_cleanup,
-        ..ComposeOptions::default()
-    };
+    let mut options = ComposeOptions::default();
+    options.cleanup.enabled = !no_cleanup;
     if let Ok(name) = std::env::var("HELDOUT_SOLVER") {
-        options.solver = name;
+        options.blending.solver = name;
     }
     let setting = |name: &str| -> Option<f64> {
         std::env::var(name).ok().map(|v| {
@@ -95,10 +93,10 @@ fn main() {
         ..Stages::default()
     };
     if std::env::var_os("HELDOUT_KEEP_SOURCE_HEIGHT").is_some() {
-        options.footskate.plant_height = footskate_ik::PlantHeight::KeepSourceMotion;
+        options.cleanup.footskate.plant_height = footskate_ik::PlantHeight::KeepSourceMotion;
     }
     if std::env::var_os("HELDOUT_NO_CLEARANCE").is_some() {
-        options.swing_clearance = false;
+        options.blending.swing_clearance = false;
     }
     let range = |name: &str| {
         std::env::var(name).ok().map(|v| {
@@ -110,13 +108,13 @@ fn main() {
         })
     };
     if let Some(r) = range("HELDOUT_TIME_SCALE") {
-        options.time_scale = r;
+        options.speeds.time_scale = r;
     }
     if let Some(r) = range("HELDOUT_RUN_TIME_SCALE") {
-        options.run_time_scale = r;
+        options.speeds.run_time_scale = r;
     }
     if let Ok(h) = std::env::var("HELDOUT_HALF_LIFE") {
-        options.step_half_life_s = h.parse().expect("HELDOUT_HALF_LIFE in seconds");
+        options.stitch.step_half_life_s = h.parse().expect("HELDOUT_HALF_LIFE in seconds");
     }
     for set in sets {
         let opts = step_db::build::BuildOptions::new(&dir, &set).unwrap();

@@ -17,7 +17,10 @@ use blend::{
 };
 use common::stages::{EditingCleaner, NO_PROMISE, selection_of};
 use common::{UNPLACED, check_in_threejs, joint_names, text};
-use composer::compose::{ComposeJob, ComposeOptions, Composer, Composition, Stages};
+use composer::compose::{
+    BlendingOptions, CleanupOptions, ComposeJob, ComposeOptions, Composer, Composition,
+    PlantOptions, SpeedOptions, Stages,
+};
 use composer::database::Database;
 use footskate_ik::{Cleaned, CleanupError, FootskateCleaner, KovarCleaner, PlantConstraint};
 use glam::DVec3;
@@ -281,7 +284,10 @@ fn without_cleanup_the_feet_miss_their_footprints() {
         &file.footprints,
         &s.composer,
         ComposeOptions {
-            cleanup: false,
+            cleanup: CleanupOptions {
+                enabled: false,
+                ..CleanupOptions::default()
+            },
             ..ComposeOptions::default()
         },
     );
@@ -645,7 +651,7 @@ fn stages_swapped_in_run_in_place_of_the_composers_own() {
     let model = CountingModel(&c.database.transitions, &planned);
     let solver = CountingSolver(MousasSolver::default(), &blended);
     let cleaner = CountingCleaner(
-        KovarCleaner::new(ComposeOptions::default().footskate),
+        KovarCleaner::new(ComposeOptions::default().cleanup.footskate),
         &cleaned,
     );
     let ours = swapped(
@@ -719,7 +725,10 @@ fn stages_swapped_in_run_in_place_of_the_composers_own() {
         f,
         c,
         ComposeOptions {
-            solver: "nearest-example".into(),
+            blending: BlendingOptions {
+                solver: "nearest-example".into(),
+                ..BlendingOptions::default()
+            },
             ..ComposeOptions::default()
         },
         Stages {
@@ -735,7 +744,10 @@ fn stages_swapped_in_run_in_place_of_the_composers_own() {
         f,
         c,
         ComposeOptions {
-            solver: "mousas2014-as-printed".into(),
+            blending: BlendingOptions {
+                solver: "mousas2014-as-printed".into(),
+                ..BlendingOptions::default()
+            },
             ..ComposeOptions::default()
         },
     );
@@ -750,16 +762,16 @@ fn stages_swapped_in_run_in_place_of_the_composers_own() {
         max * 1e3
     );
     assert!(
-        max <= ComposeOptions::default().placement_tolerance_m,
+        max <= ComposeOptions::default().cleanup.placement_tolerance_m,
         "max placement error {max} m"
     );
     // Nor are footskate settings with a cleaner swapped in.
     let mut options = ComposeOptions::default();
-    options.footskate.blend_s = f64::NAN;
+    options.cleanup.footskate.blend_s = f64::NAN;
     assert!(options.validate().is_err());
     let calls = Calls::default();
     let kovar = CountingCleaner(
-        KovarCleaner::new(ComposeOptions::default().footskate),
+        KovarCleaner::new(ComposeOptions::default().cleanup.footskate),
         &calls,
     );
     let cleaned_own = swapped_with(
@@ -1088,7 +1100,8 @@ fn the_other_foot_of_a_two_feet_landing_stands_before_a_hop() {
     );
     let left = &c.report.footprints[3];
     let [a, b] = left.planted_frames.expect("footprint 3 is stood on");
-    let hold = (ComposeOptions::default().landing_stance_s / c.report.frame_time).round() as usize;
+    let hold =
+        (ComposeOptions::default().plants.landing_stance_s / c.report.frame_time).round() as usize;
     assert!(b - a < hold, "{a}..={b}");
     assert!(left.max_placement_error_m.unwrap() <= 0.001, "{left:?}");
     assert!(c.report.notes.is_empty(), "{:?}", c.report.notes);
@@ -1122,7 +1135,7 @@ fn a_footprint_its_foot_cannot_reach_is_noted_or_refused() {
     .unwrap()
     .footprints;
     let c = compose(&f, &s.composer);
-    let tol = ComposeOptions::default().placement_tolerance_m;
+    let tol = ComposeOptions::default().cleanup.placement_tolerance_m;
     let unplaced: Vec<usize> = c
         .report
         .footprints
@@ -1159,7 +1172,10 @@ fn a_footprint_its_foot_cannot_reach_is_noted_or_refused() {
         &f,
         &s.composer,
         ComposeOptions {
-            cleanup: false,
+            cleanup: CleanupOptions {
+                enabled: false,
+                ..CleanupOptions::default()
+            },
             ..ComposeOptions::default()
         },
     );
@@ -1171,7 +1187,10 @@ fn a_footprint_its_foot_cannot_reach_is_noted_or_refused() {
     );
     rejects(
         ComposeOptions {
-            placement_tolerance_m: 0.0,
+            cleanup: CleanupOptions {
+                placement_tolerance_m: 0.0,
+                ..CleanupOptions::default()
+            },
             ..ComposeOptions::default()
         },
         "placement_tolerance_m",
@@ -1720,7 +1739,7 @@ fn swing_clearance_raises_a_running_steps_support_foot_before_it_lands() {
     eprintln!("{checked} support-foot frames lifted to the examples' clearance");
 }
 
-/// `ComposeOptions::swing_clearance` is applied by the composition (and
+/// `BlendingOptions::swing_clearance` is applied by the composition (and
 /// `false` turns it off): the straight walk's feet swing higher with it.
 #[test]
 fn the_composition_applies_swing_clearance() {
@@ -1731,7 +1750,10 @@ fn the_composition_applies_swing_clearance() {
         &f,
         &s.composer,
         ComposeOptions {
-            swing_clearance: false,
+            blending: BlendingOptions {
+                swing_clearance: false,
+                ..BlendingOptions::default()
+            },
             ..ComposeOptions::default()
         },
     );
@@ -1778,12 +1800,15 @@ fn plants_are_released_early_by_at_most_their_limit() {
         &f,
         &s.composer,
         ComposeOptions {
-            plant_trim_max_share: 0.0,
+            plants: PlantOptions {
+                plant_trim_max_share: 0.0,
+                ..PlantOptions::default()
+            },
             ..ComposeOptions::default()
         },
     );
     let options = ComposeOptions::default();
-    let share = options.plant_trim_max_share;
+    let share = options.plants.plant_trim_max_share;
     let trimmed = compose_with(&f, &s.composer, options);
     assert_eq!(held.clip.frame_count(), trimmed.clip.frame_count());
     let mut shortened = 0;
@@ -1800,7 +1825,10 @@ fn plants_are_released_early_by_at_most_their_limit() {
     assert!(shortened > 0, "no plant was released early");
     rejects(
         ComposeOptions {
-            plant_trim_max_share: 1.5,
+            plants: PlantOptions {
+                plant_trim_max_share: 1.5,
+                ..PlantOptions::default()
+            },
             ..ComposeOptions::default()
         },
         "plant_trim_max_share",
@@ -1817,13 +1845,16 @@ fn plants_start_once_the_landing_foot_has_slowed() {
     let Some(s) = shared() else { return };
     let (held_out, f) = held_out(s, "cmu-deepmimic/49_02.bvh");
     let options = ComposeOptions::default();
-    let trim_s = options.plant_start_trim_s;
+    let trim_s = options.plants.plant_start_trim_s;
     let ours = compose_with(&f, &held_out, options.clone());
     let at_contact = compose_with(
         &f,
         &held_out,
         ComposeOptions {
-            plant_start_trim_s: 0.0,
+            plants: PlantOptions {
+                plant_start_trim_s: 0.0,
+                ..options.plants
+            },
             ..options
         },
     );
@@ -1863,7 +1894,10 @@ fn plants_start_once_the_landing_foot_has_slowed() {
     for bad in [-0.1, f64::NAN, 2.0] {
         rejects(
             ComposeOptions {
-                plant_start_trim_s: bad,
+                plants: PlantOptions {
+                    plant_start_trim_s: bad,
+                    ..PlantOptions::default()
+                },
                 ..ComposeOptions::default()
             },
             "plant_start_trim_s",
@@ -1906,7 +1940,10 @@ fn a_foot_that_has_just_landed_stands_before_it_steps_again() {
         let on = stances(ComposeOptions::default(), name);
         let off = stances(
             ComposeOptions {
-                landing_stance_s: 0.0,
+                plants: PlantOptions {
+                    landing_stance_s: 0.0,
+                    ..PlantOptions::default()
+                },
                 ..ComposeOptions::default()
             },
             name,
@@ -1941,8 +1978,14 @@ fn the_body_carries_a_share_of_the_landing_miss() {
             &f,
             &s.composer,
             ComposeOptions {
-                landing_warp: share,
-                cleanup: false,
+                blending: BlendingOptions {
+                    landing_warp: share,
+                    ..BlendingOptions::default()
+                },
+                cleanup: CleanupOptions {
+                    enabled: false,
+                    ..CleanupOptions::default()
+                },
                 ..ComposeOptions::default()
             },
         )
@@ -1982,7 +2025,10 @@ fn the_body_carries_a_share_of_the_landing_miss() {
     assert!(checked > 0, "no step of the path misses its footprint");
     rejects(
         ComposeOptions {
-            landing_warp: 1.5,
+            blending: BlendingOptions {
+                landing_warp: 1.5,
+                ..BlendingOptions::default()
+            },
             ..ComposeOptions::default()
         },
         "landing_warp",
@@ -2020,7 +2066,10 @@ fn a_run_sets_off_from_a_standing_foot() {
         let on = changes(ComposeOptions::default(), name);
         let off = changes(
             ComposeOptions {
-                landing_stance_s: 0.0,
+                plants: PlantOptions {
+                    landing_stance_s: 0.0,
+                    ..PlantOptions::default()
+                },
                 ..ComposeOptions::default()
             },
             name,
@@ -2157,7 +2206,10 @@ fn running_steps_are_never_played_faster() {
         );
     }
     let quickened = runs(&ComposeOptions {
-        run_time_scale: default.time_scale,
+        speeds: SpeedOptions {
+            run_time_scale: default.speeds.time_scale,
+            ..default.speeds
+        },
         ..default.clone()
     });
     let faster: Vec<_> = quickened.iter().filter(|(_, _, sc)| *sc < 1.0).collect();
@@ -2168,7 +2220,10 @@ fn running_steps_are_never_played_faster() {
     );
     rejects(
         ComposeOptions {
-            run_time_scale: (1.1, 1.25),
+            speeds: SpeedOptions {
+                run_time_scale: (1.1, 1.25),
+                ..SpeedOptions::default()
+            },
             ..ComposeOptions::default()
         },
         "run_time_scale",
@@ -2206,7 +2261,10 @@ fn a_substitute_behaviour_lands_near_its_footprint() {
         );
     }
     let first = hops(ComposeOptions {
-        substitute_miss_m: 1e6,
+        blending: BlendingOptions {
+            substitute_miss_m: 1e6,
+            ..BlendingOptions::default()
+        },
         ..ComposeOptions::default()
     });
     let worst = first.iter().map(|h| h.2).fold(0.0, f64::max);
@@ -2226,7 +2284,10 @@ fn a_substitute_behaviour_lands_near_its_footprint() {
     let (held, free) = (
         skating(ComposeOptions::default()),
         skating(ComposeOptions {
-            hold_free_contacts: false,
+            plants: PlantOptions {
+                hold_free_contacts: false,
+                ..PlantOptions::default()
+            },
             ..ComposeOptions::default()
         }),
     );
@@ -2237,7 +2298,10 @@ fn a_substitute_behaviour_lands_near_its_footprint() {
     );
     rejects(
         ComposeOptions {
-            substitute_miss_m: f64::NAN,
+            blending: BlendingOptions {
+                substitute_miss_m: f64::NAN,
+                ..BlendingOptions::default()
+            },
             ..ComposeOptions::default()
         },
         "substitute_miss_m",

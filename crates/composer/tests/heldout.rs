@@ -147,9 +147,9 @@ fn held_out_clips_land_on_their_footprints() {
     // this guard was set (`cargo run --release -p composer --example
     // heldout` prints every clip): joins ≤ 1.2× the set's p99 on all 25
     // (every one has a join; 21 before running steps stopped being
-    // played faster, `ComposeOptions::run_time_scale`, and hops without hop
+    // played faster, `SpeedOptions::run_time_scale`, and hops without hop
     // examples were blended from the first substitute that stands rather
-    // than one that lands near, `ComposeOptions::substitute_miss_m`:
+    // than one that lands near, `BlendingOptions::substitute_miss_m`:
     // bandai-namco run 001 and cmu 49_02 then passed; 23 before the steps
     // rough at their joins were left out of blending,
     // `compose::smooth_join_candidates`: cmu 127_21 and 127_22), skating ≤ the real clip's over the same span on 23 (21
@@ -157,7 +157,7 @@ fn held_out_clips_land_on_their_footprints() {
     // the frames after a join, `compose::clearance::keep_swing_heights`:
     // 09_02 and 127_04 now pass); skating ≤ the whole real clip's on 24
     // (23 before a run after a landing took the examples that start on the
-    // landed foot, `ComposeOptions::landing_stance_s`: 127_28 now passes;
+    // landed foot, `PlantOptions::landing_stance_s`: 127_28 now passes;
     // 127_03 does not).
     eprintln!(
         "joins ≤ 1.2× p99 on {smooth} of {joined}; skating ≤ real (same span) on {skating_ok}, ≤ the whole real clip on {skating_whole_ok}"
@@ -183,7 +183,7 @@ fn held_out_clips_land_on_their_footprints() {
 /// cmu 127_28 runs on from a two-feet landing (right foot first). Held out,
 /// its database has fewer than eight running examples that start standing
 /// on their action foot, but at least three: the run takes them
-/// (`ComposeOptions::landing_stance_s`), so the foot that landed first
+/// (`PlantOptions::landing_stance_s`), so the foot that landed first
 /// stands before it sets off. With running examples, which start in the
 /// flight, it stood one frame and slid 12 cm along the ground.
 #[test]
@@ -207,7 +207,7 @@ fn a_run_after_a_two_feet_landing_sets_off_from_the_landed_foot() {
     let [a, b] = r.footprints[run.start]
         .planted_frames
         .expect("the landing footprint is stood on");
-    let hold = (options.landing_stance_s / r.frame_time).round() as usize;
+    let hold = (options.plants.landing_stance_s / r.frame_time).round() as usize;
     assert!(
         b + 1 - a >= hold,
         "footprint {} stands {} frames ({a}..={b}), fewer than {hold}",

@@ -254,7 +254,7 @@ proptest! {
     ) {
         let Some(composers) = COMPOSERS.as_ref() else { return Ok(()) };
         let f = arbitrary(seed, steps);
-        let tol = ComposeOptions::default().placement_tolerance_m;
+        let tol = ComposeOptions::default().cleanup.placement_tolerance_m;
         match run(&f, &composers[set], CorrectionMode::Correct) {
             Ok(c) => {
                 prop_assert!(is_finite(&c));

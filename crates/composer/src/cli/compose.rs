@@ -239,17 +239,17 @@ pub fn run(args: Args) -> CliResult {
     let file = FootprintFile::read(&args.footprints).map_err(|e| e.to_string())?;
     let db = args.database.load()?;
     let composer = Composer::new(db).map_err(|e| e.to_string())?;
-    let options = ComposeOptions {
+    let mut options = ComposeOptions {
         correction: if args.strict {
             CorrectionMode::Strict
         } else {
             CorrectionMode::Correct
         },
-        cleanup: !args.no_cleanup,
-        swing_clearance: !args.no_swing_clearance,
-        solver: args.solver.clone(),
         ..ComposeOptions::default()
     };
+    options.cleanup.enabled = !args.no_cleanup;
+    options.blending.swing_clearance = !args.no_swing_clearance;
+    options.blending.solver = args.solver.clone();
     let c = compose(&file, &shown, &composer, options)?;
     let html = match &args.html {
         Some(_) => Some(html_of(&c, &file.footprints)?),

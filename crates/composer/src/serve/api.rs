@@ -378,11 +378,11 @@ async fn compose_handler(
     let shared = state.clone();
     let answer = blocking(move || {
         let state = shared;
-        let options = ComposeOptions {
+        let mut options = ComposeOptions {
             correction: request.mode(),
-            cleanup: request.options.cleanup,
             ..ComposeOptions::default()
         };
+        options.cleanup.enabled = request.options.cleanup;
         let mut job = ComposeJob::new(&request.footprints, &state.composer);
         job.options = options;
         let c = job.run().map_err(|e| compose_error(&e))?;
