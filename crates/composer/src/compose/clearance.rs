@@ -17,34 +17,24 @@
 //! examples' support foot ([`blend::BlendedStep::support_sole_height`]) in
 //! the same way, faded out before the touch-down. The composer plays it
 //! only at the start of a path that begins in motion (later steps start at
-//! that touch-down). Measured leave-one-clip-out, it changed two clips:
-//! skating of cmu 09_02 0.462 → 0.423 (real 0.419, over the same span
-//! 0.429) and 49_04 0.475 → 0.450, nothing else.
+//! that touch-down).
 //!
 //! **After the joins** ([`keep_swing_heights`]). Inertialization adds each
 //! join's pose difference to the next step as *local joint rotations*
 //! that decay over a few tenths of a second. For a swinging leg that
 //! difference (say a straight standing leg against a bent swinging one)
 //! straightens the leg while it decays, and the foot swings lower than its
-//! own step carries it, down to the floor: held-out 127_03's first running
-//! swing, after the standing start, went 5 cm below the ground before the
-//! footskate stage, which then held it on the ground, skimming it forward
-//! at up to 36 cm per frame. So after stitching, wherever a foot is not
+//! own step carries it, down to the floor. So after stitching, wherever a foot is not
 //! planted, its lowest point is raised back to its own step's height at
 //! that frame (the step's clip before the offsets, which already has the
 //! examples' clearance), by the same leg IK, faded in over [`FADE_S`]
 //! after a plant and out before one, and over [`JOIN_FADE_S`] on both
 //! sides of every join (the output there is the previous step's pose,
-//! which the inertialization keeps; without that fade the lift jumps at
-//! the join: joins ≤ 1.2× the real p99 fell from 51 to 40 of 59 clips).
-//! Measured leave-one-clip-out (63 clips): skating ≤ the real clip's 53 →
-//! 57 (over the same span 55 → 57), mean skating 0.285 → 0.262, joins ≤
-//! 1.2× p99 51 of 59 before and after (median 0.83 → 0.84×, worst 1.95×).
-//! Fades of 0.05–0.15 s after plants and 0.15–0.3 s at joins all gave 55–57
-//! and 51. The swings' peak clearance (the foot's lowest point above its
-//! plants' ground, median over 338 swings) went 0.115 → 0.118 m, p90
-//! 0.509 → 0.531 m (the real clips': 0.105 and 0.444 m over 361 swings),
-//! so this restores the steps' own swings, it does not make new ones.
+//! which the inertialization keeps). The result restores the steps' own
+//! swings; it does not make new ones.
+//!
+//! Why (with what was measured, and the fades):
+//! docs/decisions/compose-swing-clearance.md.
 
 use super::smoothstep;
 use super::stitch::{Segment, Stitched};
@@ -57,9 +47,7 @@ use glam::{DQuat, DVec3};
 use mocap_io::{Clip, FootJoints, Side};
 
 /// Seconds over which the lift fades in after lift-off and out before
-/// touch-down. Measured leave-one-clip-out (63 clips): 0.05 s against
-/// 0.1 s keeps the skating passes (52) and mean skating 0.327 → 0.324,
-/// joins ≤ 1.2× p99 46 → 47 of 59 (49_04's largest join 1.53 → 1.01×).
+/// touch-down. Why: docs/decisions/compose-swing-clearance.md.
 pub const FADE_S: f64 = 0.05;
 
 /// Seconds over which the lift after a join ([`keep_swing_heights`]) fades

@@ -1,5 +1,7 @@
 //! Speed planning (Section 4.2): a target root speed per step, and the time
-//! scaling of a blended step towards it inside a transition window.
+//! scaling of a blended step towards it inside a transition window (a
+//! walking or running step only: jumps and leaps are never scaled, a
+//! ballistic flight has one duration).
 //!
 //! Why the first two footprints plan as standing and footprint times are not
 //! used: docs/decisions/compose-speed-plan.md.

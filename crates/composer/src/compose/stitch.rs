@@ -20,33 +20,13 @@
 //! mixed in (unlike a cross-fade, which also doubles the blend cost and
 //! lets the feet of both clips slide against each other).
 //!
-//! **Half-lives.** 0.1 s between steps: the offset has fallen to 8 % after
-//! 0.3 s, about half a walking step, so a step's own landing is kept while
-//! the join stays smooth (the order Holden and motion-matching systems use
-//! for locomotion). 0.15 s into and out of the standing pose, where the
-//! speed changes most. A join whose translation offset is large gets a
+//! **Half-lives.** The segment's own ([`Segment::half_life_s`]: 0.1 s
+//! between steps, 0.15 s into and out of the standing pose, see
+//! `StitchOptions`). A join whose translation offset is large gets a
 //! longer half-life, 2 s per metre of offset beyond 0.1 m (at most 0.4 s),
-//! so that, say, a 0.3 m disagreement between a walking and a running step
-//! does not show as a lurch (measured on `examples/mixed.json`: the root's
-//! peak speed at the walk → run change falls from 4.9 to 4.1 m/s) while
-//! ordinary joins (offsets of a few centimetres) keep 0.1 s: longer
-//! half-lives there were measured to raise the joint accelerations at
-//! the following joins. That longer half-life is at most half of the time
-//! from the join to the segment's own join (its touch-down), and never
-//! below the segment's half-life: what is left of the offset when the step
-//! lands is in its landing, which then misses its footprint by that much,
-//! and the offset left over is carried into the next join, so one large
-//! disagreement became the next one's too. With a 0.4 s half-life, 76 % of
-//! an offset (without velocity) is left after an 8-frame (0.27 s) running
-//! step; at half the step's time, 24 %. Measured leave-one-clip-out
-//! without the footskate stage, the stitched landings missed their
-//! footprints by a mean of 93.9 → 81.7 mm per clip (cmu 49_04 190 → 80
-//! mm, 127_21 252 → 104 mm). With it, joins ≤ 1.2× the real p99 went from
-//! 50 to 51 of 59 clips (49_04 1.37 → 0.91×; 127_22 1.48 → 1.76× and
-//! bandai-namco run 001 1.32 → 1.51×, both failing before), the worst
-//! stayed 1.95×, mean skating 0.291 → 0.286, and the clips with skating
-//! ≤ the real clip's stayed 53 of 63. A share of a third: 127_22 2.20×;
-//! without the floor, half-lives of 0.03 s and lurches of up to 3.4×.
+//! at most half of the time from the join to the segment's own join (its
+//! touch-down), and never below the segment's half-life.
+//! Why: docs/decisions/compose-join-half-lives.md.
 //!
 //! **Time scaling.** [`retime`] resamples a step by a factor (positions
 //! linearly, rotations by normalised linear interpolation between

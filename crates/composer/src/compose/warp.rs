@@ -8,15 +8,7 @@
 //! footprint, starts with the body where *its* examples have it. The join
 //! then has to move the whole body by the miss, and inertialization spreads
 //! that over the next stance, where the cleanup holds the planted foot and
-//! the leg takes it up. Measured leave-one-clip-out (63 clips), the root
-//! offset at the worst join of a clip: cmu 49_02 2.7 m (its hops are
-//! blended from one-foot jumps that land 1.2–2.0 m off: the set has no
-//! other hop), 127_25 1.5 m (a one-foot jump landing 1.4 m off), 06_09
-//! 1.1 m (side steps blended from walks, 0.3–0.5 m off), 127_27 0.6 m.
-//! With three quarters of the miss carried (the default): 1.1, 0.4, 0.8
-//! and 0.4 m. (Steps that land where they should still disagree by up to
-//! about 0.3 m on walks and 0.6 m on runs: the captures' own spread of the
-//! body's place over the landing foot at touch-down.)
+//! the leg takes it up.
 //!
 //! [`carry_miss`] warps the step's root (motion warping, Witkin and
 //! Popović 1995): the carrier's translation gets a horizontal displacement
@@ -26,11 +18,10 @@
 //! next step expects them. The support foot, planted during a walking
 //! step's swing (and, in a running step, from its landing in mid-swing),
 //! moves with the body and is held on its footprint by the cleanup. The
-//! miss is not capped: a far miss stretches that leg (measured: cmu
-//! 06_09's side steps, blended from walks 0.3–0.5 m off, joins 0.85 →
-//! 1.09× the real clips' p99, still within the criterion). Time scaling
+//! miss is not capped: a far miss stretches that leg. Time scaling
 //! measures the step's speed after the warp, so the distance carried
 //! counts. The share is [`super::BlendingOptions::landing_warp`].
+//! Why: docs/decisions/compose-landing-warp.md.
 
 use super::smoothstep;
 use blend::BlendResult;
