@@ -418,7 +418,7 @@ impl ComposeJob<'_> {
     /// stage's failure is its own [`ComposeError`]; the report's
     /// `timings_ms` has `correct`, `recognise`, `plan_speeds`, `blend`,
     /// `stitch`, `cleanup` (the footskate stage and the portable output),
-    /// `report` and `total`.
+    /// `report` and `total` (the plant constraints count only in `total`).
     pub fn run(&self) -> Result<Composition, ComposeError> {
         let total = Instant::now();
         self.validate()?;
