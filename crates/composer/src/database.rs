@@ -148,7 +148,7 @@ impl Database {
     /// Steps (with those rough at their joins), patterns and transitions,
     /// as text.
     pub fn summary(&self) -> String {
-        use crate::compose::{MIN_SMOOTH_STEPS, ROUGH_JOIN_RATIO, rough_at_joins};
+        use crate::joins::{MIN_SMOOTH_STEPS, ROUGH_JOIN_RATIO, rough_at_joins};
         let mut o = self.steps.summary();
         let p99 = self.steps.frame_accel_p99;
         let rough: Vec<_> = self

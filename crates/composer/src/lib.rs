@@ -11,6 +11,8 @@
 //! - [`eval`]: leave-one-clip-out evaluation of the composition on real
 //!   clips (`examples/heldout.rs` prints the table, `tests/heldout.rs`
 //!   asserts it); the footprints of a real clip.
+//! - [`joins`]: which captured steps are rough where steps are joined (left
+//!   out of blending).
 //! - [`classify`]: the dry run of recognition as rows (what
 //!   `stepwise classify` prints and the web editor shows).
 //!
@@ -22,3 +24,4 @@ pub mod classify;
 pub mod compose;
 pub mod database;
 pub mod eval;
+pub mod joins;
