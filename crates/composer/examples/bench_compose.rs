@@ -115,7 +115,15 @@ fn blend_targets(c: &Composition) -> Vec<TargetStep> {
         .collect()
 }
 
-fn main() {
+/// The command line: repetitions scale, path sizes, one set, padding.
+struct Args {
+    scale: usize,
+    sizes: Vec<usize>,
+    only: Option<String>,
+    motions: Option<usize>,
+}
+
+fn args() -> Args {
     let mut scale = 1usize;
     let mut sizes = vec![10, 100, 1000];
     let mut only = None;
@@ -137,9 +145,20 @@ fn main() {
             scale = a.parse::<usize>().expect("REPS: a positive integer").max(1);
         }
     }
-    let Some((db, counts)) = support::database(only.as_deref()) else {
-        return;
-    };
+    Args {
+        scale,
+        sizes,
+        only,
+        motions,
+    }
+}
+
+/// The database of the chosen set, padded or thinned to `--motions`, made
+/// ready for composing, and the real database's walking stride (`None`
+/// after a notice without the captures).
+fn composer(args: &Args) -> Option<(Composer, f64)> {
+    let (only, motions) = (&args.only, args.motions);
+    let (db, counts) = support::database(only.as_deref())?;
     let set = db.steps.set.clone();
     let real = db.steps.steps.len();
     for (s, n) in &counts {
@@ -160,9 +179,7 @@ fn main() {
         Some(n) => support::padded(&db, n).expect("the padded database"),
         None => db,
     };
-    let Some(composer) = support::prepare(db) else {
-        return;
-    };
+    let composer = support::prepare(db)?;
     let n = composer.database.steps.steps.len();
     if n == real {
         println!("using {set}: {n} motions (the real set)");
@@ -174,13 +191,24 @@ fn main() {
         );
     }
 
+    Some((composer, stride))
+}
+
+/// Times the walking paths of every size and mixed.json: the rows of the
+/// table, and the 100-footprint composition (or the last) for the baseline.
+fn time_paths(
+    args: &Args,
+    composer: &Composer,
+    stride: f64,
+) -> (Vec<(String, Timing)>, Composition) {
+    let (sizes, scale) = (&args.sizes, args.scale);
     let mut rows = Vec::new();
     let mut path_100 = None;
-    for &n in &sizes {
+    for &n in sizes {
         // About 0.2 ms per footprint: ~0.5 s of measuring per size.
         let reps = (2000 / n).clamp(3, 41);
         let f = support::walking_path(n, stride);
-        let c = compose(&f, &composer);
+        let c = compose(&f, composer);
         let mut behaviours: BTreeMap<&str, usize> = BTreeMap::new();
         for r in &c.report.footprints {
             *behaviours.entry(r.behaviour.as_str()).or_default() += 1;
@@ -195,11 +223,17 @@ fn main() {
         if path_100.is_none() || n == 100 {
             path_100 = Some(c);
         }
-        rows.push((format!("walk {n}"), time(&f, &composer, reps * scale)));
+        rows.push((format!("walk {n}"), time(&f, composer, reps * scale)));
     }
     let mixed = support::mixed().expect("examples/mixed.json");
-    rows.push(("mixed.json".into(), time(&mixed, &composer, 15 * scale)));
+    rows.push(("mixed.json".into(), time(&mixed, composer, 15 * scale)));
 
+    (rows, path_100.expect("a path was composed"))
+}
+
+/// The timing table, the stage shares of the largest path and the growth
+/// between sizes.
+fn print_table(rows: &[(String, Timing)], sizes: &[usize]) {
     println!();
     print!(
         "{:<12} {:>5} {:>5} {:>5} {:>10} {:>8} {:>8}",
@@ -209,7 +243,7 @@ fn main() {
         print!(" {s:>11}");
     }
     println!();
-    for (name, t) in &rows {
+    for (name, t) in rows {
         print!(
             "{:<12} {:>5} {:>5} {:>5} {:>10.2} {:>8.3} {:>8.3}",
             name,
@@ -260,11 +294,14 @@ fn main() {
         }
         println!();
     }
+}
 
+/// The baseline (one BlendJob per step of `c`) and each row's ratio to it;
+/// BlendJob per step of mixed.json by behaviour.
+fn baseline(c: &Composition, composer: &Composer, rows: &[(String, Timing)], scale: usize) {
     // Baseline: one BlendJob run per step, on the composer's own candidate
     // set, with the composition's options and solver.
-    let c = path_100.expect("a path was composed");
-    let targets = blend_targets(&c);
+    let targets = blend_targets(c);
     let options = ComposeOptions::default();
     let solver = solver_by_name(&options.blending.solver).expect("the default solver");
     let run = |t: &TargetStep| {
@@ -297,7 +334,7 @@ fn main() {
         targets.len(),
         c.report.footprints.len()
     );
-    for (name, t) in &rows {
+    for (name, t) in rows {
         let comp_step = t.total_ms / t.steps.max(1) as f64;
         println!(
             "  {name:<12} composition {comp_step:.3} ms/step = {:.2} × BlendJob; blend stage alone {:.2} ×",
@@ -307,7 +344,8 @@ fn main() {
     }
 
     // The mixed list's steps by the behaviour they were blended as.
-    let c = compose(&mixed, &composer);
+    let mixed = support::mixed().expect("examples/mixed.json");
+    let c = compose(&mixed, composer);
     println!(
         "mixed.json: {} steps ({} enclosed by their blend polygon), {} corrections",
         c.report.steps.len(),
@@ -331,4 +369,14 @@ fn main() {
             per_step(ts, 5 * scale)
         );
     }
+}
+
+fn main() {
+    let args = args();
+    let Some((composer, stride)) = composer(&args) else {
+        return;
+    };
+    let (rows, path_100) = time_paths(&args, &composer, stride);
+    print_table(&rows, &args.sizes);
+    baseline(&path_100, &composer, &rows, args.scale);
 }

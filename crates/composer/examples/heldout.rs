@@ -53,6 +53,20 @@ fn main() {
         args
     };
     let dir = mocap_io::data::mocap_dir(None).expect("capture folder");
+    let (options, mousas, tuned) = settings(no_cleanup);
+    let stages = Stages {
+        solver: tuned.then_some(&mousas as &(dyn blend::BlendSolver + Sync)),
+        ..Stages::default()
+    };
+    for set in sets {
+        evaluate_set(&dir, &set, &options, stages);
+    }
+}
+
+/// The composition options and the paper solver's settings from the
+/// environment (see the file's documentation); `true` when any of the
+/// solver's settings is given (the solver is swapped in then).
+fn settings(no_cleanup: bool) -> (ComposeOptions, MousasSolver, bool) {
     let mut options = ComposeOptions::default();
     options.cleanup.enabled = !no_cleanup;
     if let Ok(name) = std::env::var("HELDOUT_SOLVER") {
@@ -88,10 +102,6 @@ fn main() {
             mousas.min_weight, mousas.exact_heading, mousas.heading_weight_m_per_deg
         );
     }
-    let stages = Stages {
-        solver: tuned.then_some(&mousas as &(dyn blend::BlendSolver + Sync)),
-        ..Stages::default()
-    };
     if std::env::var_os("HELDOUT_KEEP_SOURCE_HEIGHT").is_some() {
         options.cleanup.footskate.plant_height = footskate_ik::PlantHeight::KeepSourceMotion;
     }
@@ -116,132 +126,146 @@ fn main() {
     if let Ok(h) = std::env::var("HELDOUT_HALF_LIFE") {
         options.stitch.step_half_life_s = h.parse().expect("HELDOUT_HALF_LIFE in seconds");
     }
-    for set in sets {
-        let opts = step_db::build::BuildOptions::new(&dir, &set).unwrap();
-        let (db, _) = step_db::build::build_database(&opts).unwrap();
-        let clips = clips_of(&db);
-        let p99 = real_frame_accel_p99(&dir, &clips).unwrap();
-        let p99_joints = real_accel_p99(&dir, &clips).unwrap();
-        println!(
-            "== {set}: {} clips, real clips' p99 of each frame's largest joint acceleration {:.2} mm/frame² (of every joint and frame: {:.2})",
-            clips.len(),
-            p99 * 1000.0,
-            p99_joints * 1000.0
-        );
-        println!(
-            "{:<44} {:>3} {:>7} {:>7} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>5} {:>5} {:>5} {:>5}  behaviours",
-            "clip",
-            "fp",
-            "mean mm",
-            "max mm",
-            "head°",
-            "max°",
-            "drift",
-            "skate",
-            "real",
-            "span",
-            "join",
-            "×p99",
-            "TD",
-            "×TD",
-            "float",
-            "real",
-            "sink",
-            "real"
-        );
-        let (mut sum_mean, mut n, mut worst_ratio, mut worst_max) = (0.0, 0, 0.0_f64, 0.0_f64);
-        let (mut joined, mut smooth, mut skate_ok, mut skate_span_ok) = (0, 0, 0, 0);
-        let only: Option<Vec<String>> = std::env::var("HELDOUT_CLIPS").ok().map(|v| {
-            v.split(',')
-                .filter(|o| !o.is_empty())
-                .map(str::to_owned)
-                .collect()
-        });
-        let mut tried = 0;
-        let (mut ours, mut theirs) = (SkatingPlaces::default(), SkatingPlaces::default());
-        for clip in &clips {
-            if let Some(only) = &only
-                && !only.iter().any(|o| clip.contains(o.as_str()))
-            {
-                continue;
-            }
-            tried += 1;
-            match held_out_with(&dir, &db, clip, &options, stages) {
-                Ok(h) => {
-                    let ratio = h.join_accel / p99;
-                    println!(
-                        "{:<44} {:>3} {:>7.3} {:>7.3} {:>6.2} {:>6.2} {:>6.3} {:>6.3} {:>6.3} {:>6.3} {:>6.1} {:>6.2} {:>6.1} {:>6.2} {:>5.1} {:>5.1} {:>5.1} {:>5.1}  {}",
-                        h.clip,
-                        h.footprints,
-                        h.mean_error_m * 1000.0,
-                        h.max_error_m * 1000.0,
-                        h.mean_heading_deg,
-                        h.max_heading_deg,
-                        h.mean_drift_mm,
-                        h.skating,
-                        h.skating_real,
-                        h.skating_real_span,
-                        h.join_accel * 1000.0,
-                        ratio,
-                        h.real_join_accel * 1000.0,
-                        h.join_accel / h.real_join_accel.max(1e-9),
-                        h.plant_height_m * 1000.0,
-                        h.plant_height_real_m * 1000.0,
-                        h.swing_below_m * 1000.0,
-                        h.swing_below_real_m * 1000.0,
-                        h.behaviours
-                    );
-                    if let Some(d) = std::env::var_os("HELDOUT_DUMP") {
-                        let name = h.clip.replace('/', "_").replace(".bvh", ".json");
-                        mocap_io::bvh::write_file(
-                            &h.composed,
-                            std::path::Path::new(&d).join(name.replace(".json", ".bvh")),
-                        )
-                        .unwrap();
-                        std::fs::write(
-                            std::path::Path::new(&d).join(name),
-                            serde_json::to_string_pretty(&h.report).unwrap(),
-                        )
-                        .unwrap();
-                    }
-                    if std::env::var_os("HELDOUT_WHERE").is_some() {
-                        println!(
-                            "    largest join acceleration: {}; real clip at its touch-downs {:.1} mm/frame²",
-                            h.join_where,
-                            h.real_join_accel * 1000.0
-                        );
-                        println!(
-                            "    skating: {}; real clip: {}",
-                            places(&h.skating_places),
-                            places(&h.skating_places_real)
-                        );
-                    }
-                    ours += h.skating_places;
-                    theirs += h.skating_places_real;
-                    sum_mean += h.mean_error_m;
-                    n += 1;
-                    worst_ratio = worst_ratio.max(ratio);
-                    if h.join_accel > 0.0 {
-                        joined += 1;
-                        smooth += usize::from(ratio <= 1.2);
-                    }
-                    skate_ok += usize::from(h.skating <= h.skating_real);
-                    skate_span_ok += usize::from(h.skating <= h.skating_real_span);
-                    worst_max = worst_max.max(h.max_error_m);
-                }
-                Err(e) => println!("{clip:<44} failed: {e}"),
-            }
+    (options, mousas, tuned)
+}
+
+/// Evaluates every clip of `set` held out and prints its table.
+fn evaluate_set(dir: &std::path::Path, set: &str, options: &ComposeOptions, stages: Stages<'_>) {
+    let opts = step_db::build::BuildOptions::new(dir, set).unwrap();
+    let (db, _) = step_db::build::build_database(&opts).unwrap();
+    let clips = clips_of(&db);
+    let p99 = real_frame_accel_p99(dir, &clips).unwrap();
+    let p99_joints = real_accel_p99(dir, &clips).unwrap();
+    println!(
+        "== {set}: {} clips, real clips' p99 of each frame's largest joint acceleration {:.2} mm/frame² (of every joint and frame: {:.2})",
+        clips.len(),
+        p99 * 1000.0,
+        p99_joints * 1000.0
+    );
+    print_header();
+    let (mut sum_mean, mut n, mut worst_ratio, mut worst_max) = (0.0, 0, 0.0_f64, 0.0_f64);
+    let (mut joined, mut smooth, mut skate_ok, mut skate_span_ok) = (0, 0, 0, 0);
+    let only: Option<Vec<String>> = std::env::var("HELDOUT_CLIPS").ok().map(|v| {
+        v.split(',')
+            .filter(|o| !o.is_empty())
+            .map(str::to_owned)
+            .collect()
+    });
+    let mut tried = 0;
+    let (mut ours, mut theirs) = (SkatingPlaces::default(), SkatingPlaces::default());
+    for clip in &clips {
+        if let Some(only) = &only
+            && !only.iter().any(|o| clip.contains(o.as_str()))
+        {
+            continue;
         }
+        tried += 1;
+        match held_out_with(dir, &db, clip, options, stages) {
+            Ok(h) => {
+                let ratio = h.join_accel / p99;
+                print_row(&h, ratio);
+                ours += h.skating_places;
+                theirs += h.skating_places_real;
+                sum_mean += h.mean_error_m;
+                n += 1;
+                worst_ratio = worst_ratio.max(ratio);
+                if h.join_accel > 0.0 {
+                    joined += 1;
+                    smooth += usize::from(ratio <= 1.2);
+                }
+                skate_ok += usize::from(h.skating <= h.skating_real);
+                skate_span_ok += usize::from(h.skating <= h.skating_real_span);
+                worst_max = worst_max.max(h.max_error_m);
+            }
+            Err(e) => println!("{clip:<44} failed: {e}"),
+        }
+    }
+    println!(
+        "{set}: {n}/{tried} clips composed; mean placement error {:.3} mm, worst max {:.3} mm, worst join acceleration {:.2}× p99; joins ≤ 1.2× p99 on {smooth} of {joined} clips with a join; skating ≤ real on {skate_ok} of {n} (≤ the real clip over the same span: {skate_span_ok})",
+        sum_mean / n.max(1) as f64 * 1000.0,
+        worst_max * 1000.0,
+        worst_ratio
+    );
+    println!(
+        "{set}: skating foot-frame pairs: ours {}; real clips {}",
+        places(&ours),
+        places(&theirs)
+    );
+}
+
+/// The table's header.
+fn print_header() {
+    println!(
+        "{:<44} {:>3} {:>7} {:>7} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>5} {:>5} {:>5} {:>5}  behaviours",
+        "clip",
+        "fp",
+        "mean mm",
+        "max mm",
+        "head°",
+        "max°",
+        "drift",
+        "skate",
+        "real",
+        "span",
+        "join",
+        "×p99",
+        "TD",
+        "×TD",
+        "float",
+        "real",
+        "sink",
+        "real"
+    );
+}
+
+/// One clip's row (and with `HELDOUT_DUMP` / `HELDOUT_WHERE`, its files and
+/// where it peaks).
+fn print_row(h: &composer::eval::HeldOut, ratio: f64) {
+    println!(
+        "{:<44} {:>3} {:>7.3} {:>7.3} {:>6.2} {:>6.2} {:>6.3} {:>6.3} {:>6.3} {:>6.3} {:>6.1} {:>6.2} {:>6.1} {:>6.2} {:>5.1} {:>5.1} {:>5.1} {:>5.1}  {}",
+        h.clip,
+        h.footprints,
+        h.mean_error_m * 1000.0,
+        h.max_error_m * 1000.0,
+        h.mean_heading_deg,
+        h.max_heading_deg,
+        h.mean_drift_mm,
+        h.skating,
+        h.skating_real,
+        h.skating_real_span,
+        h.join_accel * 1000.0,
+        ratio,
+        h.real_join_accel * 1000.0,
+        h.join_accel / h.real_join_accel.max(1e-9),
+        h.plant_height_m * 1000.0,
+        h.plant_height_real_m * 1000.0,
+        h.swing_below_m * 1000.0,
+        h.swing_below_real_m * 1000.0,
+        h.behaviours
+    );
+    if let Some(d) = std::env::var_os("HELDOUT_DUMP") {
+        let name = h.clip.replace('/', "_").replace(".bvh", ".json");
+        mocap_io::bvh::write_file(
+            &h.composed,
+            std::path::Path::new(&d).join(name.replace(".json", ".bvh")),
+        )
+        .unwrap();
+        std::fs::write(
+            std::path::Path::new(&d).join(name),
+            serde_json::to_string_pretty(&h.report).unwrap(),
+        )
+        .unwrap();
+    }
+    if std::env::var_os("HELDOUT_WHERE").is_some() {
         println!(
-            "{set}: {n}/{tried} clips composed; mean placement error {:.3} mm, worst max {:.3} mm, worst join acceleration {:.2}× p99; joins ≤ 1.2× p99 on {smooth} of {joined} clips with a join; skating ≤ real on {skate_ok} of {n} (≤ the real clip over the same span: {skate_span_ok})",
-            sum_mean / n.max(1) as f64 * 1000.0,
-            worst_max * 1000.0,
-            worst_ratio
+            "    largest join acceleration: {}; real clip at its touch-downs {:.1} mm/frame²",
+            h.join_where,
+            h.real_join_accel * 1000.0
         );
         println!(
-            "{set}: skating foot-frame pairs: ours {}; real clips {}",
-            places(&ours),
-            places(&theirs)
+            "    skating: {}; real clip: {}",
+            places(&h.skating_places),
+            places(&h.skating_places_real)
         );
     }
 }

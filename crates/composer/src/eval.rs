@@ -24,7 +24,7 @@
 //!   99th percentile over every frame *and joint*, a stricter yardstick
 //!   that compares a maximum over joints with single joints.
 
-use crate::compose::{ComposeJob, ComposeOptions, Composer, Report, Stages};
+use crate::compose::{ComposeJob, ComposeOptions, Composer, Composition, Report, Stages};
 use crate::database::Database;
 use footskate_ik::metrics::{
     FootTrack, FootTracks, Skating, SkatingSettings, foot_skating, percentile, skating_pairs,
@@ -430,86 +430,8 @@ pub fn held_out_with(
     job.stages = stages;
     let c = job.run().map_err(|e| format!("{clip_rel}: {e}"))?;
     let r = &c.report;
-    let planted: Vec<_> = r
-        .footprints
-        .iter()
-        .filter(|f| f.placement_error_m.is_some())
-        .collect();
-    // A path that starts in motion may begin with a foot already leaving
-    // its first footprint: that footprint has no planted frame.
-    let unplanted = r
-        .footprints
-        .iter()
-        .filter(|f| f.placement_error_m.is_none() && !r.may_be_unplanted(f.index))
-        .count();
-    let n = planted.len().max(1) as f64;
-    let mean = |g: &dyn Fn(&&crate::compose::FootprintReport) -> f64| {
-        planted.iter().map(g).sum::<f64>() / n
-    };
-    let max = |g: &dyn Fn(&&crate::compose::FootprintReport) -> f64| {
-        planted.iter().map(g).fold(0.0, f64::max)
-    };
-    let settings = SkatingSettings::default();
-    let tracks = FootTracks::from_clip(&c.clip, &feet).map_err(|e| e.to_string())?;
-    let pairs = skating_pairs(&tracks, &settings);
-    let skating = Skating::of_pairs(&pairs).ratio;
-    let real_tracks = FootTracks::from_clip(&real, &feet).map_err(|e| e.to_string())?;
-    let real_pairs = skating_pairs(&real_tracks, &settings);
-    let skating_real = Skating::of_pairs(&real_pairs).ratio;
-    let place_window = |dt: f64| (SKATING_PLACE_WINDOW_S / dt).round().max(1.0) as usize;
-    let our_plants: Vec<(Side, usize, usize)> = r
-        .footprints
-        .iter()
-        .filter_map(|f| f.planted_frames.map(|[a, b]| (f.foot, a, b)))
-        .collect();
-    let places = skating_places(&pairs, &our_plants, place_window(c.clip.frame_time()));
-    let real_plants: Vec<(Side, usize, usize)> = plants
-        .iter()
-        .map(|p| (p.foot, p.frames.start, p.frames.end))
-        .collect();
-    let places_real = skating_places(&real_pairs, &real_plants, place_window(real.frame_time()));
-    // The real clip over the motion the output shows: a path that begins
-    // (ends) in motion shows its first (last) step whole, so the span runs
-    // from the first frame of the real step that lands on the first step's
-    // footprint to the last frame of the real step that lands on the last
-    // one (the database's own records of this clip); standing starts and
-    // ends have their real counterparts. A step with no real record (an
-    // inserted footprint) leaves that end at the whole clip's.
-    let real_last = real.frame_count().saturating_sub(1);
-    let real_step = |fp: usize| {
-        let plant = plants.get(r.footprints.get(fp)?.original_index?)?;
-        db.steps.iter().find(|s| {
-            s.clip == clip_rel
-                && !s.mirrored
-                && s.action == plant.foot
-                && s.frames.start as i64 + s.p_end.start == plant.frames.start as i64
-        })
-    };
-    // A path that begins in motion with a run begins at its lift-off
-    // (`compose`), so the span does too.
-    let starts_at_liftoff = r.steps.first().is_some_and(|s| {
-        blend::parse_behaviour(&s.blended_as).is_ok_and(crate::compose::begins_at_liftoff)
-    });
-    let span_first = match r.steps.first() {
-        Some(s) if r.start == "in motion" => real_step(s.footprint).map_or(0, |st| {
-            // The action foot leaves the ground after its start plant.
-            let liftoff = st.p_start.map_or(0, |p| (p.end + 1).max(0) as usize);
-            st.frames.start + if starts_at_liftoff { liftoff } else { 0 }
-        }),
-        _ => 0,
-    };
-    let span_last = match r.steps.last() {
-        Some(s) if r.end == "in motion" => {
-            real_step(s.footprint).map_or(real_last, |s| s.frames.end.min(real_last))
-        }
-        _ => real_last,
-    };
-    // (A span of one frame has no frame pair: the whole clip's ratio.)
-    let skating_real_span = if span_first < span_last {
-        foot_skating(&window(&real_tracks, span_first, span_last), &settings).ratio
-    } else {
-        skating_real
-    };
+    let accuracy = Accuracy::of(r);
+    let skating = HeldOutSkating::of(&c, &real, &plants, db, clip_rel)?;
     let positions = ClipPositions::compute(&c.clip);
     let (join_accel, join_where) = match largest_join_acceleration(&positions, r) {
         Some(w) => (
@@ -546,10 +468,6 @@ pub fn held_out_with(
         .collect();
     let soles = SoleTracks::from_positions(&c.clip, &feet, &positions);
     let real_soles = SoleTracks::from_positions(&real, &feet, &real_positions);
-    let plant_height_m = plant_height(&soles, &ours);
-    let plant_height_real_m = plant_height(&real_soles, &theirs);
-    let swing_below_m = swing_penetration(&soles, &ours);
-    let swing_below_real_m = swing_penetration(&real_soles, &theirs);
     let mut labels: Vec<&str> = r.steps.iter().map(|s| s.behaviour.as_str()).collect();
     labels.dedup();
     Ok(HeldOut {
@@ -557,28 +475,177 @@ pub fn held_out_with(
         footprints: r.footprints.len(),
         steps: r.steps.len(),
         behaviours: labels.join(" → "),
-        mean_error_m: mean(&|f| f.placement_error_m.unwrap_or(0.0)),
-        max_error_m: max(&|f| f.max_placement_error_m.unwrap_or(0.0)),
-        mean_heading_deg: mean(&|f| f.heading_error_deg.unwrap_or(0.0)),
-        max_heading_deg: max(&|f| f.heading_error_deg.unwrap_or(0.0)),
-        mean_drift_mm: mean(&|f| f.drift_mm_per_frame.map_or(0.0, |d| d.mean)),
-        max_drift_mm: max(&|f| f.drift_mm_per_frame.map_or(0.0, |d| d.mean)),
-        skating,
-        skating_real,
-        skating_real_span,
-        skating_places: places,
-        skating_places_real: places_real,
+        mean_error_m: accuracy.mean_error_m,
+        max_error_m: accuracy.max_error_m,
+        mean_heading_deg: accuracy.mean_heading_deg,
+        max_heading_deg: accuracy.max_heading_deg,
+        mean_drift_mm: accuracy.mean_drift_mm,
+        max_drift_mm: accuracy.max_drift_mm,
+        skating: skating.ours,
+        skating_real: skating.real,
+        skating_real_span: skating.real_span,
+        skating_places: skating.places,
+        skating_places_real: skating.places_real,
         join_accel,
         join_where,
         real_join_accel,
-        plant_height_m,
-        plant_height_real_m,
-        swing_below_m,
-        swing_below_real_m,
-        unplanted,
+        plant_height_m: plant_height(&soles, &ours),
+        plant_height_real_m: plant_height(&real_soles, &theirs),
+        swing_below_m: swing_penetration(&soles, &ours),
+        swing_below_real_m: swing_penetration(&real_soles, &theirs),
+        unplanted: accuracy.unplanted,
         report: c.report,
         composed: c.clip,
     })
+}
+
+/// Placement, heading and drift of a held-out composition's planted
+/// footprints (means and maxima over the footprints with planted frames),
+/// and how many footprints are never stood on.
+struct Accuracy {
+    mean_error_m: f64,
+    max_error_m: f64,
+    mean_heading_deg: f64,
+    max_heading_deg: f64,
+    mean_drift_mm: f64,
+    max_drift_mm: f64,
+    unplanted: usize,
+}
+
+impl Accuracy {
+    fn of(r: &Report) -> Accuracy {
+        let planted: Vec<_> = r
+            .footprints
+            .iter()
+            .filter(|f| f.placement_error_m.is_some())
+            .collect();
+        // A path that starts in motion may begin with a foot already leaving
+        // its first footprint: that footprint has no planted frame.
+        let unplanted = r
+            .footprints
+            .iter()
+            .filter(|f| f.placement_error_m.is_none() && !r.may_be_unplanted(f.index))
+            .count();
+        let n = planted.len().max(1) as f64;
+        let mean = |g: &dyn Fn(&&crate::compose::FootprintReport) -> f64| {
+            planted.iter().map(g).sum::<f64>() / n
+        };
+        let max = |g: &dyn Fn(&&crate::compose::FootprintReport) -> f64| {
+            planted.iter().map(g).fold(0.0, f64::max)
+        };
+        Accuracy {
+            mean_error_m: mean(&|f| f.placement_error_m.unwrap_or(0.0)),
+            max_error_m: max(&|f| f.max_placement_error_m.unwrap_or(0.0)),
+            mean_heading_deg: mean(&|f| f.heading_error_deg.unwrap_or(0.0)),
+            max_heading_deg: max(&|f| f.heading_error_deg.unwrap_or(0.0)),
+            mean_drift_mm: mean(&|f| f.drift_mm_per_frame.map_or(0.0, |d| d.mean)),
+            max_drift_mm: max(&|f| f.drift_mm_per_frame.map_or(0.0, |d| d.mean)),
+            unplanted,
+        }
+    }
+}
+
+/// Skating of a held-out composition and of its real clip (whole, and over
+/// the span the composition shows), and where each skates.
+struct HeldOutSkating {
+    ours: f64,
+    real: f64,
+    real_span: f64,
+    places: SkatingPlaces,
+    places_real: SkatingPlaces,
+}
+
+impl HeldOutSkating {
+    fn of(
+        c: &Composition,
+        real: &Clip,
+        plants: &[Plant],
+        db: &StepDatabase,
+        clip_rel: &str,
+    ) -> Result<HeldOutSkating, String> {
+        let (r, feet) = (&c.report, db.feet);
+        let settings = SkatingSettings::default();
+        let tracks = FootTracks::from_clip(&c.clip, &feet).map_err(|e| e.to_string())?;
+        let pairs = skating_pairs(&tracks, &settings);
+        let ours = Skating::of_pairs(&pairs).ratio;
+        let real_tracks = FootTracks::from_clip(real, &feet).map_err(|e| e.to_string())?;
+        let real_pairs = skating_pairs(&real_tracks, &settings);
+        let skating_real = Skating::of_pairs(&real_pairs).ratio;
+        let place_window = |dt: f64| (SKATING_PLACE_WINDOW_S / dt).round().max(1.0) as usize;
+        let our_plants: Vec<(Side, usize, usize)> = r
+            .footprints
+            .iter()
+            .filter_map(|f| f.planted_frames.map(|[a, b]| (f.foot, a, b)))
+            .collect();
+        let places = skating_places(&pairs, &our_plants, place_window(c.clip.frame_time()));
+        let real_plants: Vec<(Side, usize, usize)> = plants
+            .iter()
+            .map(|p| (p.foot, p.frames.start, p.frames.end))
+            .collect();
+        let places_real =
+            skating_places(&real_pairs, &real_plants, place_window(real.frame_time()));
+        let (span_first, span_last) = shown_span(r, real, plants, db, clip_rel);
+        // (A span of one frame has no frame pair: the whole clip's ratio.)
+        let real_span = if span_first < span_last {
+            foot_skating(&window(&real_tracks, span_first, span_last), &settings).ratio
+        } else {
+            skating_real
+        };
+        Ok(HeldOutSkating {
+            ours,
+            real: skating_real,
+            real_span,
+            places,
+            places_real,
+        })
+    }
+}
+
+/// The real clip's frames over the motion the composition `r` shows (first
+/// and last, inclusive): a path that begins (ends) in motion shows its
+/// first (last) step whole, so the span runs from the first frame of the
+/// real step that lands on the first step's footprint to the last frame of
+/// the real step that lands on the last one (the database's own records of
+/// this clip); standing starts and ends have their real counterparts. A
+/// step with no real record (an inserted footprint) leaves that end at the
+/// whole clip's.
+fn shown_span(
+    r: &Report,
+    real: &Clip,
+    plants: &[Plant],
+    db: &StepDatabase,
+    clip_rel: &str,
+) -> (usize, usize) {
+    let real_last = real.frame_count().saturating_sub(1);
+    let real_step = |fp: usize| {
+        let plant = plants.get(r.footprints.get(fp)?.original_index?)?;
+        db.steps.iter().find(|s| {
+            s.clip == clip_rel
+                && !s.mirrored
+                && s.action == plant.foot
+                && s.frames.start as i64 + s.p_end.start == plant.frames.start as i64
+        })
+    };
+    // A path that begins in motion with a run begins at its lift-off
+    // (`compose`), so the span does too.
+    let starts_at_liftoff = r.steps.first().is_some_and(|s| {
+        blend::parse_behaviour(&s.blended_as).is_ok_and(crate::compose::begins_at_liftoff)
+    });
+    let span_first = match r.steps.first() {
+        Some(s) if r.start == "in motion" => real_step(s.footprint).map_or(0, |st| {
+            // The action foot leaves the ground after its start plant.
+            let liftoff = st.p_start.map_or(0, |p| (p.end + 1).max(0) as usize);
+            st.frames.start + if starts_at_liftoff { liftoff } else { 0 }
+        }),
+        _ => 0,
+    };
+    let span_last = match r.steps.last() {
+        Some(s) if r.end == "in motion" => {
+            real_step(s.footprint).map_or(real_last, |s| s.frames.end.min(real_last))
+        }
+        _ => real_last,
+    };
+    (span_first, span_last)
 }
 
 /// The 99th percentile of each frame's largest joint acceleration over the
