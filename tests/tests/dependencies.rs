@@ -1,5 +1,6 @@
 //! The architecture invariants that the dependency graph shows
-//! (ARCHITECTURE.md, "Architecture invariants"):
+//! (ARCHITECTURE.md, the "Architecture invariant" of each crate in its code
+//! map):
 //!
 //! - the `composer` library pulls in no web server, argument parser or
 //!   plotting stack: `cargo tree -p composer -e normal` names none of axum,
