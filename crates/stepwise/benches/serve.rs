@@ -68,7 +68,7 @@ fn main() {
     // `cargo test --benches` runs benches with `--bench`-less args: only
     // measure under `cargo bench`.
     if !std::env::args().any(|a| a == "--bench") {
-        eprintln!("notice: run with `cargo bench -p composer --bench serve`");
+        eprintln!("notice: run with `cargo bench -p stepwise --bench serve`");
         return;
     }
     let Some((composer, _)) = support::composer(Some("cmu-deepmimic")) else {
