@@ -8,26 +8,46 @@ use std::sync::OnceLock;
 /// Why a clip could not be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ClipError {
+    /// The frame time (seconds) given is not positive and finite.
     #[error("frame time must be a positive finite number of seconds, got {0}")]
     BadFrameTime(f64),
+    /// The channel values are not `frames × channels per frame` long.
     #[error("expected {expected} values ({frames} frames × {per_frame} channels), got {found}")]
     ValueCount {
+        /// `frames × per_frame`.
         expected: usize,
+        /// The frame count given.
         frames: usize,
+        /// The skeleton's channel count.
         per_frame: usize,
+        /// How many values were given.
         found: usize,
     },
+    /// The translations or rotations are not `frames × joints` long.
     #[error("expected {expected} poses ({frames} frames × {joints} joints), got {found}")]
     PoseCount {
+        /// `frames × joints`.
         expected: usize,
+        /// The frame count given.
         frames: usize,
+        /// The skeleton's joint count.
         joints: usize,
+        /// The length of the list that does not match.
         found: usize,
     },
+    /// A NaN or infinite value (or, for poses, a rotation of near-zero
+    /// length).
     #[error("frame {frame}, joint `{joint}`: non-finite value")]
-    NonFinite { frame: usize, joint: String },
+    NonFinite {
+        /// The first frame with one.
+        frame: usize,
+        /// The joint it belongs to.
+        joint: String,
+    },
+    /// The resampling rate (frames per second) is not positive and finite.
     #[error("target frame rate must be positive and finite, got {0}")]
     BadFrameRate(f64),
+    /// The length scale factor is not positive and finite.
     #[error("scale factor must be positive and finite, got {0}")]
     BadScale(f64),
 }
@@ -221,7 +241,7 @@ impl Clip {
     }
 
     /// Time from the first to the last frame, in seconds.
-    pub fn duration(&self) -> f64 {
+    pub(crate) fn duration(&self) -> f64 {
         self.frame_count.saturating_sub(1) as f64 * self.frame_time
     }
 
@@ -405,7 +425,11 @@ fn mul_axis(q: DQuat, axis: Axis, degrees: f64) -> DQuat {
 }
 
 /// Local translation and rotation of one joint from its channel values.
-pub fn local_from_channels(offset: DVec3, channels: &[Channel], values: &[f64]) -> (DVec3, DQuat) {
+pub(crate) fn local_from_channels(
+    offset: DVec3,
+    channels: &[Channel],
+    values: &[f64],
+) -> (DVec3, DQuat) {
     let mut t = offset;
     let mut q = DQuat::IDENTITY;
     for (c, &v) in channels.iter().zip(values) {

@@ -19,6 +19,7 @@ pub const ENV_VAR: &str = "STEPWISE_MOCAP";
     tried.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ")
 )]
 pub struct MocapDirError {
+    /// Every folder tried, in order.
     pub tried: Vec<PathBuf>,
 }
 

@@ -26,7 +26,7 @@ pub fn from_euler(rotations: impl IntoIterator<Item = (Axis, f64)>) -> DQuat {
 /// `order[1]`, `order[2]`, so that `from_euler(order ⨯ angles) == q` (up to
 /// quaternion sign). The axes must be distinct. In gimbal lock (middle angle
 /// at ±90°) the third angle is set to 0 and the first absorbs the rest.
-pub fn to_euler(q: DQuat, order: [Axis; 3]) -> [f64; 3] {
+pub(crate) fn to_euler(q: DQuat, order: [Axis; 3]) -> [f64; 3] {
     let [i, j, k] = order.map(Axis::index);
     let m = DMat3::from_quat(q.normalize());
     // m(row, col); glam matrices are column-major.
@@ -51,7 +51,7 @@ pub fn to_euler(q: DQuat, order: [Axis; 3]) -> [f64; 3] {
 /// three distinct axes this is exact; with fewer it keeps only the listed
 /// components of the three-axis decomposition in that order (exact when the
 /// rotation only turns about the listed axes).
-pub fn to_euler_partial(q: DQuat, axes: &[Axis]) -> Vec<f64> {
+pub(crate) fn to_euler_partial(q: DQuat, axes: &[Axis]) -> Vec<f64> {
     let mut order = [Axis::X, Axis::Y, Axis::Z];
     let mut n = 0;
     for &a in axes {

@@ -34,7 +34,9 @@ pub struct Foot {
 /// Left and right foot.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct FootJoints {
+    /// The left foot.
     pub left: Foot,
+    /// The right foot.
     pub right: Foot,
 }
 
@@ -42,7 +44,9 @@ pub struct FootJoints {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Side {
+    /// The left side (`"left"` in JSON).
     Left,
+    /// The right side (`"right"` in JSON).
     Right,
 }
 
@@ -68,27 +72,49 @@ impl Side {
 /// End Site or only child".
 #[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct FootMapping {
+    /// Name of the left ankle joint.
     pub left_ankle: String,
+    /// Name of the left toe joint (below the ankle), if given.
     pub left_toe: Option<String>,
+    /// Name of the right ankle joint.
     pub right_ankle: String,
+    /// Name of the right toe joint (below the ankle), if given.
     pub right_toe: Option<String>,
 }
 
 /// Why the feet could not be identified.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum FootError {
+    /// No joint name reads as this side's ankle.
     #[error(
         "no {side:?} ankle joint found (looked for a name with left/right and foot/ankle, e.g. LeftFoot, Foot_L, left_ankle); joints are: {joints}; pass an explicit foot mapping"
     )]
-    NoAnkle { side: Side, joints: String },
+    NoAnkle {
+        /// The side without an ankle.
+        side: Side,
+        /// Every joint name, comma-separated.
+        joints: String,
+    },
+    /// The ankle has no toe joint, no End Site and not exactly one child.
     #[error(
         "no toe for ankle `{ankle}`: it has no toe joint, no End Site and not exactly one child"
     )]
-    NoToe { ankle: String },
+    NoToe {
+        /// The ankle's name.
+        ankle: String,
+    },
+    /// A [`FootMapping`] names a joint (given here) the skeleton lacks.
     #[error("the mapping names joint `{0}`, which is not in the skeleton")]
     UnknownJoint(String),
+    /// A [`FootMapping`]'s toe is the ankle itself or not one of its
+    /// descendants.
     #[error("toe `{toe}` is not below ankle `{ankle}`")]
-    ToeNotBelowAnkle { toe: String, ankle: String },
+    ToeNotBelowAnkle {
+        /// The toe's name.
+        toe: String,
+        /// The ankle's name.
+        ankle: String,
+    },
 }
 
 /// Splits a joint name into lower-case words.
@@ -251,7 +277,7 @@ impl FootJoints {
 }
 
 /// A readable name for a toe point.
-pub fn toe_name(s: &Skeleton, toe: ToePoint) -> String {
+pub(crate) fn toe_name(s: &Skeleton, toe: ToePoint) -> String {
     match toe {
         ToePoint::Joint(j) => s.joints()[j].name.clone(),
         ToePoint::EndSite(e) => format!("End Site of {}", s.joints()[s.end_sites()[e].parent].name),

@@ -80,9 +80,13 @@ pub fn compute_local(
 /// every end site (`frame * end_sites + site`) for a whole clip.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ClipPositions {
+    /// Joints per frame.
     pub joints: usize,
+    /// End sites per frame.
     pub end_site_count: usize,
+    /// World joint positions, `frame * joints + joint`.
     pub positions: Vec<DVec3>,
+    /// World end-site positions, `frame * end_site_count + site`.
     pub end_sites: Vec<DVec3>,
 }
 

@@ -96,22 +96,44 @@ impl Default for GltfOptions {
 /// Why a clip could not be exported.
 #[derive(Debug, thiserror::Error)]
 pub enum GltfError {
+    /// The output path ends in neither `.gltf` nor `.glb`.
     #[error("{}: the output must be a .gltf or .glb file", path.display())]
-    UnknownExtension { path: PathBuf },
+    UnknownExtension {
+        /// The output path.
+        path: PathBuf,
+    },
+    /// A value that becomes infinite as an `f32`.
     #[error("{what} does not fit a 32-bit float")]
-    OutOfRange { what: String },
+    OutOfRange {
+        /// Which value, in words.
+        what: String,
+    },
+    /// Two key times that are equal in `f32`, so the keys would not increase.
     #[error(
         "frame {frame}: its time is not after the previous frame's in 32-bit floats \
          (frame time {frame_time} s); resample the clip"
     )]
-    Times { frame: usize, frame_time: f64 },
+    Times {
+        /// The first frame whose time does not increase.
+        frame: usize,
+        /// The clip's frame time in seconds.
+        frame_time: f64,
+    },
+    /// The GLB file would be 4 GiB or more.
     #[error("the glTF data is {bytes} bytes, more than a GLB file can hold (4 GiB)")]
-    TooLarge { bytes: usize },
+    TooLarge {
+        /// The GLB's total size in bytes.
+        bytes: usize,
+    },
+    /// The JSON could not be serialised.
     #[error("cannot encode the glTF JSON: {0}")]
     Json(#[from] serde_json::Error),
+    /// The file could not be written.
     #[error("{}: {source}", path.display())]
     Io {
+        /// The output path.
         path: PathBuf,
+        /// The I/O error.
         #[source]
         source: std::io::Error,
     },
@@ -168,7 +190,7 @@ pub fn write_file_with(
 }
 
 /// The media type the spec names for embedded buffers.
-pub const DATA_URI_PREFIX: &str = "data:application/octet-stream;base64,";
+pub(crate) const DATA_URI_PREFIX: &str = "data:application/octet-stream;base64,";
 
 const GLB_MAGIC: &[u8; 4] = b"glTF";
 const GLB_VERSION: u32 = 2;

@@ -28,6 +28,8 @@
 //! [`LengthUnit::metres_per_unit`] gives metres, which everything downstream
 //! of this crate uses (Y up).
 
+#![warn(missing_docs)]
+
 pub mod atomic;
 pub mod bvh;
 pub mod clip;

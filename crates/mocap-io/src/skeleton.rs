@@ -8,19 +8,28 @@ use std::fmt;
 /// channels in degrees.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum Channel {
+    /// Translation along X.
     Xposition,
+    /// Translation along Y.
     Yposition,
+    /// Translation along Z.
     Zposition,
+    /// Rotation about X.
     Xrotation,
+    /// Rotation about Y.
     Yrotation,
+    /// Rotation about Z.
     Zrotation,
 }
 
 /// A coordinate axis.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum Axis {
+    /// The X axis.
     X,
+    /// The Y axis.
     Y,
+    /// The Z axis.
     Z,
 }
 
@@ -35,7 +44,7 @@ impl Axis {
     }
 
     /// The unit vector of the axis.
-    pub fn unit(self) -> DVec3 {
+    pub(crate) fn unit(self) -> DVec3 {
         match self {
             Axis::X => DVec3::X,
             Axis::Y => DVec3::Y,
@@ -44,7 +53,7 @@ impl Axis {
     }
 
     /// All three axes in X, Y, Z order.
-    pub const ALL: [Axis; 3] = [Axis::X, Axis::Y, Axis::Z];
+    pub(crate) const ALL: [Axis; 3] = [Axis::X, Axis::Y, Axis::Z];
 }
 
 impl fmt::Display for Axis {
@@ -59,7 +68,7 @@ impl fmt::Display for Axis {
 
 impl Channel {
     /// Parses a channel name case-insensitively (`Xposition`, `zrotation`, …).
-    pub fn parse(word: &str) -> Option<Channel> {
+    pub(crate) fn parse(word: &str) -> Option<Channel> {
         const NAMES: [(&str, Channel); 6] = [
             ("xposition", Channel::Xposition),
             ("yposition", Channel::Yposition),
@@ -75,7 +84,7 @@ impl Channel {
     }
 
     /// The channel's name as written in BVH files.
-    pub fn name(self) -> &'static str {
+    pub(crate) fn name(self) -> &'static str {
         match self {
             Channel::Xposition => "Xposition",
             Channel::Yposition => "Yposition",
@@ -104,7 +113,7 @@ impl Channel {
     }
 
     /// The rotation channel about `axis`.
-    pub fn rotation(axis: Axis) -> Channel {
+    pub(crate) fn rotation(axis: Axis) -> Channel {
         match axis {
             Axis::X => Channel::Xrotation,
             Axis::Y => Channel::Yrotation,
@@ -162,7 +171,8 @@ pub struct EndSite {
 /// other joint's parent comes before it, so a single forward sweep visits
 /// parents before children; joints are in depth-first pre-order (the order a
 /// BVH file lists them, so index order is file order); end sites name an existing joint; no joint lists a
-/// channel twice; names are writable ([`is_writable_name`]); end sites are
+/// channel twice; names are writable (non-empty, one line, no surrounding
+/// whitespace, neither `{` nor ending in whitespace and `{`); end sites are
 /// sorted by parent.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Skeleton {
@@ -178,38 +188,74 @@ pub struct Skeleton {
 /// Why a list of joints is not a valid skeleton.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SkeletonError {
+    /// The joint list is empty.
     #[error("the skeleton has no joints")]
     Empty,
+    /// Joint 0 (named here) has a parent.
     #[error("joint 0 (`{0}`) must be the root and have no parent")]
     RootHasParent(String),
+    /// A joint after joint 0 has no parent.
     #[error("joint {index} (`{name}`) has no parent: only joint 0 may be a root")]
-    SecondRoot { index: usize, name: String },
+    SecondRoot {
+        /// The joint's index.
+        index: usize,
+        /// The joint's name.
+        name: String,
+    },
+    /// A joint's parent index is not smaller than its own.
     #[error("joint {index} (`{name}`) names parent {parent}, which does not come before it")]
     BadParent {
+        /// The joint's index.
         index: usize,
+        /// The joint's name.
         name: String,
+        /// The parent index it names.
         parent: usize,
     },
+    /// An end site's parent index is not a joint.
     #[error("end site {index} hangs from joint {parent}, which does not exist")]
-    BadEndSite { index: usize, parent: usize },
+    BadEndSite {
+        /// The end site's index.
+        index: usize,
+        /// The parent index it names.
+        parent: usize,
+    },
+    /// A joint lists a channel twice.
     #[error("joint `{name}` lists channel {channel} twice")]
-    DuplicateChannel { name: String, channel: Channel },
+    DuplicateChannel {
+        /// The joint's name.
+        name: String,
+        /// The repeated channel.
+        channel: Channel,
+    },
+    /// A joint's or end site's offset has a NaN or infinite component.
     #[error("joint `{name}` has a non-finite offset")]
-    NonFiniteOffset { name: String },
+    NonFiniteOffset {
+        /// The joint's name, or `End Site of <joint>`.
+        name: String,
+    },
+    /// A joint name (given here) that a BVH file cannot hold unchanged.
     #[error(
         "joint name `{0}` cannot be written to a BVH file (empty, a line break, surrounding spaces, or ending in ` {{`)"
     )]
     BadName(String),
+    /// A joint whose parent is neither the previous joint nor one of its
+    /// ancestors, so the list is not depth-first pre-order.
     #[error(
         "joint {index} (`{name}`) is out of depth-first order: its parent must be the joint before it or one of that joint's ancestors"
     )]
-    NotDepthFirst { index: usize, name: String },
+    NotDepthFirst {
+        /// The joint's index.
+        index: usize,
+        /// The joint's name.
+        name: String,
+    },
 }
 
 /// True when a BVH reader gives back exactly this name: non-empty, one line,
 /// no surrounding whitespace, and not ending in a `{` that a reader would
 /// take for the block's opening brace.
-pub fn is_writable_name(name: &str) -> bool {
+pub(crate) fn is_writable_name(name: &str) -> bool {
     let brace_at_end = name == "{"
         || name
             .strip_suffix('{')
@@ -374,7 +420,7 @@ impl Skeleton {
     }
 
     /// Depth of a joint (the root has depth 0).
-    pub fn depth(&self, joint: usize) -> usize {
+    pub(crate) fn depth(&self, joint: usize) -> usize {
         let mut depth = 0;
         let mut cur = self.joints.get(joint).and_then(|j| j.parent);
         while let Some(p) = cur {

@@ -26,19 +26,28 @@ pub struct SummaryOptions {
 /// One joint in the skeleton tree.
 #[derive(Debug, Clone, Serialize)]
 pub struct JointInfo {
+    /// Index in the skeleton (file order).
     pub index: usize,
+    /// Name as in the file.
     pub name: String,
+    /// Parent joint's index; `None` for the root.
     pub parent: Option<usize>,
+    /// Depth in the tree (the root is 0).
     pub depth: usize,
+    /// Channel names in file order (`Xposition`, …).
     pub channels: Vec<String>,
+    /// Rest offset from the parent, in file units.
     pub offset: [f64; 3],
+    /// How many End Sites hang from the joint.
     pub end_sites: usize,
 }
 
 /// The joints of one foot, by name.
 #[derive(Debug, Clone, Serialize)]
 pub struct FootInfo {
+    /// The ankle joint's name.
     pub ankle: String,
+    /// The toe joint's name, or `End Site of <ankle>`.
     pub toe: String,
     /// True when the toe is an End Site (the skeleton has no toe joint).
     pub toe_is_end_site: bool,
@@ -47,35 +56,56 @@ pub struct FootInfo {
 /// Horizontal root speed statistics, metres per second.
 #[derive(Debug, Clone, Serialize)]
 pub struct SpeedSummary {
+    /// Mean over frames.
     pub mean: f64,
+    /// Median over frames.
     pub median: f64,
+    /// 95th percentile over frames.
     pub p95: f64,
+    /// Largest over frames.
     pub max: f64,
 }
 
 /// Everything `stepwise inspect` reports.
 #[derive(Debug, Clone, Serialize)]
 pub struct ClipSummary {
+    /// Number of joints (End Sites not counted).
     pub joint_count: usize,
+    /// Number of End Sites.
     pub end_site_count: usize,
+    /// Channel values per frame.
     pub channel_count: usize,
+    /// Number of frames.
     pub frames: usize,
+    /// Seconds between frames.
     pub frame_time: f64,
+    /// Frames per second (`1 / frame_time`).
     pub fps: f64,
+    /// Time from the first to the last frame, in seconds.
     pub duration_s: f64,
+    /// The file's length unit: given, detected, or metres when neither.
     pub unit: LengthUnit,
     /// How the unit was found: "detected from leg length …" or "given".
     pub unit_basis: String,
+    /// Metres per file unit of [`ClipSummary::unit`].
     pub metres_per_unit: f64,
     /// Thigh + shank, in metres.
     pub leg_length_m: Option<f64>,
+    /// The detected up axis (`+Y`, …); `None` without feet or when it
+    /// could not be detected.
     pub up_axis: Option<String>,
+    /// The hips joint's name; `None` without feet.
     pub hips: Option<String>,
+    /// The left foot; `None` when the feet were not found.
     pub left_foot: Option<FootInfo>,
+    /// The right foot; `None` when the feet were not found.
     pub right_foot: Option<FootInfo>,
     /// Why the feet could not be identified, when they could not.
     pub feet_error: Option<String>,
+    /// Ground height along the up axis, in file units (see the module docs);
+    /// `None` without an up axis.
     pub ground_height: Option<f64>,
+    /// [`ClipSummary::ground_height`] in metres.
     pub ground_height_m: Option<f64>,
     /// Median height of the hips above the ground over the clip, metres
     /// (lower than standing in runs and crouches).
@@ -85,7 +115,10 @@ pub struct ClipSummary {
     /// (10th percentile of the lower ankle's height, minus the ground height).
     /// Independent of the gait, so it checks the unit: an adult's is 0.8–1.05 m.
     pub standing_hips_height_m: Option<f64>,
+    /// Horizontal speed of the hips over frames, metres per second; `None`
+    /// without an up axis or with fewer than 2 frames.
     pub root_speed_m_s: Option<SpeedSummary>,
+    /// Every joint in file order.
     pub joints: Vec<JointInfo>,
 }
 

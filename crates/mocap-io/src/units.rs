@@ -19,9 +19,13 @@ use std::str::FromStr;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum LengthUnit {
+    /// 1 unit = 1 m.
     Metres,
+    /// 1 unit = 0.01 m.
     Centimetres,
+    /// 1 unit = 0.001 m.
     Millimetres,
+    /// 1 unit = 0.0254 m.
     Inches,
     /// The CMU motion-capture unit: 1 unit = 1/0.45 inch = 5.6444 cm.
     CmuUnits,
@@ -30,7 +34,7 @@ pub enum LengthUnit {
 }
 
 /// Metres per CMU unit (1/0.45 inch).
-pub const CMU_UNIT_METRES: f64 = 0.0254 / 0.45;
+pub(crate) const CMU_UNIT_METRES: f64 = 0.0254 / 0.45;
 
 /// Typical adult leg length (hip to ankle) used to guess the unit.
 const TYPICAL_LEG_M: f64 = 0.85;
@@ -142,7 +146,9 @@ pub fn hips_joint(s: &Skeleton, feet: &FootJoints) -> usize {
 /// A signed coordinate axis, e.g. +Y.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct SignedAxis {
+    /// The axis.
     pub axis: Axis,
+    /// True for the axis's positive direction.
     pub positive: bool,
 }
 

@@ -12,7 +12,8 @@
 //!
 //! Memory: the reader allocates at most the values the input can hold
 //! (every value needs at least two bytes of input), plus the clip's poses,
-//! whose size is bounded by [`Limits`].
+//! whose size is bounded by the reader's limits (at most 1024 joints, 256
+//! levels of nesting, 10 000 000 frames and 2 GiB of input).
 
 use crate::bvh::Loaded;
 use crate::clip::Clip;
@@ -23,7 +24,7 @@ use std::path::Path;
 
 /// Limits that protect the machine from hostile or broken input.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Limits {
+pub(crate) struct Limits {
     /// Largest input accepted, in bytes.
     pub max_bytes: u64,
     /// Most joints in one skeleton.
@@ -51,7 +52,7 @@ pub fn read_file(path: impl AsRef<Path>) -> Result<Loaded, BvhError> {
 }
 
 /// Reads a BVH file from disk with explicit limits.
-pub fn read_file_with(path: impl AsRef<Path>, limits: &Limits) -> Result<Loaded, BvhError> {
+pub(crate) fn read_file_with(path: impl AsRef<Path>, limits: &Limits) -> Result<Loaded, BvhError> {
     let path = path.as_ref();
     let io = |source| BvhError::Io {
         path: path.to_path_buf(),
@@ -83,7 +84,7 @@ pub fn read_bytes(bytes: &[u8]) -> Result<Loaded, BvhError> {
 }
 
 /// Reads BVH bytes with explicit limits.
-pub fn read_bytes_with(bytes: &[u8], limits: &Limits) -> Result<Loaded, BvhError> {
+pub(crate) fn read_bytes_with(bytes: &[u8], limits: &Limits) -> Result<Loaded, BvhError> {
     if bytes.len() as u64 > limits.max_bytes {
         return Err(err(
             1,
