@@ -179,26 +179,42 @@ impl Default for CleanupOptions {
 /// Why a cleanup cannot run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum CleanupError {
+    /// The constraints do not fit the clip.
     #[error(transparent)]
     Constraint(#[from] ConstraintError),
+    /// The feet do not give two usable legs.
     #[error(transparent)]
     Leg(#[from] LegError),
+    /// A [`CleanupOptions`] value out of its range, or not finite.
     #[error("option {name} = {value}: must be {expected}")]
     BadOption {
+        /// The option's field name.
         name: &'static str,
+        /// Its value.
         value: f64,
+        /// The range it must be in, in words.
         expected: &'static str,
     },
+    /// `max_length_change > 0` but a knee or ankle has no position channels.
     #[error(
         "max_length_change needs per-frame bone lengths, but joint `{joint}` has no position channels"
     )]
-    LengthChangeNeedsPositionChannels { joint: String },
+    LengthChangeNeedsPositionChannels {
+        /// The joint's name.
+        joint: String,
+    },
+    /// An IK job of the solve was rejected.
     #[error("frame {frame}, {side:?} leg: {source}")]
     Ik {
+        /// The frame.
         frame: usize,
+        /// The leg.
         side: Side,
+        /// Why the job was rejected.
         source: IkError,
     },
+    /// The edited poses do not make a clip (the [`mocap_io::ClipError`]
+    /// message).
     #[error("the cleaned clip is not valid: {0}")]
     Clip(String),
 }
@@ -225,7 +241,9 @@ pub struct ConstraintResidual {
 /// A cleaned clip and one residual per constraint (same order).
 #[derive(Debug, Clone)]
 pub struct Cleaned {
+    /// The cleaned clip: the input's skeleton, frame count and frame time.
     pub clip: Clip,
+    /// One residual per constraint, in the constraints' order.
     pub residuals: Vec<ConstraintResidual>,
 }
 
@@ -244,6 +262,7 @@ pub trait FootskateCleaner {
 /// Kovar, Schreiner and Gleicher's footskate cleanup (see the module docs).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct KovarCleaner {
+    /// The settings, checked by each [`FootskateCleaner::clean`].
     pub options: CleanupOptions,
 }
 

@@ -14,37 +14,59 @@ use serde::{Deserialize, Serialize};
 /// of the foot (ankle → toe), forward = `(sin h, 0, cos h)`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PlantConstraint {
+    /// The planted foot.
     pub foot: Side,
     /// First planted frame.
     pub first_frame: usize,
     /// Last planted frame (inclusive).
     pub last_frame: usize,
+    /// Ground point under the ankle (m); `y` is the ground height.
     pub position: DVec3,
+    /// Yaw of the foot, degrees (0 = +Z, 90 = +X).
     pub heading_deg: f64,
 }
 
 /// Why a list of constraints is not usable.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ConstraintError {
+    /// A constraint's last frame is not a frame of the clip.
     #[error("constraint {index}: frames {first}..={last} are outside the clip's {frames} frames")]
     FramesOutOfRange {
+        /// Index of the constraint in the list.
         index: usize,
+        /// Its first frame.
         first: usize,
+        /// Its last frame.
         last: usize,
+        /// The clip's frame count.
         frames: usize,
     },
+    /// A constraint whose first frame is after its last.
     #[error("constraint {index}: first frame {first} is after last frame {last}")]
     EmptyInterval {
+        /// Index of the constraint in the list.
         index: usize,
+        /// Its first frame.
         first: usize,
+        /// Its last frame.
         last: usize,
     },
+    /// A constraint's position or heading is NaN or infinite.
     #[error("constraint {index}: {what} is not finite")]
-    NonFinite { index: usize, what: &'static str },
+    NonFinite {
+        /// Index of the constraint in the list.
+        index: usize,
+        /// `"position"` or `"heading_deg"`.
+        what: &'static str,
+    },
+    /// Two constraints of one foot share a frame.
     #[error("constraints {first} and {second} plant the {foot:?} foot in overlapping frames")]
     Overlap {
+        /// The smaller of the two indices.
         first: usize,
+        /// The larger of the two indices.
         second: usize,
+        /// The foot.
         foot: Side,
     },
 }
@@ -123,7 +145,10 @@ impl PlantConstraint {
 
 /// Checks every constraint against a clip of `frames` frames: frames in
 /// range, finite values, no two plants of the same foot overlapping.
-pub fn validate(constraints: &[PlantConstraint], frames: usize) -> Result<(), ConstraintError> {
+pub(crate) fn validate(
+    constraints: &[PlantConstraint],
+    frames: usize,
+) -> Result<(), ConstraintError> {
     for (index, c) in constraints.iter().enumerate() {
         if c.first_frame > c.last_frame {
             return Err(ConstraintError::EmptyInterval {

@@ -52,23 +52,36 @@ use serde::{Deserialize, Serialize};
 /// Position and rotation of a joint in world space.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct JointTransform {
+    /// World position.
     pub position: DVec3,
+    /// World rotation (unit quaternion).
     pub rotation: DQuat,
 }
 
 /// Why an IK job cannot run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum IkError {
+    /// The named input has a NaN or infinite component.
     #[error("IK input `{0}` is not finite")]
     NonFinite(&'static str),
+    /// A joint rotation whose length is more than 1e-6 from 1.
     #[error("IK input `{what}` is not a unit quaternion (length {length})")]
-    NotUnitRotation { what: &'static str, length: f64 },
+    NotUnitRotation {
+        /// `"start.rotation"` or `"mid.rotation"`.
+        what: &'static str,
+        /// Its length.
+        length: f64,
+    },
+    /// `mid_axis` (its length given here) is more than 1e-6 from unit length.
     #[error("IK mid_axis must be a unit vector; its length is {0}")]
     AxisNotNormalized(f64),
+    /// `soften` (given here) is not in (0, 1].
     #[error("IK soften must be in (0, 1], got {0}")]
     BadSoften(f64),
+    /// `weight` (given here) is not in [0, 1].
     #[error("IK weight must be in [0, 1], got {0}")]
     BadWeight(f64),
+    /// The upper or lower bone (named here) has zero length.
     #[error("the IK chain's {0} bone has zero length")]
     DegenerateBone(&'static str),
 }
@@ -438,7 +451,7 @@ impl TwoBoneIkJob {
 
 /// Pitch of a foot's ankle → toe vector in radians: positive when the toe
 /// is below the ankle. `None` for a zero vector.
-pub fn foot_pitch(toe_vector: DVec3) -> Option<f64> {
+pub(crate) fn foot_pitch(toe_vector: DVec3) -> Option<f64> {
     let length = toe_vector.length();
     (length > 0.0).then(|| (-toe_vector.y / length).clamp(-1.0, 1.0).asin())
 }
@@ -448,7 +461,11 @@ pub fn foot_pitch(toe_vector: DVec3) -> Option<f64> {
 /// (radians, [`foot_pitch`]'s sign): first a pitch about the horizontal axis
 /// across the foot, then a yaw about the vertical, so the foot never rolls.
 /// `None` when the toe vector has no horizontal direction.
-pub fn foot_correction(toe_vector: DVec3, heading_deg: f64, pitch: Option<f64>) -> Option<DQuat> {
+pub(crate) fn foot_correction(
+    toe_vector: DVec3,
+    heading_deg: f64,
+    pitch: Option<f64>,
+) -> Option<DQuat> {
     let length = toe_vector.length();
     let heading_now = horizontal_yaw_deg(toe_vector)?;
     let yaw = DQuat::from_rotation_y(wrap_deg(heading_deg - heading_now).to_radians());

@@ -8,33 +8,59 @@ use mocap_io::{Clip, FootJoints, Pose, Side, Skeleton, ToePoint};
 /// Why a skeleton's legs cannot be used.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum LegError {
+    /// An ankle or toe joint index beyond the skeleton's joints.
     #[error("{what} is joint {index}, but the skeleton has {joints} joints")]
     UnknownJoint {
+        /// Which point, e.g. `"the left ankle"`.
         what: String,
+        /// The index given.
         index: usize,
+        /// The skeleton's joint count.
         joints: usize,
     },
+    /// A toe End Site index beyond the skeleton's End Sites.
     #[error("{what} is End Site {index}, but the skeleton has {sites} End Sites")]
     UnknownEndSite {
+        /// Which point, e.g. `"the left toe"`.
         what: String,
+        /// The index given.
         index: usize,
+        /// The skeleton's End Site count.
         sites: usize,
     },
+    /// The ankle has no parent (knee) or the knee has no parent (hip).
     #[error("ankle `{ankle}` needs a knee (its parent) and a hip (the knee's parent)")]
-    NoLeg { ankle: String },
+    NoLeg {
+        /// The ankle's name.
+        ankle: String,
+    },
+    /// The toe point is the ankle itself or not below it.
     #[error("the toe point of ankle `{ankle}` is not below it")]
-    ToeNotBelowAnkle { ankle: String },
+    ToeNotBelowAnkle {
+        /// The ankle's name.
+        ankle: String,
+    },
+    /// A hip, knee or ankle of one leg is the other ankle or above it.
     #[error("the left and right legs share joint `{joint}`")]
-    SharedJoint { joint: String },
+    SharedJoint {
+        /// The shared joint's name.
+        joint: String,
+    },
+    /// A knee that never bends in the clip, with no hip line to give the
+    /// body's facing.
     #[error(
         "cannot tell which way the {side:?} knee bends: it never bends in the clip and the hips give no facing"
     )]
-    UnknownKneeDirection { side: Side },
+    UnknownKneeDirection {
+        /// The leg.
+        side: Side,
+    },
 }
 
 /// One leg: a direct hip → knee → ankle chain and the points of its foot.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LegChain {
+    /// Which leg.
     pub side: Side,
     /// The thigh's root joint (start of the IK chain).
     pub hip: usize,
@@ -56,7 +82,9 @@ pub struct LegChain {
 /// Both legs.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Legs {
+    /// The left leg.
     pub left: LegChain,
+    /// The right leg.
     pub right: LegChain,
 }
 
@@ -136,7 +164,7 @@ impl WorldPoses {
     }
 
     /// Number of frames.
-    pub fn frames(&self) -> usize {
+    pub(crate) fn frames(&self) -> usize {
         self.frames
     }
 
@@ -153,7 +181,7 @@ impl WorldPoses {
 
     /// World position of End Site `site` at `frame` (panics like
     /// [`WorldPoses::position`]).
-    pub fn end_site(&self, frame: usize, site: usize) -> DVec3 {
+    pub(crate) fn end_site(&self, frame: usize, site: usize) -> DVec3 {
         self.end_sites[frame * self.sites_kept + self.site_slot[site]]
     }
 }

@@ -7,8 +7,8 @@
 //!
 //! - [`ik`]: [`TwoBoneIkJob`] (inputs, `validate()`, `run()` →
 //!   [`TwoBoneIkOutput`]), analytic hip–knee–ankle IK, exact when reachable;
-//!   [`ik::foot_correction`] and [`ik::corrected_local_rotation`] orient the
-//!   foot. Usable on its own.
+//!   [`ik::corrected_local_rotation`] turns a joint by a world-space
+//!   correction (the foot's orientation). Usable on its own.
 //! - [`leg`]: [`LegChain`]/[`Legs`] (hip, knee, ankle, toe and sole points,
 //!   the knee's hinge axis from the clip) and [`leg::WorldPoses`] (world
 //!   transforms of a clip's joints).
@@ -25,6 +25,8 @@
 //! Everything is metres, Y up, `f64` glam, like the rest of stepwise.
 //! Where the cleanup departs from Kovar et al.:
 //! `docs/decisions/footskate-ik-kovar-deviations.md`.
+
+#![warn(missing_docs)]
 
 pub mod cleanup;
 pub mod conformance;

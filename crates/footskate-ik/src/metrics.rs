@@ -40,18 +40,28 @@ use serde::{Deserialize, Serialize};
 /// Why a metric cannot be computed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum MetricsError {
+    /// A joint or End Site index beyond the positions given.
     #[error("{what} index {index} is not in the skeleton ({count} of them)")]
     UnknownJoint {
+        /// Which point, e.g. `"ankle joint"` or `"toe End Site"`.
         what: &'static str,
+        /// The index given.
         index: usize,
+        /// How many joints (or End Sites) there are.
         count: usize,
     },
+    /// A frame range that is reversed or ends past the clip.
     #[error("frames {first}..={last} are outside the clip's {frames} frames")]
     FramesOutOfRange {
+        /// First frame.
         first: usize,
+        /// Last frame (inclusive).
         last: usize,
+        /// The clip's frame count.
         frames: usize,
     },
+    /// Raw and cleaned positions differ in joint or frame count (as given
+    /// here).
     #[error("the two clips differ: {0}")]
     Mismatch(String),
 }
@@ -59,22 +69,29 @@ pub enum MetricsError {
 /// World positions of one foot's ankle and toe point over a clip.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FootTrack {
+    /// Ankle world position per frame (m).
     pub ankle: Vec<DVec3>,
+    /// Toe point world position per frame (m).
     pub toe: Vec<DVec3>,
 }
 
 /// Both feet over a clip.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FootTracks {
+    /// Seconds between frames.
     pub frame_time: f64,
+    /// The left foot.
     pub left: FootTrack,
+    /// The right foot.
     pub right: FootTrack,
 }
 
 /// Mean and maximum of a quantity.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct Stat {
+    /// Mean (0 over no values).
     pub mean: f64,
+    /// Maximum (0 over no values).
     pub max: f64,
 }
 
@@ -250,7 +267,7 @@ impl FootTracks {
     }
 
     /// Number of frames.
-    pub fn frames(&self) -> usize {
+    pub(crate) fn frames(&self) -> usize {
         self.left.ankle.len()
     }
 }
