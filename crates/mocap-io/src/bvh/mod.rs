@@ -6,8 +6,8 @@ pub mod write;
 use crate::clip::Clip;
 use crate::error::Warning;
 
-pub use read::{read_bytes, read_file, read_str};
-pub use write::{to_string, write_file};
+pub use read::{Limits, read_bytes, read_bytes_with, read_file, read_file_with, read_str};
+pub use write::{to_string, write_file, write_to};
 
 /// A clip read from a BVH file, with the non-fatal oddities found on the way.
 #[derive(Debug, Clone)]

@@ -24,7 +24,7 @@ use std::path::Path;
 
 /// Limits that protect the machine from hostile or broken input.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Limits {
+pub struct Limits {
     /// Largest input accepted, in bytes.
     pub max_bytes: u64,
     /// Most joints in one skeleton.
@@ -52,7 +52,7 @@ pub fn read_file(path: impl AsRef<Path>) -> Result<Loaded, BvhError> {
 }
 
 /// Reads a BVH file from disk with explicit limits.
-pub(crate) fn read_file_with(path: impl AsRef<Path>, limits: &Limits) -> Result<Loaded, BvhError> {
+pub fn read_file_with(path: impl AsRef<Path>, limits: &Limits) -> Result<Loaded, BvhError> {
     let path = path.as_ref();
     let io = |source| BvhError::Io {
         path: path.to_path_buf(),
@@ -84,7 +84,7 @@ pub fn read_bytes(bytes: &[u8]) -> Result<Loaded, BvhError> {
 }
 
 /// Reads BVH bytes with explicit limits.
-pub(crate) fn read_bytes_with(bytes: &[u8], limits: &Limits) -> Result<Loaded, BvhError> {
+pub fn read_bytes_with(bytes: &[u8], limits: &Limits) -> Result<Loaded, BvhError> {
     if bytes.len() as u64 > limits.max_bytes {
         return Err(err(
             1,

@@ -16,7 +16,7 @@ use std::io::Write;
 use std::path::Path;
 
 /// Writes `clip` as BVH text to `w`.
-pub(crate) fn write_to(clip: &Clip, w: &mut dyn Write) -> std::io::Result<()> {
+pub fn write_to(clip: &Clip, w: &mut dyn Write) -> std::io::Result<()> {
     let layout = clip.skeleton().writer_layout();
     let mut buf = String::new();
     write_hierarchy(&layout, &mut buf);
