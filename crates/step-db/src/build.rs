@@ -31,7 +31,9 @@ pub struct BuildOptions {
     pub set: String,
     /// Labels; `DataManifest::shared()` for the shared data.
     pub manifest: DataManifest,
+    /// The contact detector's settings.
     pub detector: DetectorSettings,
+    /// The segmentation and labelling settings.
     pub segmentation: SegmentSettings,
     /// The length unit, when it should not be detected.
     pub unit: Option<LengthUnit>,
@@ -60,31 +62,49 @@ impl BuildOptions {
 /// Why nothing could be built.
 #[derive(Debug, thiserror::Error)]
 pub enum BuildError {
+    /// The shared manifest could not be read (the message says why).
     #[error("{0}")]
     Manifest(String),
+    /// The set's folder could not be listed.
     #[error("{path}: {source}")]
     Io {
+        /// The folder.
         path: String,
+        /// The I/O error.
         source: std::io::Error,
     },
+    /// The set has no manifest entries and its folder no BVH files.
     #[error(
         "set `{set}` has no clips: no manifest entries and no .bvh files in {dir} (sets in the manifest: {known})"
     )]
     NoClips {
+        /// The set.
         set: String,
+        /// The folder that was searched.
         dir: String,
+        /// The manifest's sets, comma-separated.
         known: String,
     },
+    /// Every clip of the set was skipped, or its skeleton cannot be used.
     #[error("no clip of set `{set}` could be used: {reasons}")]
-    NothingUsable { set: String, reasons: String },
+    NothingUsable {
+        /// The set.
+        set: String,
+        /// Why, in words.
+        reasons: String,
+    },
 }
 
 /// One manifest/data disagreement.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Disagreement {
+    /// Source clip, relative to the capture folder.
     pub clip: String,
+    /// The step's frames of the source clip (inclusive).
     pub frames: crate::contact::Interval,
+    /// The label derived from the data.
     pub data: StepLabel,
+    /// The manifest's segment label.
     pub manifest: String,
 }
 
@@ -95,6 +115,7 @@ pub struct BuildReport {
     pub per_label: BTreeMap<StepLabel, (usize, usize)>,
     /// Original steps per manifest segment label.
     pub per_manifest_label: BTreeMap<String, usize>,
+    /// Original steps whose data label the manifest label does not agree with.
     pub disagreements: Vec<Disagreement>,
     /// Touch-downs that could not become a step (no support plant: e.g. a
     /// hop whose take-off is before the clip's first frame).

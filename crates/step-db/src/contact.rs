@@ -36,7 +36,9 @@ use serde::{Deserialize, Serialize};
 /// A closed range of frames, `start..=end`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub struct Interval {
+    /// First frame (inclusive).
     pub start: usize,
+    /// Last frame (inclusive, ≥ `start`).
     pub end: usize,
 }
 
@@ -94,23 +96,31 @@ impl Interval {
 /// What kind of sole point a track is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum SolePoint {
+    /// The ankle joint.
     Ankle,
+    /// The toe joint.
     Toe,
+    /// An End Site below the ankle.
     EndSite,
 }
 
 /// World positions (metres, Y up) of a foot's sole points over a clip.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FootTrack {
+    /// Each sole point with its world position at every frame.
     pub points: Vec<(SolePoint, Vec<DVec3>)>,
 }
 
 /// The sole tracks of both feet.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SoleTracks {
+    /// Seconds per frame.
     pub frame_time: f64,
+    /// Number of frames of every track.
     pub frames: usize,
+    /// The left foot's sole points.
     pub left: FootTrack,
+    /// The right foot's sole points.
     pub right: FootTrack,
 }
 
@@ -166,8 +176,11 @@ impl SoleTracks {
 /// Contact intervals of both feet, in frames, sorted and disjoint per foot.
 #[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct FootContacts {
+    /// Number of frames the contacts cover (`0..frames`).
     pub frames: usize,
+    /// Contacts of the left foot.
     pub left: Vec<Interval>,
+    /// Contacts of the right foot.
     pub right: Vec<Interval>,
 }
 
@@ -213,7 +226,7 @@ impl FootContacts {
     }
 
     /// The same contacts with left and right exchanged (for mirrored clips).
-    pub fn swapped(&self) -> FootContacts {
+    pub(crate) fn swapped(&self) -> FootContacts {
         FootContacts {
             frames: self.frames,
             left: self.right.clone(),
@@ -232,19 +245,37 @@ pub trait ContactDetector {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DetectorSettings {
+    /// Largest horizontal speed of a supporting sole point, m/s.
     pub max_speed: f64,
+    /// Largest vertical speed of a supporting sole point, m/s.
     pub max_vertical_speed: f64,
+    /// Half-width of the centred difference that measures speeds, seconds;
+    /// also how long the strict test must hold to start a contact.
     pub velocity_half_window_s: f64,
+    /// Largest height above the local ground, metres.
     pub max_height: f64,
+    /// Extra height allowed for the ankle, metres.
     pub ankle_extra_height: f64,
+    /// Half-width of the window whose lowest sole point is the local
+    /// ground, seconds.
     pub ground_window_s: f64,
+    /// Largest height above the point's own minimum, metres.
     pub own_min_margin: f64,
+    /// Half-width of the window of the point's own minimum, seconds.
     pub own_min_window_s: f64,
+    /// Height above the local ground within which a slow sliding point
+    /// counts as contact, metres.
     pub slide_height: f64,
+    /// Largest horizontal speed of a sliding point, m/s.
     pub max_slide_speed: f64,
+    /// Factor on the speed limits while a contact lasts (hysteresis).
     pub release_factor: f64,
+    /// Extra height allowed while a contact lasts, metres.
     pub release_height: f64,
+    /// Longest gap between two contacts that is filled, seconds.
     pub max_gap_s: f64,
+    /// Shortest contact kept (contacts cut by the clip's ends excepted),
+    /// seconds.
     pub min_contact_s: f64,
 }
 
@@ -275,6 +306,7 @@ impl Default for DetectorSettings {
 /// hysteresis and a minimum duration.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct VelocityHeightDetector {
+    /// The thresholds.
     pub settings: DetectorSettings,
 }
 

@@ -9,7 +9,8 @@
 //! - **Binary** (`.stepdb`, anything but `.ron`): the 8-byte magic
 //!   `STEPWDB\0`, the format version as a little-endian `u32`, then the
 //!   database in [postcard](https://docs.rs/postcard), with the step motions'
-//!   arrays as little-endian `f64` byte blobs ([`blob`]). Fast to load.
+//!   arrays as little-endian `f64` byte blobs (the crate-private `blob`
+//!   module). Fast to load.
 //! - **RON** (`.ron`): the same fields as text, for inspection and diffs.
 //!
 //! Both are deterministic: the same database gives the same bytes. A file
@@ -36,8 +37,11 @@ pub struct SourceFile {
     pub path: String,
     /// SHA-256 of the file's bytes, lower-case hex.
     pub sha256: String,
+    /// Number of frames.
     pub frames: usize,
+    /// Nominal frame rate, frames per second.
     pub fps: f64,
+    /// The length unit of the file (its lengths were scaled to metres).
     pub unit: LengthUnit,
     /// Steps taken from this clip (before mirroring).
     pub steps: usize,
@@ -46,7 +50,9 @@ pub struct SourceFile {
 /// A clip that was not used, and why.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SkippedClip {
+    /// Relative to the capture folder, `/`-separated.
     pub path: String,
+    /// Why it was not used, in words.
     pub reason: String,
 }
 
@@ -55,26 +61,34 @@ pub struct SkippedClip {
 pub struct BuildInfo {
     /// The crate and version that built it.
     pub tool: String,
+    /// The clips used, in path order.
     pub sources: Vec<SourceFile>,
+    /// The clips not used, in path order.
     pub skipped: Vec<SkippedClip>,
+    /// The contact detector's settings.
     pub detector: DetectorSettings,
+    /// The segmentation and labelling settings.
     pub segmentation: SegmentSettings,
 }
 
 /// The step database of one skeleton set.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StepDatabase {
+    /// [`FORMAT_VERSION`] of the code that built it.
     pub format_version: u32,
     /// The skeleton set's name (e.g. `cmu-deepmimic`).
     pub set: String,
     /// The skeleton, in metres.
     pub skeleton: Skeleton,
+    /// The ankles and toes of the skeleton.
     pub feet: FootJoints,
+    /// The skeleton's left/right pairs.
     pub mirror: MirrorMap,
     /// Joints other than the root whose local translation is animated; the
     /// others keep their rest offset. Step motions store translations of
     /// exactly these joints.
     pub translated_joints: Vec<usize>,
+    /// How it was built.
     pub build: BuildInfo,
     /// The 99th percentile of each frame's largest joint acceleration over
     /// the source clips (m/s²): the yardstick of each step's
@@ -87,27 +101,51 @@ pub struct StepDatabase {
 /// Why a database could not be read or written.
 #[derive(Debug, thiserror::Error)]
 pub enum DbError {
+    /// The file could not be read or written.
     #[error("{path}: {source}")]
     Io {
+        /// The file.
         path: String,
+        /// The I/O error.
         source: std::io::Error,
     },
+    /// Neither the binary header nor RON with a `format_version`.
     #[error(
         "{path}: not a stepwise step database (neither the binary header nor RON with a `format_version`)"
     )]
-    NotADatabase { path: String },
+    NotADatabase {
+        /// The source.
+        path: String,
+    },
+    /// Written by another [`FORMAT_VERSION`]: rebuild it.
     #[error(
         "{path}: written by database format version {found}; this stepwise reads version {expected}. Rebuild it with `stepwise build-db` (or `cargo xtask build-db`)"
     )]
     Version {
+        /// The source.
         path: String,
+        /// The version in the file.
         found: u32,
+        /// The version this code reads.
         expected: u32,
     },
+    /// The right version, but the content does not decode.
     #[error("{path}: cannot decode: {message}")]
-    Decode { path: String, message: String },
+    Decode {
+        /// The source.
+        path: String,
+        /// The decoder's message.
+        message: String,
+    },
+    /// Decoded, but inconsistent: skeleton, sizes, indices or links.
     #[error("{path}: inconsistent database: {message}")]
-    Invalid { path: String, message: String },
+    Invalid {
+        /// The source.
+        path: String,
+        /// What does not fit.
+        message: String,
+    },
+    /// The encoder failed.
     #[error("cannot encode the database: {0}")]
     Encode(String),
 }

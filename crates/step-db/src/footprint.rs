@@ -21,11 +21,18 @@ use std::path::Path;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Footprint {
+    /// The foot that stands here.
     pub foot: Side,
+    /// The ground point under the ankle, metres, Y up (`y` is the ground
+    /// height).
     pub position: [f64; 3],
+    /// Yaw of the foot (ankle → toe), degrees; forward = `(sin h, 0, cos h)`.
     pub heading_deg: f64,
+    /// A behaviour name that overrides recognition (a step label such as
+    /// `walk` or `jump-two-feet`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub behaviour: Option<String>,
+    /// Touch-down time, seconds (≥ 0, non-decreasing along the file).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub time: Option<f64>,
 }
@@ -46,6 +53,7 @@ impl Footprint {
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FootprintFile {
+    /// The footprints, in walking order.
     pub footprints: Vec<Footprint>,
 }
 
@@ -54,7 +62,7 @@ pub const MAX_COORDINATE_M: f64 = 10_000.0;
 
 /// Limits that protect the machine from hostile or broken footprint files.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Limits {
+pub(crate) struct Limits {
     /// Largest file accepted, in bytes.
     pub max_bytes: u64,
     /// Most footprints in one file.
@@ -74,33 +82,53 @@ impl Default for Limits {
 /// Why a footprint file is not usable.
 #[derive(Debug, thiserror::Error)]
 pub enum FootprintError {
+    /// The file could not be read or written.
     #[error("{path}: {source}")]
     Io {
+        /// The file.
         path: String,
+        /// The I/O error.
         source: std::io::Error,
     },
+    /// The text is not a footprint file, or is larger than the limits.
     #[error("{path}: {message}")]
-    Parse { path: String, message: String },
-    #[error("{path}: footprint {index}: {message}")]
-    Invalid {
+    Parse {
+        /// The file (or the name given for the text).
         path: String,
-        index: usize,
+        /// What is wrong.
         message: String,
     },
+    /// One footprint has an unusable value.
+    #[error("{path}: footprint {index}: {message}")]
+    Invalid {
+        /// The file (or the name given for the text).
+        path: String,
+        /// Index of the footprint in the file.
+        index: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// The file name ends neither in `.json` nor in `.ron`.
     #[error("{path}: the file extension must be .json or .ron")]
-    Extension { path: String },
+    Extension {
+        /// The file.
+        path: String,
+    },
 }
 
 /// The encoding of a footprint file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Encoding {
+    /// JSON (`.json`).
     Json,
+    /// RON (`.ron`).
     Ron,
 }
 
 impl Encoding {
-    /// From a path's extension.
-    pub fn of(path: &Path) -> Option<Encoding> {
+    /// From a path's extension (`.json` or `.ron`, any case); `None` for
+    /// any other.
+    pub(crate) fn of(path: &Path) -> Option<Encoding> {
         match path.extension()?.to_str()?.to_ascii_lowercase().as_str() {
             "json" => Some(Encoding::Json),
             "ron" => Some(Encoding::Ron),
@@ -110,7 +138,7 @@ impl Encoding {
 }
 
 impl FootprintFile {
-    /// Parses text; errors name `path`.
+    /// Parses and validates text (at most 64 MiB); errors name `path`.
     pub fn parse(
         text: &str,
         encoding: Encoding,
@@ -120,7 +148,7 @@ impl FootprintFile {
     }
 
     /// Parses text with explicit limits; errors name `path`.
-    pub fn parse_with(
+    pub(crate) fn parse_with(
         text: &str,
         encoding: Encoding,
         path: &str,
@@ -143,13 +171,13 @@ impl FootprintFile {
         Ok(parsed)
     }
 
-    /// Reads and validates a `.json` or `.ron` file.
+    /// Reads and validates a `.json` or `.ron` file (at most 64 MiB).
     pub fn read(path: &Path) -> Result<FootprintFile, FootprintError> {
         FootprintFile::read_with(path, &Limits::default())
     }
 
     /// Reads and validates a `.json` or `.ron` file with explicit limits.
-    pub fn read_with(path: &Path, limits: &Limits) -> Result<FootprintFile, FootprintError> {
+    pub(crate) fn read_with(path: &Path, limits: &Limits) -> Result<FootprintFile, FootprintError> {
         let shown = path.display().to_string();
         let encoding = Encoding::of(path).ok_or_else(|| FootprintError::Extension {
             path: shown.clone(),
@@ -166,14 +194,14 @@ impl FootprintFile {
         FootprintFile::parse_with(&text, encoding, &shown, limits)
     }
 
-    /// Checks every value: finite, within ±10 km, times non-decreasing,
-    /// at most [`Limits::default`]'s number of footprints.
+    /// Checks every value: finite, within ±[`MAX_COORDINATE_M`], times
+    /// finite, ≥ 0 and non-decreasing, at most 100,000 footprints.
     pub fn validate(&self, path: &str) -> Result<(), FootprintError> {
         self.validate_with(path, &Limits::default())
     }
 
     /// [`FootprintFile::validate`] with explicit limits.
-    pub fn validate_with(&self, path: &str, limits: &Limits) -> Result<(), FootprintError> {
+    pub(crate) fn validate_with(&self, path: &str, limits: &Limits) -> Result<(), FootprintError> {
         if self.footprints.len() > limits.max_footprints {
             return Err(FootprintError::Parse {
                 path: path.to_owned(),

@@ -19,6 +19,8 @@
 //! the source clip; a step record's `p_start`/`p_end` and its motion's root
 //! are in the support foot's frame (origin at `p_sup`, +Z along its heading).
 
+#![warn(missing_docs)]
+
 mod blob;
 pub mod build;
 pub mod contact;

@@ -13,8 +13,11 @@ use std::path::Path;
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Segment {
+    /// First frame (inclusive).
     pub start: usize,
+    /// Last frame (inclusive).
     pub end: usize,
+    /// The segment's label (labels.csv vocabulary, e.g. `walk`, `hop-one-foot`).
     pub label: String,
 }
 
@@ -26,7 +29,9 @@ pub struct ManifestClip {
     pub file: String,
     /// The skeleton set (one database per set).
     pub set: String,
+    /// Frame rate, frames per second.
     pub fps: f64,
+    /// Number of frames.
     pub frames: usize,
     /// Clip-level behaviour.
     pub behaviour: String,
@@ -42,29 +47,43 @@ pub struct ManifestClip {
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DataManifest {
+    /// The clips, in file order.
     pub clips: Vec<ManifestClip>,
 }
 
 /// Why a manifest could not be used.
 #[derive(Debug, thiserror::Error)]
 pub enum ManifestError {
+    /// The file could not be read.
     #[error("{path}: {source}")]
     Io {
+        /// The file.
         path: String,
+        /// The I/O error.
         source: std::io::Error,
     },
+    /// The RON text is not a manifest.
     #[error("{path}: {message}")]
-    Parse { path: String, message: String },
+    Parse {
+        /// The file (or the name given for the text).
+        path: String,
+        /// The parser's message.
+        message: String,
+    },
+    /// A line of a `labels.csv` cannot be read.
     #[error("{path}, line {line}: {message}")]
     Csv {
+        /// The file (or the name given for the text).
         path: String,
+        /// Line number, from 1.
         line: usize,
+        /// What is wrong.
         message: String,
     },
 }
 
 /// The manifest committed with the project (the shared data set).
-pub const SHARED_MANIFEST: &str = include_str!("../../../data/mocap-manifest.ron");
+pub(crate) const SHARED_MANIFEST: &str = include_str!("../../../data/mocap-manifest.ron");
 
 impl DataManifest {
     /// The committed manifest of the shared data.
@@ -167,8 +186,8 @@ impl DataManifest {
 }
 
 impl ManifestClip {
-    /// The segment label at `frame`.
-    pub fn label_at(&self, frame: usize) -> Option<&str> {
+    /// The label of the first segment that contains `frame`.
+    pub(crate) fn label_at(&self, frame: usize) -> Option<&str> {
         self.segments
             .iter()
             .find(|s| (s.start..=s.end).contains(&frame))

@@ -39,7 +39,7 @@ pub struct MirrorMap {
 }
 
 /// Replaces one side word of a name by the other, keeping its case.
-pub fn mirror_name(name: &str) -> Option<String> {
+pub(crate) fn mirror_name(name: &str) -> Option<String> {
     let words = mocap_io::feet::name_words(name);
     let pairs = [
         ("left", "right"),
@@ -113,10 +113,19 @@ pub fn mirror_name(name: &str) -> Option<String> {
 /// Why a skeleton cannot be mirrored.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum MirrorError {
+    /// A joint names a side (the first name) but the skeleton has no joint
+    /// of the mirrored name (the second).
     #[error("joint `{0}` names a side but its mirror `{1}` is not in the skeleton")]
     MissingPartner(String, String),
+    /// Two partner joints have different numbers of children.
     #[error("joints `{a}` and `{b}` are partners but have different numbers of children")]
-    ChildMismatch { a: String, b: String },
+    ChildMismatch {
+        /// One joint's name.
+        a: String,
+        /// Its partner's name.
+        b: String,
+    },
+    /// The mirrored poses do not make a valid clip.
     #[error(transparent)]
     Clip(#[from] ClipError),
 }

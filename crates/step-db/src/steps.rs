@@ -48,6 +48,7 @@ use serde::{Deserialize, Serialize};
 /// A planted foot.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Plant {
+    /// The planted foot.
     pub foot: Side,
     /// Contact frames.
     pub frames: Interval,
@@ -67,7 +68,9 @@ pub struct Plant {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Feet {
+    /// This foot alone.
     One(Side),
+    /// Both feet.
     Both,
 }
 
@@ -85,11 +88,18 @@ impl Feet {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum StepLabel {
+    /// A walking step.
     Walk,
+    /// A walking step that turns (heading change and rate of at least the
+    /// turn thresholds).
     WalkTurn,
+    /// A walking step backward (travel beyond 120° from the body's facing).
     WalkBack,
+    /// A step sideways (travel 60–120° from the body's facing).
     SideStep,
+    /// A running step (a flight, or hips faster than the run speed).
     Run,
+    /// A running step that turns.
     RunTurn,
     /// Both feet take off, both land (Figure 5a).
     JumpTwoFeet,
@@ -101,7 +111,9 @@ pub enum StepLabel {
     Leap,
     /// One foot takes off and the same foot lands.
     Hop,
+    /// A step up (height change of at least the stair height).
     StairUp,
+    /// A step down (height change of at least the stair height).
     StairDown,
     /// A small step or weight shift in place.
     Stand,
@@ -174,7 +186,7 @@ impl StepLabel {
     }
 
     /// The manifest segment labels (labels.csv vocabulary) this label agrees with.
-    pub fn agrees_with(self, manifest: &str) -> bool {
+    pub(crate) fn agrees_with(self, manifest: &str) -> bool {
         let accepted: &[&str] = match self {
             StepLabel::Walk => &["walk", "start", "stop", "walk-turn"],
             StepLabel::WalkTurn => &["walk-turn", "walk", "start", "stop", "stand"],
@@ -205,10 +217,15 @@ impl StepLabel {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Family {
+    /// Walk, walk-turn, walk-back, side-step.
     Walking,
+    /// Run, run-turn.
     Running,
+    /// The three jumps, leap and hop.
     Jumping,
+    /// Stair-up, stair-down.
     Stairs,
+    /// Stand.
     Standing,
 }
 
@@ -256,17 +273,32 @@ impl std::fmt::Display for StepLabel {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SegmentSettings {
+    /// Touch-downs of both feet within this are one event (a two-feet
+    /// landing), seconds.
     pub simultaneous_s: f64,
+    /// Longest a step may start before its action foot lifts off, seconds.
     pub max_preroll_s: f64,
+    /// Shortest airborne phase that counts as a flight, seconds.
     pub min_flight_s: f64,
+    /// A flight is ballistic when the hips' fitted vertical acceleration is
+    /// below this, m/s² (negative: downward).
     pub max_flight_accel: f64,
+    /// A one-foot to other-foot flight at least this long is a leap, seconds.
     pub leap_flight_s: f64,
+    /// A one-foot to other-foot flight whose hips rise at least this much is
+    /// a leap, metres.
     pub leap_rise: f64,
+    /// Smallest height change of a stair step, metres.
     pub stair_height: f64,
+    /// Hips faster than this make a run, m/s.
     pub run_speed: f64,
+    /// A stride shorter than this can be a step in place, metres.
     pub in_place_distance: f64,
+    /// Hips slower than this can be a step in place, m/s.
     pub in_place_speed: f64,
+    /// Smallest action-foot heading change of a turn, degrees.
     pub turn_deg: f64,
+    /// Smallest heading change rate of a turn, degrees per second.
     pub turn_rate_deg_s: f64,
 }
 
@@ -292,9 +324,13 @@ impl Default for SegmentSettings {
 /// What the segmentation needs of a clip: positions in metres, Y up.
 #[derive(Debug, Clone)]
 pub struct ClipKinematics {
+    /// Seconds per frame.
     pub frame_time: f64,
+    /// Number of frames.
     pub frames: usize,
+    /// World positions of every joint and End Site at every frame, metres.
     pub positions: ClipPositions,
+    /// The ankles and toes.
     pub feet: FootJoints,
     /// The pelvis joint (root trajectory).
     pub hips: usize,
@@ -342,13 +378,14 @@ impl ClipKinematics {
         h
     }
 
-    /// Hips world position.
-    pub fn hips_position(&self, frame: usize) -> DVec3 {
+    /// Hips world position at `frame`, metres.
+    pub(crate) fn hips_position(&self, frame: usize) -> DVec3 {
         self.positions.joint(frame, self.hips)
     }
 
-    /// The body's facing (horizontal unit vector) from the hip line.
-    pub fn facing(&self, frame: usize) -> DVec3 {
+    /// The body's facing at `frame` (horizontal unit vector) from the hip
+    /// line; +Z when the hip line is vertical or degenerate.
+    pub(crate) fn facing(&self, frame: usize) -> DVec3 {
         let l = self.positions.joint(frame, self.thighs[0]);
         let r = self.positions.joint(frame, self.thighs[1]);
         let mut left = l - r;
@@ -361,7 +398,7 @@ use mocap_io::geometry::{wrap_deg, yaw_deg};
 
 /// The End Sites below an ankle (the sole points a foot has besides its
 /// ankle and toe).
-pub fn sole_end_sites(s: &mocap_io::Skeleton, ankle: usize) -> Vec<usize> {
+pub(crate) fn sole_end_sites(s: &mocap_io::Skeleton, ankle: usize) -> Vec<usize> {
     (0..s.end_sites().len())
         .filter(|&e| s.is_ancestor(ankle, s.end_sites()[e].parent))
         .collect()
@@ -457,19 +494,26 @@ pub fn plants(k: &ClipKinematics, contacts: &FootContacts, end_sites: [&[usize];
 /// frame turned by the support heading about +Y and moved to its position.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct LocalPlant {
+    /// The ground point under the ankle, support frame, metres.
     pub position: DVec3,
+    /// Yaw of the ankle → toe direction relative to the support foot's,
+    /// degrees in (−180, 180].
     pub heading_deg: f64,
+    /// Mean toe position over the representative frames, support frame, metres.
     pub toe: DVec3,
-    /// Contact frames, relative to the step's first frame (may be negative
-    /// for `p_start`, which begins before the step).
+    /// First contact frame, relative to the step's first frame (may be
+    /// negative for `p_start`, which begins before the step).
     pub start: i64,
+    /// Last contact frame, relative to the step's first frame.
     pub end: i64,
 }
 
 /// The support foot's frame: origin and heading.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SupportFrame {
+    /// The support plant's ground point, world, metres.
     pub origin: DVec3,
+    /// The support plant's heading, degrees (forward = (sin h, 0, cos h)).
     pub heading_deg: f64,
 }
 
@@ -484,12 +528,12 @@ impl SupportFrame {
     }
 
     /// World direction → support frame.
-    pub fn dir_to_local(&self, v: DVec3) -> DVec3 {
+    pub(crate) fn dir_to_local(&self, v: DVec3) -> DVec3 {
         self.yaw().inverse() * v
     }
 
     /// World rotation → support frame.
-    pub fn rot_to_local(&self, q: DQuat) -> DQuat {
+    pub(crate) fn rot_to_local(&self, q: DQuat) -> DQuat {
         (self.yaw().inverse() * q).normalize()
     }
 
@@ -503,7 +547,9 @@ impl SupportFrame {
 /// support foot's frame and every other joint's local transform.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StepMotion {
+    /// Seconds per frame.
     pub frame_time: f64,
+    /// Number of frames (≥ 1).
     pub frames: usize,
     /// Root translation per frame, support frame, metres.
     #[serde(with = "crate::blob")]
@@ -529,6 +575,7 @@ pub struct StepRecord {
     pub clip: String,
     /// Frames of the source clip (inclusive).
     pub frames: Interval,
+    /// True for the twin taken from the mirrored clip.
     pub mirrored: bool,
     /// Index of the mirrored twin.
     pub twin: usize,
@@ -536,7 +583,9 @@ pub struct StepRecord {
     pub label: StepLabel,
     /// The manifest's segment label for this step, if the clip has segments.
     pub manifest_label: Option<String>,
+    /// The support foot.
     pub support: Side,
+    /// The action foot, which moves from `p_start` to `p_end`.
     pub action: Side,
     /// Support plant, global (world of the source clip, metres).
     pub p_sup: Plant,
@@ -545,6 +594,7 @@ pub struct StepRecord {
     /// Action foot before (`None` for an open step: its plant is before
     /// the clip's first frame) and after, in the support frame.
     pub p_start: Option<LocalPlant>,
+    /// Action foot's plant at the step's end, support frame.
     pub p_end: LocalPlant,
     /// Mean root (hips) velocity over the step, support frame, m/s.
     pub root_velocity: DVec3,
@@ -552,7 +602,10 @@ pub struct StepRecord {
     pub contacts: FootContacts,
     /// Airborne phases within the step (relative frames).
     pub flights: Vec<Interval>,
+    /// The feet that left the ground last before the step's flight (else
+    /// the support foot).
     pub takeoff: Feet,
+    /// The feet that touch down at the step's end.
     pub landing: Feet,
     /// `p_end.y − p_start.y` (support plant for open steps), metres.
     pub height_change: f64,
@@ -572,6 +625,7 @@ pub struct StepRecord {
     /// [`crate::db::StepDatabase::frame_accel_p99`], it tells a step whose
     /// own capture is already abrupt where steps are joined.
     pub join_accel: f64,
+    /// The step's frames: the root in the support frame, every other joint local.
     pub motion: StepMotion,
 }
 
@@ -630,24 +684,24 @@ fn vertical_accel(k: &ClipKinematics, a: usize, b: usize) -> Option<f64> {
 
 /// A step before its motion is extracted.
 #[derive(Debug, Clone)]
-pub struct StepSpan {
-    pub frames: Interval,
-    pub support: Side,
-    pub action: Side,
-    pub p_sup: Plant,
-    pub p_start: Option<Plant>,
-    pub p_end: Plant,
-    pub takeoff: Feet,
-    pub landing: Feet,
-    pub flights: Vec<Interval>,
-    pub label: StepLabel,
-    pub travel_deg: f64,
-    pub turn_deg: f64,
+pub(crate) struct StepSpan {
+    pub(crate) frames: Interval,
+    pub(crate) support: Side,
+    pub(crate) action: Side,
+    pub(crate) p_sup: Plant,
+    pub(crate) p_start: Option<Plant>,
+    pub(crate) p_end: Plant,
+    pub(crate) takeoff: Feet,
+    pub(crate) landing: Feet,
+    pub(crate) flights: Vec<Interval>,
+    pub(crate) label: StepLabel,
+    pub(crate) travel_deg: f64,
+    pub(crate) turn_deg: f64,
 }
 
 /// Splits a clip into steps. Returns the steps and the number of events
 /// that could not become a step (action foot without an earlier plant).
-pub fn segment(
+pub(crate) fn segment(
     k: &ClipKinematics,
     contacts: &FootContacts,
     plants: &[Plant],
@@ -887,7 +941,7 @@ impl StepSpan {
     /// over the same frames. Building the twin from the original, instead of
     /// segmenting the mirrored clip again, keeps every choice (ties between
     /// feet included) the mirror image of the original's.
-    pub fn mirrored(&self, mirrored_plants: &[Plant]) -> Option<StepSpan> {
+    pub(crate) fn mirrored(&self, mirrored_plants: &[Plant]) -> Option<StepSpan> {
         let find = |p: &Plant| {
             mirrored_plants
                 .iter()
@@ -942,7 +996,7 @@ impl StepRecord {
 
 /// Builds the full record of a step of `clip` (metres, Y up).
 #[allow(clippy::too_many_arguments)]
-pub fn record(
+pub(crate) fn record(
     id: usize,
     clip_name: &str,
     clip: &Clip,
