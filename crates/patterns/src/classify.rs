@@ -69,13 +69,15 @@ use step_db::steps::{Feet, StepLabel};
 /// The behaviour of the step ending at one footprint.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Classification {
+    /// The behaviour of the step that ends at this footprint.
     pub label: StepLabel,
     /// 0–1: 1 for a hint, lower in overlaps, 0 beyond every limit.
     pub confidence: f64,
     /// Why, in words.
     pub reason: String,
-    /// Take-off and landing feet, for jumps.
+    /// Take-off feet, for jumps (`None` otherwise).
     pub takeoff: Option<Feet>,
+    /// Landing feet, for jumps (`None` otherwise).
     pub landing: Option<Feet>,
     /// True when the step is beyond what the database can do.
     pub unreachable: bool,
@@ -84,10 +86,14 @@ pub struct Classification {
 /// Why a footprint sequence cannot be classified.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ClassifyError {
+    /// A footprint's `behaviour` hint is no step label name.
     #[error("footprint {index}: unknown behaviour hint `{hint}` (expected one of {known})")]
     UnknownHint {
+        /// Index of the footprint.
         index: usize,
+        /// The hint as given.
         hint: String,
+        /// The accepted names, comma-separated.
         known: String,
     },
 }
@@ -95,6 +101,10 @@ pub enum ClassifyError {
 /// Footprints + patterns → one behaviour per footprint. Implement this to
 /// replace the paper's rules.
 pub trait BehaviourClassifier {
+    /// One classification per footprint, in order: the behaviour of the
+    /// step that ends at it. An error for input it cannot use (such as an
+    /// unknown `behaviour` hint); [`crate::conformance`] lists the
+    /// properties every implementation must have.
     fn classify(
         &self,
         footprints: &[Footprint],
@@ -125,7 +135,7 @@ fn local(frame_of: &Footprint, p: &Footprint) -> DVec3 {
 }
 
 /// Plane distance between two footprints.
-pub fn plane_distance(a: &Footprint, b: &Footprint) -> f64 {
+pub(crate) fn plane_distance(a: &Footprint, b: &Footprint) -> f64 {
     let d = b.position() - a.position();
     d.x.hypot(d.z)
 }

@@ -81,8 +81,11 @@ pub fn is_deterministic(
 /// `translation` (metres).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RigidMotion {
+    /// Mirror in x first (negating headings and swapping the feet).
     pub mirror: bool,
+    /// Turn about +Y, degrees (a heading `h` becomes `h + angle_deg`).
     pub angle_deg: f64,
+    /// Then move by this, metres.
     pub translation: [f64; 3],
 }
 

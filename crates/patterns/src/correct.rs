@@ -56,7 +56,9 @@ pub const SAME_PLACE_M: f64 = 0.02;
 /// Correct or refuse.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum CorrectionMode {
+    /// Move and insert footprints until every step is reachable.
     Correct,
+    /// Change nothing; an unreachable footprint is an error.
     Strict,
 }
 
@@ -79,36 +81,75 @@ pub struct Correction {
     pub index: usize,
     /// Index in the input, for footprints that were there.
     pub original_index: Option<usize>,
+    /// The rule that made it.
     pub rule: Rule,
     /// Position before (for inserted footprints: `None`).
     pub from: Option<[f64; 3]>,
+    /// Position after, metres.
     pub to: [f64; 3],
 }
 
 /// The corrected sequence and what changed.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Corrected {
+    /// The corrected sequence (the input itself in strict mode).
     pub footprints: Vec<Footprint>,
     /// For each output footprint, its input index (`None` when inserted).
     pub origin: Vec<Option<usize>>,
+    /// Every change, in the order made (empty in strict mode).
     pub corrections: Vec<Correction>,
 }
 
 /// Why a sequence cannot be used.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum CorrectionError {
+    /// Fewer than two footprints (the number given).
     #[error("at least two footprints are needed, got {0}")]
     TooFew(usize),
+    /// A position or heading is NaN or infinite.
     #[error("footprint {index}: {what} is not a finite number")]
-    NotFinite { index: usize, what: &'static str },
+    NotFinite {
+        /// Index of the footprint in the input.
+        index: usize,
+        /// `position` or `heading_deg`.
+        what: &'static str,
+    },
+    /// Two consecutive footprints of different feet closer than
+    /// [`SAME_PLACE_M`] in the plane.
     #[error("footprints {a} and {b} are at the same place ({distance:.3} m apart)")]
-    SamePlace { a: usize, b: usize, distance: f64 },
+    SamePlace {
+        /// Index of the first footprint in the input.
+        a: usize,
+        /// Index of the second (`a + 1`).
+        b: usize,
+        /// Their plane distance, metres.
+        distance: f64,
+    },
+    /// Strict mode: a footprint's height change or stride is beyond the
+    /// database's limits.
     #[error("footprint {index} is unreachable: {why} (strict mode: no correction)")]
-    Unreachable { index: usize, why: String },
+    Unreachable {
+        /// Index of the footprint in the input.
+        index: usize,
+        /// Which limit, by how much, in words.
+        why: String,
+    },
+    /// The inserted footprints would stand on each other (a climb far
+    /// steeper than any stair).
     #[error("footprint {index} cannot be corrected: {why}")]
-    CannotCorrect { index: usize, why: String },
+    CannotCorrect {
+        /// Index of the footprint in the input.
+        index: usize,
+        /// Why, in words.
+        why: String,
+    },
+    /// Correcting would insert more than [`MAX_INSERTED`] footprints.
     #[error("correcting would insert more than {MAX_INSERTED} footprints (at footprint {index})")]
-    TooManyInsertions { index: usize },
+    TooManyInsertions {
+        /// Index of the footprint being corrected, in the input (its index
+        /// in the sequence so far when it was inserted).
+        index: usize,
+    },
 }
 
 /// Checks the basic rules of a footprint sequence.

@@ -71,8 +71,11 @@ pub const LIMIT_TOLERANCE_M: f64 = 1e-9;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Family {
+    /// Walking steps ([`step_db::steps::Family::Walking`]).
     Walk,
+    /// Running steps ([`step_db::steps::Family::Running`]).
     Run,
+    /// Jumps, leaps and hops ([`step_db::steps::Family::Jumping`]).
     Jump,
 }
 
@@ -98,17 +101,24 @@ impl Family {
     }
 }
 
-/// The distance distribution of one family.
+/// The distribution of one family's examples: strides or reaches in metres,
+/// or speeds in m/s.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DistanceRange {
+    /// Number of examples (≥ 1).
     pub count: usize,
+    /// The smallest example.
     pub min: f64,
+    /// The largest example.
     pub max: f64,
-    /// 5th and 95th percentiles: the limits recognition uses (see the module docs).
+    /// 5th percentile (the sorted sample at index `round(0.05 (count − 1))`),
+    /// a limit recognition uses (see the module docs).
     pub p05: f64,
+    /// 95th percentile (the sorted sample at index `round(0.95 (count − 1))`).
     pub p95: f64,
+    /// Mean of the examples.
     pub mean: f64,
-    /// Every example's stride, sorted (for plots and percentiles).
+    /// Every example, sorted (for plots and percentiles).
     pub samples: Vec<f64>,
 }
 
@@ -136,8 +146,12 @@ impl DistanceRange {
 /// Figure 4: per-family stride ranges and their overlaps.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GlobalPatterns {
+    /// Strides of the walking family's complete steps, metres.
     pub walk: Option<DistanceRange>,
+    /// Strides of the running family's complete steps, metres.
     pub run: Option<DistanceRange>,
+    /// Strides of the travelling jumps (one-foot take-offs longer than a
+    /// walking stride's 95th percentile, hops excluded), metres.
     pub jump: Option<DistanceRange>,
     /// `A_walk ∩ A_run`, when the ranges overlap.
     pub walk_run_overlap: Option<(f64, f64)>,
@@ -156,7 +170,7 @@ pub struct GlobalPatterns {
 
 /// Where a stride falls among the global patterns.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Area {
+pub(crate) enum Area {
     WalkOnly,
     WalkRun,
     RunOnly,
@@ -176,7 +190,7 @@ impl GlobalPatterns {
     /// Upper limit of running: the longest running stride, as the paper
     /// says (the lower limit of jumping); the walking limit without running
     /// examples.
-    pub fn run_max(&self) -> f64 {
+    pub(crate) fn run_max(&self) -> f64 {
         self.run
             .as_ref()
             .map_or(self.walk_max(), |r| r.max.max(self.walk_max()))
@@ -210,7 +224,7 @@ impl GlobalPatterns {
     }
 
     /// The area of a stride (limits inclusive up to [`LIMIT_TOLERANCE_M`]).
-    pub fn area(&self, d: f64) -> Area {
+    pub(crate) fn area(&self, d: f64) -> Area {
         let tol = LIMIT_TOLERANCE_M;
         let within = |limit: f64| d <= limit + tol;
         let in_overlap =
@@ -248,7 +262,9 @@ impl GlobalPatterns {
 pub struct FeetPair {
     /// Step id in the database.
     pub step: usize,
+    /// The step's label.
     pub label: StepLabel,
+    /// True when the step is a mirrored twin.
     pub mirrored: bool,
     /// True for take-off, false for landing.
     pub takeoff: bool,
@@ -261,10 +277,15 @@ pub struct FeetPair {
 /// One jump example: `Π = {θ_i, θ_j, d_i}`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct JumpExample {
+    /// Step id in the database.
     pub step: usize,
+    /// The step's label.
     pub label: StepLabel,
+    /// True when the step is a mirrored twin.
     pub mirrored: bool,
+    /// The feet that take off.
     pub takeoff: Feet,
+    /// The feet that land.
     pub landing: Feet,
     /// θ at lift-off (support → other foot), degrees; `None` for one foot.
     pub theta_lift_deg: Option<f64>,
@@ -277,6 +298,7 @@ pub struct JumpExample {
 /// Figures 5–6: the two-feet pattern and its thresholds.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LocalPatterns {
+    /// Every jump-family step learned from, in database order.
     pub examples: Vec<JumpExample>,
     /// Every two-feet take-off and landing of the jumps.
     pub pairs: Vec<FeetPair>,
@@ -284,7 +306,7 @@ pub struct LocalPatterns {
     pub theta_thres_deg: f64,
     /// Mean `|θ|` of the two-feet pairs (the paper's averaged angle).
     pub theta_mean_deg: f64,
-    /// `d_max`: the largest distance between the feet of a two-feet pair.
+    /// `d_max`: the largest distance between the feet of a two-feet pair, metres.
     pub d_max: f64,
     /// The smallest `|θ|` between support and previous action footprint in
     /// ordinary walking and running steps (the pattern must stay below it).
@@ -294,7 +316,9 @@ pub struct LocalPatterns {
 /// Walking and running speeds of the examples.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SpeedPatterns {
+    /// Speeds of the walking family's timed steps, m/s.
     pub walk: Option<DistanceRange>,
+    /// Speeds of the running family's timed steps, m/s.
     pub run: Option<DistanceRange>,
     /// The speed (m/s) that misclassifies the fewest walking and running
     /// examples; `None` without both families.
@@ -345,12 +369,17 @@ pub struct HeightPatterns {
 /// Everything recognition and correction need.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Patterns {
+    /// [`PATTERNS_VERSION`] of the code that learned them.
     pub version: u32,
     /// The database set the patterns were learned from.
     pub set: String,
+    /// Stride ranges and reaches per family (Figure 4).
     pub global: GlobalPatterns,
+    /// Walking and running speeds, hop timing.
     pub speed: SpeedPatterns,
+    /// The two-feet pattern of jumps (Figures 5–6).
     pub local: LocalPatterns,
+    /// Height limits of one step.
     pub height: HeightPatterns,
     /// Direction of travel from the foot heading that makes a side step,
     /// degrees (from the database's segmentation settings).
@@ -365,6 +394,7 @@ pub struct Patterns {
 /// Why patterns cannot be learned.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum LearnError {
+    /// The steps learned from include no complete walking step.
     #[error("the database has no complete walking step: the global patterns need at least one")]
     NoWalking,
 }
@@ -388,7 +418,7 @@ fn run_jump_overlap(
 
 /// θ and distance of `other` seen from a support plant at the origin of the
 /// support frame (+Z forward, +X lateral).
-pub fn pair_measure(other: DVec3) -> (f64, f64) {
+pub(crate) fn pair_measure(other: DVec3) -> (f64, f64) {
     let d = other.x.hypot(other.z);
     let theta = other.z.atan2(other.x.abs()).to_degrees();
     (theta, d)

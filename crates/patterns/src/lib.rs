@@ -18,6 +18,8 @@
 //! forward = (sin h, 0, cos h)); every measure is taken in the support
 //! footprint's frame, so results do not depend on where the sequence is.
 
+#![warn(missing_docs)]
+
 pub mod classify;
 pub mod conformance;
 pub mod correct;
