@@ -27,11 +27,17 @@ use step_db::steps::{Family, StepLabel};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Behaviour {
+    /// Standing: steps in place.
     Stand,
+    /// Walking, sideways and backward walking included.
     Walk,
+    /// Running.
     Run,
+    /// The jumps and the hop.
     Jump,
+    /// The leap.
     Leap,
+    /// Stair steps, up or down.
     Stairs,
 }
 
@@ -104,19 +110,22 @@ impl std::str::FromStr for Behaviour {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Extreme {
+    /// The step of the highest root speed.
     Max,
+    /// The step of the lowest root speed.
     Min,
 }
 
 impl Extreme {
     /// The other extreme.
-    pub fn opposite(self) -> Extreme {
+    pub(crate) fn opposite(self) -> Extreme {
         match self {
             Extreme::Max => Extreme::Min,
             Extreme::Min => Extreme::Max,
         }
     }
 
+    /// The lower-case name (as in files): `max` or `min`.
     pub fn name(self) -> &'static str {
         match self {
             Extreme::Max => "max",
@@ -161,7 +170,7 @@ fn column(to: Behaviour) -> Extreme {
 ///   leap, `min` into stairs).
 ///
 /// `from == to` is no transition; it gets `max` (never used).
-pub fn characteristic(from: Behaviour, to: Behaviour) -> Extreme {
+pub(crate) fn characteristic(from: Behaviour, to: Behaviour) -> Extreme {
     match (gait_rank(from), gait_rank(to)) {
         // Gait to a faster gait, or to jump/leap/stairs.
         (Some(a), Some(b)) if b > a => column(to),

@@ -29,9 +29,13 @@ const SPEED_EPS: f64 = 1e-9;
 /// `to` at `to_speed` (m/s).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Request {
+    /// The origin behaviour.
     pub from: Behaviour,
+    /// The origin's root speed, m/s.
     pub from_speed: f64,
+    /// The target behaviour.
     pub to: Behaviour,
+    /// The target's root speed, m/s.
     pub to_speed: f64,
 }
 

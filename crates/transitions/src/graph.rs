@@ -143,7 +143,9 @@ pub enum Provenance {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct AlignedRecording {
+    /// Source clip, relative to the capture folder.
     pub clip: String,
+    /// Every step of the recording, in step order.
     pub steps: Vec<RecordedStep>,
     /// Index in `steps` of the characteristic step.
     pub characteristic: usize,
@@ -182,10 +184,13 @@ impl AlignedRecording {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TransitionGraph {
+    /// The origin behaviour.
     pub from: Behaviour,
+    /// The target behaviour (≠ `from`).
     pub to: Behaviour,
     /// The extreme the recordings were aligned at.
     pub extreme: Extreme,
+    /// Learned from recordings of this transition, or reversed from its inverse.
     pub provenance: Provenance,
     /// One point per step of the transition, in step order.
     pub points: Vec<GraphPoint>,

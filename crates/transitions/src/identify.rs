@@ -39,7 +39,9 @@ pub struct RecordedStep {
     pub id: usize,
     /// Frames of the source clip (inclusive).
     pub frames: Interval,
+    /// The step's label in the database.
     pub label: StepLabel,
+    /// The label's behaviour ([`Behaviour::of_label`]).
     pub behaviour: Behaviour,
     /// Horizontal root speed over the step, m/s.
     pub speed: f64,
@@ -51,10 +53,13 @@ pub struct RecordedStep {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Recording {
+    /// The origin segment's behaviour.
     pub from: Behaviour,
+    /// The target segment's behaviour (≠ `from`).
     pub to: Behaviour,
     /// Source clip, relative to the capture folder.
     pub clip: String,
+    /// The origin segment's steps, then the target segment's, in frame order.
     pub steps: Vec<RecordedStep>,
     /// Index in `steps` of the first step of the target behaviour.
     pub onset: usize,
@@ -71,22 +76,27 @@ impl Recording {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ExcludedStep {
+    /// Index of the step in the database.
     pub id: usize,
+    /// Source clip, relative to the capture folder.
     pub clip: String,
+    /// Frames of the source clip (inclusive).
     pub frames: Interval,
+    /// The step's label in the database.
     pub label: StepLabel,
+    /// Why it was left out, in words.
     pub reason: String,
 }
 
 /// The steps of one clip, cut into bouts.
 #[derive(Debug, Clone, PartialEq)]
-pub struct ClipSteps {
-    pub clip: String,
-    pub bouts: Vec<Vec<RecordedStep>>,
+pub(crate) struct ClipSteps {
+    pub(crate) clip: String,
+    pub(crate) bouts: Vec<Vec<RecordedStep>>,
 }
 
 /// The horizontal root speed of a step; an error for a non-finite velocity.
-pub fn step_speed(s: &StepRecord) -> Result<f64, TransitionError> {
+pub(crate) fn step_speed(s: &StepRecord) -> Result<f64, TransitionError> {
     let v = s.root_velocity;
     let speed = v.x.hypot(v.z);
     if speed.is_finite() {
@@ -103,7 +113,7 @@ pub fn step_speed(s: &StepRecord) -> Result<f64, TransitionError> {
 
 /// Every clip's original steps in frame order, cut into bouts, and the
 /// steps left out. Clips come in path order.
-pub fn clip_steps(
+pub(crate) fn clip_steps(
     db: &StepDatabase,
 ) -> Result<(Vec<ClipSteps>, Vec<ExcludedStep>), TransitionError> {
     let mut by_clip: BTreeMap<&str, Vec<&StepRecord>> = BTreeMap::new();
@@ -172,7 +182,7 @@ pub fn clip_steps(
 }
 
 /// The transitions of one bout: one per boundary between segments.
-pub fn bout_recordings(clip: &str, bout: &[RecordedStep]) -> Vec<Recording> {
+pub(crate) fn bout_recordings(clip: &str, bout: &[RecordedStep]) -> Vec<Recording> {
     // Segments as index ranges.
     let mut segments: Vec<(usize, usize)> = Vec::new();
     for (i, s) in bout.iter().enumerate() {
@@ -197,7 +207,7 @@ pub fn bout_recordings(clip: &str, bout: &[RecordedStep]) -> Vec<Recording> {
 }
 
 /// Every recorded transition of the database, clips in path order.
-pub fn recordings(clips: &[ClipSteps]) -> Vec<Recording> {
+pub(crate) fn recordings(clips: &[ClipSteps]) -> Vec<Recording> {
     clips
         .iter()
         .flat_map(|c| c.bouts.iter().flat_map(|b| bout_recordings(&c.clip, b)))

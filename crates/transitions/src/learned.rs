@@ -44,19 +44,23 @@ pub const FORMAT_VERSION: u32 = 1;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SpeedStats {
+    /// Number of steps (≥ 1).
     pub count: usize,
-    /// m/s.
+    /// Median root speed, m/s.
     pub median: f64,
+    /// Mean root speed, m/s.
     pub mean: f64,
-    /// Sample standard deviation (`None` for one step).
+    /// Sample standard deviation, m/s (`None` for one step).
     pub sd: Option<f64>,
+    /// Lowest root speed, m/s.
     pub min: f64,
+    /// Highest root speed, m/s.
     pub max: f64,
 }
 
 impl SpeedStats {
     /// Statistics of finite speeds; `None` when there are none.
-    pub fn of(values: &[f64]) -> Option<SpeedStats> {
+    pub(crate) fn of(values: &[f64]) -> Option<SpeedStats> {
         if values.is_empty() || values.iter().any(|v| !v.is_finite()) {
             return None;
         }
@@ -95,21 +99,29 @@ pub struct StepRate {
 /// How a pair of behaviours is answered (the summary's view).
 #[derive(Debug, Clone, PartialEq)]
 pub enum PairStatus {
+    /// A graph learned from recordings of the pair.
     Learned {
+        /// Number of recordings in the graph.
         recordings: usize,
+        /// Number of steps of the graph.
         steps: usize,
     },
+    /// The learned graph of the inverse pair, reversed.
     Reversed {
+        /// Number of steps of the graph.
         steps: usize,
     },
     /// Typical speeds similar: changes in one step.
     Direct,
+    /// No data: a linear ramp between the typical speeds.
     Ramp {
+        /// Number of steps of the ramp.
         steps: usize,
     },
     /// One of the behaviours has no steps in the data, so the fallback
     /// is decided from the speeds the composer gives.
     NeedsSpeeds {
+        /// The behaviours without steps.
         missing: Vec<Behaviour>,
     },
 }
@@ -285,7 +297,7 @@ impl TransitionGraphs {
     }
 
     /// The graph that answers a pair: learned, else the reversed inverse.
-    pub fn graph(&self, from: Behaviour, to: Behaviour) -> Option<TransitionGraph> {
+    pub(crate) fn graph(&self, from: Behaviour, to: Behaviour) -> Option<TransitionGraph> {
         self.learned(from, to)
             .cloned()
             .or_else(|| self.learned(to, from).map(TransitionGraph::reversed))

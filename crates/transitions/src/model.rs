@@ -52,6 +52,7 @@ pub enum PlanKind {
 }
 
 impl PlanKind {
+    /// A short description, in words (e.g. `reversed inverse`).
     pub fn name(self) -> &'static str {
         match self {
             PlanKind::Same => "same behaviour",
@@ -67,13 +68,16 @@ impl PlanKind {
 /// The speed profile of one transition.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TransitionPlan {
+    /// The origin behaviour.
     pub from: Behaviour,
+    /// The target behaviour.
     pub to: Behaviour,
     /// Target root speed at each step of the transition, m/s.
     pub speeds: Vec<f64>,
     /// Index in `speeds` of the first step of the target behaviour
     /// (`0..=speeds.len()`); the steps before it are the origin's last.
     pub onset: usize,
+    /// How the plan was made.
     pub kind: PlanKind,
 }
 
@@ -112,7 +116,7 @@ pub fn check_speed(what: &'static str, value: f64) -> Result<f64, TransitionErro
 }
 
 /// `n` speeds in equal increments from `a` to `b` (`n ≥ 2`).
-pub fn ramp(a: f64, b: f64, n: usize) -> Vec<f64> {
+pub(crate) fn ramp(a: f64, b: f64, n: usize) -> Vec<f64> {
     match n {
         0 => Vec::new(),
         1 => vec![b],
@@ -171,6 +175,7 @@ impl LinearRamp {
         Ok(LinearRamp { steps })
     }
 
+    /// The number of steps of every plan between different behaviours.
     pub fn steps(&self) -> usize {
         self.steps
     }
