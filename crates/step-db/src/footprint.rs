@@ -62,7 +62,7 @@ pub const MAX_COORDINATE_M: f64 = 10_000.0;
 
 /// Limits that protect the machine from hostile or broken footprint files.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Limits {
+pub struct Limits {
     /// Largest file accepted, in bytes.
     pub max_bytes: u64,
     /// Most footprints in one file.
@@ -148,7 +148,7 @@ impl FootprintFile {
     }
 
     /// Parses text with explicit limits; errors name `path`.
-    pub(crate) fn parse_with(
+    pub fn parse_with(
         text: &str,
         encoding: Encoding,
         path: &str,
@@ -177,7 +177,7 @@ impl FootprintFile {
     }
 
     /// Reads and validates a `.json` or `.ron` file with explicit limits.
-    pub(crate) fn read_with(path: &Path, limits: &Limits) -> Result<FootprintFile, FootprintError> {
+    pub fn read_with(path: &Path, limits: &Limits) -> Result<FootprintFile, FootprintError> {
         let shown = path.display().to_string();
         let encoding = Encoding::of(path).ok_or_else(|| FootprintError::Extension {
             path: shown.clone(),
@@ -195,13 +195,13 @@ impl FootprintFile {
     }
 
     /// Checks every value: finite, within ±[`MAX_COORDINATE_M`], times
-    /// finite, ≥ 0 and non-decreasing, at most 100,000 footprints.
+    /// finite, ≥ 0 and non-decreasing, at most [`Limits::default`]'s footprints.
     pub fn validate(&self, path: &str) -> Result<(), FootprintError> {
         self.validate_with(path, &Limits::default())
     }
 
     /// [`FootprintFile::validate`] with explicit limits.
-    pub(crate) fn validate_with(&self, path: &str, limits: &Limits) -> Result<(), FootprintError> {
+    pub fn validate_with(&self, path: &str, limits: &Limits) -> Result<(), FootprintError> {
         if self.footprints.len() > limits.max_footprints {
             return Err(FootprintError::Parse {
                 path: path.to_owned(),
