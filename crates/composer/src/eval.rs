@@ -31,10 +31,10 @@ use footskate_ik::metrics::{
 };
 use mocap_io::fk::ClipPositions;
 use mocap_io::{Clip, Side};
-use step_db::contact::{SoleTracks, VelocityHeightDetector};
+use step_db::contact::SoleTracks;
 use step_db::db::StepDatabase;
 use step_db::footprint::Footprint;
-use step_db::steps::{ClipKinematics, Plant, clip_plants};
+use step_db::steps::{Plant, detect_plants};
 
 /// The database without the steps of `clip` (ids and twin links renumbered).
 pub fn without_clip(db: &StepDatabase, clip: &str) -> StepDatabase {
@@ -117,7 +117,7 @@ pub fn read_metres(path: &std::path::Path) -> Result<Clip, String> {
 
 /// The footprints of a real clip: one per plant of either foot, in time order.
 pub fn footprints_of(clip: &Clip, feet: mocap_io::FootJoints) -> Vec<Footprint> {
-    to_footprints(&plants_of(clip, feet), clip.frame_time())
+    to_footprints(&detect_plants(clip, feet), clip.frame_time())
 }
 
 fn to_footprints(plants: &[Plant], frame_time: f64) -> Vec<Footprint> {
@@ -132,12 +132,6 @@ pub fn clips_of(db: &StepDatabase) -> Vec<String> {
         .collect::<std::collections::BTreeSet<_>>()
         .into_iter()
         .collect()
-}
-
-/// The plants of a real clip, in time order ([`footprints_of`]'s sources).
-fn plants_of(clip: &Clip, feet: mocap_io::FootJoints) -> Vec<Plant> {
-    let k = ClipKinematics::new(clip, feet);
-    clip_plants(clip, &k, &VelocityHeightDetector::default()).1
 }
 
 /// `tracks` cut to the frames `first..=last`.
@@ -420,7 +414,7 @@ pub fn held_out_with(
 ) -> Result<HeldOut, String> {
     let real = read_metres(&mocap_dir.join(clip_rel))?;
     let feet = db.feet;
-    let plants = plants_of(&real, feet);
+    let plants = detect_plants(&real, feet);
     let footprints = to_footprints(&plants, real.frame_time());
     let rest = held_out_database(mocap_dir, db, clip_rel)?;
     let bundle = Database::from_steps(rest)?;

@@ -316,6 +316,14 @@ pub fn clip_plants(
     (contacts, p)
 }
 
+/// The plants of a clip (metres, Y up) found by the default contact
+/// detector ([`VelocityHeightDetector::default`](crate::contact::VelocityHeightDetector)),
+/// in time order: what `stepwise footprints` and `stepwise cleanup` find.
+pub fn detect_plants(clip: &Clip, feet: FootJoints) -> Vec<Plant> {
+    let k = ClipKinematics::new(clip, feet);
+    clip_plants(clip, &k, &crate::contact::VelocityHeightDetector::default()).1
+}
+
 impl Plant {
     /// The plant as a footprint, with its touch-down time.
     pub fn to_footprint(&self, frame_time: f64) -> crate::footprint::Footprint {

@@ -372,8 +372,7 @@ fn stretching_needs_position_channels() {
 #[test]
 fn cleaning_a_cleaned_clip_again_changes_nothing() {
     use footskate_ik::FootskateCleaner;
-    use step_db::contact::{ContactDetector, SoleTracks, VelocityHeightDetector};
-    use step_db::steps::{ClipKinematics, plants};
+    use step_db::steps::detect_plants;
     // One clip of each skeleton set, straight knees included: the constraints
     // hold after one cleanup, so a second one returns the clip unchanged.
     for rel in [
@@ -382,17 +381,7 @@ fn cleaning_a_cleaned_clip_again_changes_nothing() {
         "cmu-hahne/01_01.bvh",
     ] {
         let (clip, feet) = metres(&mocap().join(rel));
-        let k = ClipKinematics::new(&clip, feet);
-        let soles = SoleTracks::from_positions(&clip, &feet, &k.positions);
-        let contacts = VelocityHeightDetector::default().detect(&soles);
-        let s = clip.skeleton();
-        let sites = |ankle: usize| -> Vec<usize> {
-            (0..s.end_sites().len())
-                .filter(|&e| s.is_ancestor(ankle, s.end_sites()[e].parent))
-                .collect()
-        };
-        let (l, r) = (sites(feet.left.ankle), sites(feet.right.ankle));
-        let constraints: Vec<PlantConstraint> = plants(&k, &contacts, [&l, &r])
+        let constraints: Vec<PlantConstraint> = detect_plants(&clip, feet)
             .iter()
             .map(|p| {
                 serde_json::from_value(json!({

@@ -47,9 +47,8 @@ use mocap_io::summary::summarize;
 use mocap_io::{Clip, FootJoints, Side};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
-use step_db::contact::{ContactDetector, SoleTracks, VelocityHeightDetector};
 use step_db::footprint::{Footprint, FootprintFile};
-use step_db::steps::{ClipKinematics, Plant, plants};
+use step_db::steps::{Plant, detect_plants};
 
 /// A footprint with a time matches a plant at most this far away in time (s).
 const MATCH_TIME_S: f64 = 0.25;
@@ -91,21 +90,6 @@ pub struct Args {
     hold_heading: bool,
     #[command(flatten)]
     skeleton: SkeletonArgs,
-}
-
-/// The plants of a clip (metres, Y up), as `stepwise footprints` finds them.
-fn detect_plants(clip: &Clip, feet: FootJoints) -> Vec<Plant> {
-    let k = ClipKinematics::new(clip, feet);
-    let soles = SoleTracks::from_positions(clip, &feet, &k.positions);
-    let contacts = VelocityHeightDetector::default().detect(&soles);
-    let s = clip.skeleton();
-    let sites = |ankle: usize| -> Vec<usize> {
-        (0..s.end_sites().len())
-            .filter(|&e| s.is_ancestor(ankle, s.end_sites()[e].parent))
-            .collect()
-    };
-    let (l, r) = (sites(feet.left.ankle), sites(feet.right.ankle));
-    plants(&k, &contacts, [&l, &r])
 }
 
 fn horizontal_distance(a: [f64; 3], b: [f64; 3]) -> f64 {
@@ -287,18 +271,7 @@ pub fn run(args: Args) -> CliResult {
             plants
                 .iter()
                 .enumerate()
-                .map(|(i, p)| {
-                    (
-                        i,
-                        Footprint {
-                            foot: p.foot,
-                            position: p.position.to_array(),
-                            heading_deg: p.heading_deg,
-                            behaviour: None,
-                            time: Some(p.frames.start as f64 * clip.frame_time()),
-                        },
-                    )
-                })
+                .map(|(i, p)| (i, p.to_footprint(clip.frame_time())))
                 .collect(),
             "detected".into(),
         ),
