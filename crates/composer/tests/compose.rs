@@ -1106,7 +1106,7 @@ fn blended(
     k: usize,
     behaviour: step_db::steps::StepLabel,
 ) -> blend::BlendedStep {
-    let bf = |x: &Footprint| blend::Footprint::new(x.position(), x.heading_deg);
+    let bf = blend::Footprint::from;
     let target = blend::TargetStep {
         action: f[k].foot,
         support: bf(&f[k - 1]),

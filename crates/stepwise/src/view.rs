@@ -33,15 +33,21 @@
 //! Footprints come from the composer's report when there is one
 //! (`footprints[]`: `position`, `heading_deg`, `foot`, `behaviour`,
 //! `corrected_from`, `planted_frames`, `placement_error_m`; any report with
-//! those fields works, `stepwise cleanup`'s too), else from a footprint file
-//! (its `behaviour` hints). A footprint without `planted_frames` gets an
-//! estimate from the clip: the longest run of frames in which its foot's
-//! ankle is within [`PLANT_RADIUS_M`] of it horizontally and slower than
-//! [`PLANT_SPEED_M_S`].
+//! those fields works, `stepwise cleanup`'s too: [`OverlayReport`]), else
+//! from a footprint file (its `behaviour` hints). A footprint without
+//! `planted_frames` gets an estimate from the clip: the longest run of
+//! frames in which its foot's ankle is within [`PLANT_RADIUS_M`] of it
+//! horizontally and slower than [`PLANT_SPEED_M_S`]. (This asks where the
+//! foot is on a given footprint, so it is not step-db's contact detection,
+//! [`step_db::steps::detect_plants`]: on `examples/straight-walk.json`
+//! composed, 10 of its 12 plants start 1–2 frames earlier than the
+//! detected contacts.)
 
+use composer::compose::Report;
 use mocap_io::fk::ClipPositions;
 use mocap_io::{Clip, FootJoints, Side};
-use serde::Serialize;
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Deserializer, Serialize};
 use serde_json::Value;
 use step_db::footprint::Footprint;
 
@@ -140,28 +146,177 @@ pub struct Overlay {
     pub warnings: Vec<String>,
 }
 
-fn number(v: &Value) -> Option<f64> {
-    v.as_f64().filter(|x| x.is_finite())
+/// A report as the viewer reads it: the composer's [`Report`] (by
+/// `From`), or any JSON with a `footprints` list (by `Deserialize`, which
+/// never fails: every field is optional, a malformed value reads as
+/// missing and anything but an object as an empty report, so what cannot
+/// be drawn is left out with a warning by [`Overlay::new`]).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct OverlayReport {
+    /// `None`: the report has no `footprints` list.
+    pub footprints: Option<Vec<OverlayFootprint>>,
+    pub steps: Vec<OverlayStep>,
 }
 
-fn point(v: &Value) -> Option<[f64; 3]> {
-    let a = v.as_array()?;
-    match a.as_slice() {
-        [x, y, z] => Some([number(x)?, number(y)?, number(z)?]),
+/// One footprint of an [`OverlayReport`] (the fields of
+/// [`composer::compose::FootprintReport`] the viewer draws). A finite
+/// `position` and a `foot` are needed to draw it.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+#[serde(default)]
+pub struct OverlayFootprint {
+    #[serde(deserialize_with = "lenient")]
+    pub index: Option<usize>,
+    /// `Some(None)`: `null`, a footprint inserted by correction.
+    #[serde(deserialize_with = "original_index")]
+    pub original_index: Option<Option<usize>>,
+    /// `left` or `right` (also `l`, `r`, in any case).
+    #[serde(deserialize_with = "foot")]
+    pub foot: Option<Side>,
+    #[serde(deserialize_with = "point")]
+    pub position: Option<[f64; 3]>,
+    #[serde(deserialize_with = "number")]
+    pub heading_deg: Option<f64>,
+    #[serde(deserialize_with = "lenient")]
+    pub behaviour: Option<String>,
+    #[serde(deserialize_with = "lenient")]
+    pub planted_frames: Option<[usize; 2]>,
+    #[serde(deserialize_with = "point")]
+    pub corrected_from: Option<[f64; 3]>,
+    #[serde(deserialize_with = "number")]
+    pub placement_error_m: Option<f64>,
+    #[serde(deserialize_with = "number")]
+    pub max_placement_error_m: Option<f64>,
+}
+
+/// One composed step of an [`OverlayReport`] (of
+/// [`composer::compose::StepReport`]); drawn with a `behaviour`,
+/// `first_frame` and `frames`.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+#[serde(default)]
+pub struct OverlayStep {
+    #[serde(deserialize_with = "lenient")]
+    pub footprint: Option<usize>,
+    #[serde(deserialize_with = "lenient")]
+    pub behaviour: Option<String>,
+    #[serde(deserialize_with = "lenient")]
+    pub first_frame: Option<usize>,
+    #[serde(deserialize_with = "lenient")]
+    pub frames: Option<usize>,
+    #[serde(deserialize_with = "number")]
+    pub target_speed_m_s: Option<f64>,
+}
+
+fn finite(x: f64) -> Option<f64> {
+    Some(x).filter(|x| x.is_finite())
+}
+
+fn finite_point(p: [f64; 3]) -> Option<[f64; 3]> {
+    Some(p).filter(|p| p.iter().all(|x| x.is_finite()))
+}
+
+/// Any value: `T` if it is one, else `None`.
+fn lenient<'de, D: Deserializer<'de>, T: DeserializeOwned>(d: D) -> Result<Option<T>, D::Error> {
+    Ok(serde_json::from_value(Value::deserialize(d)?).ok())
+}
+
+fn number<'de, D: Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
+    Ok(lenient(d)?.and_then(finite))
+}
+
+fn point<'de, D: Deserializer<'de>>(d: D) -> Result<Option<[f64; 3]>, D::Error> {
+    Ok(lenient(d)?.and_then(finite_point))
+}
+
+fn foot<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Side>, D::Error> {
+    Ok(
+        match lenient::<D, String>(d)?
+            .map(|s| s.to_ascii_lowercase())
+            .as_deref()
+        {
+            Some("left" | "l") => Some(Side::Left),
+            Some("right" | "r") => Some(Side::Right),
+            _ => None,
+        },
+    )
+}
+
+fn original_index<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Option<usize>>, D::Error> {
+    Ok(match Value::deserialize(d)? {
+        Value::Null => Some(None),
+        v => serde_json::from_value(v).ok().map(Some),
+    })
+}
+
+/// The elements of a list, each `T` read from an object (anything else,
+/// or an object `T` cannot be read from, reads as `T::default()`).
+fn objects<T: DeserializeOwned + Default>(v: Value) -> Option<Vec<T>> {
+    match v {
+        Value::Array(list) => Some(list.into_iter().map(object).collect()),
         _ => None,
     }
 }
 
-fn side(v: &Value) -> Option<Side> {
-    match v.as_str()?.to_ascii_lowercase().as_str() {
-        "left" | "l" => Some(Side::Left),
-        "right" | "r" => Some(Side::Right),
-        _ => None,
+/// `T` from an object; `T::default()` from anything else (a struct would
+/// read an array's elements as its fields, in order).
+fn object<T: DeserializeOwned + Default>(v: Value) -> T {
+    match v {
+        Value::Object(_) => serde_json::from_value(v).unwrap_or_default(),
+        _ => T::default(),
     }
 }
 
-fn uint(v: &Value) -> Option<usize> {
-    v.as_u64().and_then(|i| usize::try_from(i).ok())
+impl<'de> Deserialize<'de> for OverlayReport {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<OverlayReport, D::Error> {
+        #[derive(Default, Deserialize)]
+        #[serde(default)]
+        struct Lists {
+            footprints: Value,
+            steps: Value,
+        }
+        let lists: Lists = object(Value::deserialize(d)?);
+        Ok(OverlayReport {
+            footprints: objects(lists.footprints),
+            steps: objects(lists.steps).unwrap_or_default(),
+        })
+    }
+}
+
+impl From<&Report> for OverlayReport {
+    /// What the viewer draws of a composition (as it reads the JSON of
+    /// the report: a non-finite number, written `null`, is missing).
+    fn from(r: &Report) -> OverlayReport {
+        let footprints = r
+            .footprints
+            .iter()
+            .map(|f| OverlayFootprint {
+                index: Some(f.index),
+                original_index: Some(f.original_index),
+                foot: Some(f.foot),
+                position: finite_point(f.position),
+                heading_deg: finite(f.heading_deg),
+                behaviour: Some(f.behaviour.clone()),
+                planted_frames: f.planted_frames,
+                corrected_from: f.corrected_from.and_then(finite_point),
+                placement_error_m: f.placement_error_m.and_then(finite),
+                max_placement_error_m: f.max_placement_error_m.and_then(finite),
+            })
+            .collect();
+        let steps = r
+            .steps
+            .iter()
+            .map(|s| OverlayStep {
+                footprint: Some(s.footprint),
+                behaviour: Some(s.behaviour.clone()),
+                first_frame: Some(s.first_frame),
+                frames: Some(s.frames),
+                target_speed_m_s: s.target_speed_m_s.and_then(finite),
+            })
+            .collect();
+        OverlayReport {
+            footprints: Some(footprints),
+            steps,
+        }
+    }
 }
 
 impl Overlay {
@@ -172,7 +327,7 @@ impl Overlay {
         clip: &Clip,
         feet: Option<FootJoints>,
         footprints: Option<&[Footprint]>,
-        report: Option<&Value>,
+        report: Option<&OverlayReport>,
     ) -> Overlay {
         let positions = ClipPositions::compute(clip);
         let feet = feet.or_else(|| FootJoints::detect(clip.skeleton()).ok());
@@ -184,21 +339,20 @@ impl Overlay {
         positions: &ClipPositions,
         feet: Option<FootJoints>,
         footprints: Option<&[Footprint]>,
-        report: Option<&Value>,
+        report: Option<&OverlayReport>,
     ) -> Overlay {
         let mut o = Overlay {
             source: "none".into(),
             ..Overlay::default()
         };
         let from_report = report.and_then(|r| {
-            let list = r.get("footprints").and_then(Value::as_array);
-            if list.is_none() {
+            if r.footprints.is_none() {
                 o.warnings
                     .push("the report has no `footprints` list".to_owned());
             }
-            list
+            Some((r.footprints.as_ref()?, &r.steps))
         });
-        if let Some(list) = from_report {
+        if let Some((list, steps)) = from_report {
             o.source = "report".into();
             for (i, f) in list.iter().enumerate() {
                 match report_footprint(i, f, footprints) {
@@ -208,17 +362,12 @@ impl Overlay {
                         .push(format!("report footprint {i}: {why}; left out")),
                 }
             }
-            if let Some(steps) = report
-                .and_then(|r| r.get("steps"))
-                .and_then(Value::as_array)
-            {
-                for (i, s) in steps.iter().enumerate() {
-                    match report_step(s) {
-                        Some(step) => o.steps.push(step),
-                        None => o.warnings.push(format!(
-                            "report step {i}: no `first_frame`/`frames`/`behaviour`; left out"
-                        )),
-                    }
+            for (i, s) in steps.iter().enumerate() {
+                match report_step(s) {
+                    Some(step) => o.steps.push(step),
+                    None => o.warnings.push(format!(
+                        "report step {i}: no `first_frame`/`frames`/`behaviour`; left out"
+                    )),
                 }
             }
         } else if let Some(list) = footprints {
@@ -285,61 +434,40 @@ impl Overlay {
 
 fn report_footprint(
     i: usize,
-    f: &Value,
+    f: &OverlayFootprint,
     file: Option<&[Footprint]>,
 ) -> Result<ViewFootprint, String> {
-    let position = f
-        .get("position")
-        .and_then(point)
-        .ok_or("no finite `position` [x, y, z]")?;
-    let foot = f
-        .get("foot")
-        .and_then(side)
-        .ok_or("no `foot` (left or right)")?;
-    let heading_deg = f.get("heading_deg").and_then(number).unwrap_or(0.0);
-    let index = f.get("index").and_then(uint).unwrap_or(i);
-    let original = f.get("original_index");
-    let inserted = original.is_some_and(Value::is_null);
+    let position = f.position.ok_or("no finite `position` [x, y, z]")?;
+    let foot = f.foot.ok_or("no `foot` (left or right)")?;
+    let index = f.index.unwrap_or(i);
     // The hint of the input footprint when the report names no behaviour.
     let hint = || {
-        let j = original.and_then(uint).unwrap_or(index);
+        let j = f.original_index.flatten().unwrap_or(index);
         file.and_then(|fs| fs.get(j))
             .and_then(|fp| fp.behaviour.clone())
     };
-    let behaviour = f
-        .get("behaviour")
-        .and_then(Value::as_str)
-        .map(str::to_owned)
-        .or_else(hint);
-    let planted_frames = f
-        .get("planted_frames")
-        .and_then(Value::as_array)
-        .and_then(|a| match a.as_slice() {
-            [x, y] => Some([uint(x)?, uint(y)?]),
-            _ => None,
-        });
     Ok(ViewFootprint {
         index,
         foot,
         position,
-        heading_deg,
-        behaviour,
-        corrected_from: f.get("corrected_from").and_then(point),
-        inserted,
-        planted_frames,
+        heading_deg: f.heading_deg.unwrap_or(0.0),
+        behaviour: f.behaviour.clone().or_else(hint),
+        corrected_from: f.corrected_from,
+        inserted: f.original_index == Some(None),
+        planted_frames: f.planted_frames,
         planted_estimated: false,
-        placement_error_m: f.get("placement_error_m").and_then(number),
-        max_placement_error_m: f.get("max_placement_error_m").and_then(number),
+        placement_error_m: f.placement_error_m,
+        max_placement_error_m: f.max_placement_error_m,
     })
 }
 
-fn report_step(s: &Value) -> Option<ViewStep> {
+fn report_step(s: &OverlayStep) -> Option<ViewStep> {
     Some(ViewStep {
-        footprint: s.get("footprint").and_then(uint),
-        behaviour: s.get("behaviour")?.as_str()?.to_owned(),
-        first_frame: s.get("first_frame").and_then(uint)?,
-        frames: s.get("frames").and_then(uint)?,
-        target_speed_m_s: s.get("target_speed_m_s").and_then(number),
+        footprint: s.footprint,
+        behaviour: s.behaviour.clone()?,
+        first_frame: s.first_frame?,
+        frames: s.frames?,
+        target_speed_m_s: s.target_speed_m_s,
     })
 }
 
@@ -435,11 +563,14 @@ fn round(v: f64) -> f64 {
     (v * DECIMALS).round() / DECIMALS
 }
 
-/// The page for `clip` (metres, Y up) with footprints from `report` (a
-/// composer [`Report`](composer::compose::Report) as JSON — `serde_json::to_value`
-/// of one, or the file `stepwise compose --report` writes) or, without one,
-/// from `footprints`.
-pub fn html(clip: &Clip, footprints: Option<&[Footprint]>, report: Option<&Value>) -> String {
+/// The page for `clip` (metres, Y up) with footprints from `report` (of a
+/// composer [`Report`], or the file `stepwise compose --report` writes) or,
+/// without one, from `footprints`.
+pub fn html(
+    clip: &Clip,
+    footprints: Option<&[Footprint]>,
+    report: Option<&OverlayReport>,
+) -> String {
     let positions = ClipPositions::compute(clip);
     let feet = FootJoints::detect(clip.skeleton()).ok();
     let overlay = Overlay::with_positions(clip, &positions, feet, footprints, report);
@@ -632,6 +763,7 @@ mod tests {
             {"index": 2, "foot": "middle", "position": [0.0, 0.0, 1.0]},
         ], "steps": [{"footprint": 1, "behaviour": "run", "first_frame": 0, "frames": 5,
                       "target_speed_m_s": 2.5}, {"behaviour": 3}]});
+        let report: OverlayReport = serde_json::from_value(report).unwrap();
         let o = Overlay::new(&c, None, None, Some(&report));
         assert_eq!(o.source, "report");
         assert_eq!(o.footprints.len(), 2, "{:?}", o.warnings);
@@ -676,6 +808,7 @@ mod tests {
         let mut c = clip();
         let report = serde_json::json!({"footprints": [
             {"foot": "left", "position": [0.1, 0.0, 0.0], "behaviour": "</script><!--x&"}]});
+        let report: OverlayReport = serde_json::from_value(report).unwrap();
         let page = html(&c, None, Some(&report));
         assert_eq!(
             page.matches("</script>").count(),

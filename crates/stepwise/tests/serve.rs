@@ -7,7 +7,7 @@
 
 mod common;
 
-use composer::compose::{ComposeJob, Composer};
+use composer::compose::{ComposeJob, Composer, Report};
 use composer::database::{Database, cached};
 use serde_json::{Value, json};
 use std::io::{Read, Write};
@@ -309,12 +309,14 @@ fn a_footprint_the_foot_cannot_reach_is_a_note_or_a_strict_error() {
     let mut body: Value = serde_json::from_str(common::UNPLACED).unwrap();
     let a = post(addr, "/api/compose", &body);
     assert_eq!(a.status, 200, "{}", common::text(&a.body));
-    let notes = a.json()["report"]["notes"].clone();
+    let report: Report = serde_json::from_value(a.json()["report"].clone()).unwrap();
     assert!(
-        notes.as_array().unwrap().iter().any(|n| n
-            .as_str()
-            .is_some_and(|n| n.starts_with("footprint 0 (left foot) cannot be reached"))),
-        "{notes}"
+        report
+            .notes
+            .iter()
+            .any(|n| n.starts_with("footprint 0 (left foot) cannot be reached")),
+        "{:?}",
+        report.notes
     );
     body["options"] = json!({"strict": true});
     assert_error(
@@ -446,25 +448,23 @@ fn sixteen_concurrent_compositions_are_not_mixed_up() {
             }
             Ok(c) => {
                 assert_eq!(a.status, 200, "{name}: {v}");
-                let r = &v["report"];
-                assert_eq!(r["frames"], c.report.frames, "{name}");
+                // The answer's report is the composer's typed report, read
+                // back without loss.
+                let r: Report = serde_json::from_value(v["report"].clone()).unwrap();
+                assert_eq!(serde_json::to_value(&r).unwrap(), v["report"], "{name}");
+                assert_eq!(r.frames, c.report.frames, "{name}");
                 assert_eq!(v["motion"]["frames"], c.clip.frame_count(), "{name}");
-                let fps = r["footprints"].as_array().unwrap();
-                assert_eq!(fps.len(), c.report.footprints.len(), "{name}");
-                for (got, want) in fps.iter().zip(&c.report.footprints) {
-                    for (g, w) in got["position"]
-                        .as_array()
-                        .unwrap()
-                        .iter()
-                        .zip(want.position)
-                    {
+                assert_eq!(r.footprints.len(), c.report.footprints.len(), "{name}");
+                for (got, want) in r.footprints.iter().zip(&c.report.footprints) {
+                    for (g, w) in got.position.iter().zip(want.position) {
                         assert!(
-                            (g.as_f64().unwrap() - w).abs() < 1e-9,
-                            "{name}: {got} vs {:?}",
+                            (g - w).abs() < 1e-9,
+                            "{name}: {:?} vs {:?}",
+                            got.position,
                             want.position
                         );
                     }
-                    assert_eq!(got["behaviour"], want.behaviour, "{name}");
+                    assert_eq!(got.behaviour, want.behaviour, "{name}");
                 }
                 ids.push(v["id"].as_u64().unwrap());
             }

@@ -22,6 +22,7 @@ use patterns::correct::CorrectionMode;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use step_db::footprint::{Encoding, FootprintFile};
+use stepwise::view::OverlayReport;
 
 const DEFAULT_SET: &str = "cmu-deepmimic";
 /// The bundled demo path (`examples/mixed.json`).
@@ -161,11 +162,10 @@ fn html_of(
     c: &Composition,
     footprints: &[step_db::footprint::Footprint],
 ) -> Result<String, String> {
-    let report = serde_json::to_value(&c.report).map_err(|e| e.to_string())?;
     Ok(stepwise::view::html(
         &c.clip,
         Some(footprints),
-        Some(&report),
+        Some(&OverlayReport::from(&c.report)),
     ))
 }
 
@@ -293,12 +293,11 @@ pub fn demo(args: DemoArgs) -> CliResult {
     let page = html_of(&c, &file.footprints)?;
     write_outputs(&c, &out, Some(&report))?;
     write_text(&html, &page)?;
-    let report_value = serde_json::to_value(&c.report).map_err(|e| e.to_string())?;
     let overlay = stepwise::view::Overlay::new(
         &c.clip,
         Some(composer.database.steps.feet),
         Some(&file.footprints),
-        Some(&report_value),
+        Some(&OverlayReport::from(&c.report)),
     );
     let plots = stepwise::plots::composition::write_all(&args.out_dir, &c.clip, &overlay)
         .map_err(|e| e.to_string())?;

@@ -11,7 +11,7 @@ use mocap_io::FootJoints;
 use mocap_io::summary::summarize;
 use std::path::PathBuf;
 use step_db::footprint::FootprintFile;
-use stepwise::view::{Overlay, ViewOptions};
+use stepwise::view::{Overlay, OverlayReport, ViewOptions};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -69,9 +69,9 @@ pub fn run(args: Args) -> CliResult {
     let report = match &args.report {
         Some(p) => {
             let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
-            let value: serde_json::Value = serde_json::from_str(&text)
+            let report: OverlayReport = serde_json::from_str(&text)
                 .map_err(|e| format!("{}: not JSON: {e}", p.display()))?;
-            Some(value)
+            Some(report)
         }
         None => None,
     };
