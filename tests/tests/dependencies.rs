@@ -44,7 +44,10 @@ const APPLICATION_ONLY: [&str; 6] = ["axum", "tokio", "hyper", "clap", "plotters
 #[test]
 fn the_composer_library_has_no_server_argument_parser_or_plotting() {
     let tree = normal_tree("composer");
-    assert!(tree.contains("composer") && tree.contains("blend"), "{tree:?}");
+    assert!(
+        tree.contains("composer") && tree.contains("blend"),
+        "{tree:?}"
+    );
     let found: Vec<&str> = APPLICATION_ONLY
         .into_iter()
         .filter(|d| tree.contains(*d))
@@ -73,7 +76,14 @@ fn workspace_crates_depend_one_way() {
         ("footskate-ik", &["mocap-io"]),
         (
             "composer",
-            &["mocap-io", "step-db", "patterns", "transitions", "blend", "footskate-ik"],
+            &[
+                "mocap-io",
+                "step-db",
+                "patterns",
+                "transitions",
+                "blend",
+                "footskate-ik",
+            ],
         ),
         (
             "stepwise",
