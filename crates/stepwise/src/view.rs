@@ -50,6 +50,7 @@ use serde::de::DeserializeOwned;
 use serde::{Deserialize, Deserializer, Serialize};
 use serde_json::Value;
 use step_db::footprint::Footprint;
+use step_db::steps::{Family, StepLabel};
 
 /// The page template (`{{TITLE}}` and `{{DATA}}` are filled in).
 const TEMPLATE: &str = include_str!("view.html");
@@ -71,26 +72,40 @@ const DECIMALS: f64 = 1e4;
 pub const NO_BEHAVIOUR: [u8; 3] = [150, 150, 150];
 
 /// The display colour of a behaviour: a step label (`walk`, `walk-turn`,
-/// `run`, `jump-one-foot`, …) or a coarse behaviour (`jump`, `stairs`).
-/// Families share a hue (walks blue, runs orange, jumps red to magenta,
-/// leap purple, stairs green, stand brown); `None` and unknown names grey.
+/// `run`, `jump-one-foot`, …) or a coarse behaviour (`jump` colours as
+/// `jump-two-feet`, `stairs` as `stair-up`); `None` and unknown names grey
+/// ([`NO_BEHAVIOUR`]).
 pub fn behaviour_colour(name: Option<&str>) -> [u8; 3] {
-    match name.map(str::trim) {
-        Some("walk") => [33, 113, 181],
-        Some("walk-turn") => [74, 160, 220],
-        Some("walk-back") => [8, 48, 120],
-        Some("side-step") => [120, 190, 230],
-        Some("run") => [235, 120, 20],
-        Some("run-turn") => [250, 180, 90],
-        Some("jump") | Some("jump-two-feet") => [205, 30, 40],
-        Some("jump-one-foot") => [231, 41, 138],
-        Some("jump-land-one-foot") => [150, 10, 30],
-        Some("hop") => [250, 90, 70],
-        Some("leap") => [125, 65, 180],
-        Some("stairs") | Some("stair-up") => [30, 160, 80],
-        Some("stair-down") => [120, 200, 110],
-        Some("stand") => [150, 110, 70],
-        _ => NO_BEHAVIOUR,
+    let label = match name.map(str::trim) {
+        Some("jump") => Some(StepLabel::JumpTwoFeet),
+        Some("stairs") => Some(StepLabel::StairUp),
+        Some(n) => StepLabel::ALL.into_iter().find(|l| l.name() == n),
+        None => None,
+    };
+    label.map_or(NO_BEHAVIOUR, label_colour)
+}
+
+/// The display colour of a step label: the labels of one family
+/// ([`step_db::steps::Family`]) share a hue (walking blue, running orange,
+/// jumping red to magenta with the leap purple, stairs green, standing
+/// brown), one shade per label.
+pub fn label_colour(label: StepLabel) -> [u8; 3] {
+    use StepLabel::*;
+    match (label.family(), label) {
+        (Family::Walking, Walk) => [33, 113, 181],
+        (Family::Walking, WalkTurn) => [74, 160, 220],
+        (Family::Walking, WalkBack) => [8, 48, 120],
+        (Family::Walking, _) => [120, 190, 230],
+        (Family::Running, Run) => [235, 120, 20],
+        (Family::Running, _) => [250, 180, 90],
+        (Family::Jumping, JumpTwoFeet) => [205, 30, 40],
+        (Family::Jumping, JumpOneFoot) => [231, 41, 138],
+        (Family::Jumping, JumpLandOneFoot) => [150, 10, 30],
+        (Family::Jumping, Hop) => [250, 90, 70],
+        (Family::Jumping, _) => [125, 65, 180],
+        (Family::Stairs, StairUp) => [30, 160, 80],
+        (Family::Stairs, _) => [120, 200, 110],
+        (Family::Standing, _) => [150, 110, 70],
     }
 }
 
@@ -697,6 +712,38 @@ mod tests {
     #![allow(clippy::unwrap_used, clippy::expect_used)]
     use super::*;
     use glam::{DQuat, DVec3};
+
+    #[test]
+    fn every_behaviour_name_has_its_colour() {
+        let table: [(&str, [u8; 3]); 16] = [
+            ("walk", [33, 113, 181]),
+            ("walk-turn", [74, 160, 220]),
+            ("walk-back", [8, 48, 120]),
+            ("side-step", [120, 190, 230]),
+            ("run", [235, 120, 20]),
+            ("run-turn", [250, 180, 90]),
+            ("jump", [205, 30, 40]),
+            ("jump-two-feet", [205, 30, 40]),
+            ("jump-one-foot", [231, 41, 138]),
+            ("jump-land-one-foot", [150, 10, 30]),
+            ("hop", [250, 90, 70]),
+            ("leap", [125, 65, 180]),
+            ("stairs", [30, 160, 80]),
+            ("stair-up", [30, 160, 80]),
+            ("stair-down", [120, 200, 110]),
+            ("stand", [150, 110, 70]),
+        ];
+        for (name, colour) in table {
+            assert_eq!(behaviour_colour(Some(name)), colour, "{name}");
+            assert_eq!(
+                behaviour_colour(Some(&format!(" {name} "))),
+                colour,
+                "{name}"
+            );
+        }
+        assert_eq!(behaviour_colour(None), NO_BEHAVIOUR);
+        assert_eq!(behaviour_colour(Some("crawl")), NO_BEHAVIOUR);
+    }
     use mocap_io::{Channel, EndSite, Joint, Skeleton};
 
     /// A hip with two legs, still for frames 0–4, then gliding along +Z at

@@ -142,9 +142,9 @@ impl<'a> StepBlender<'a> {
         let (label, adapted) = self.adapt(s.label, rise);
         let target = TargetStep {
             action: s.action,
-            support: to_blend(support),
-            start: to_blend(&f[s.start]),
-            end: to_blend(&f[s.end]),
+            support: support.into(),
+            start: (&f[s.start]).into(),
+            end: (&f[s.end]).into(),
             behaviour: label,
         };
         let (label, mut result) = self.choose(s, &target, just_landed)?;
@@ -423,10 +423,6 @@ impl<'a> StepBlender<'a> {
             flights: b.flights.clone(),
         }
     }
-}
-
-fn to_blend(f: &Footprint) -> blend::Footprint {
-    blend::Footprint::new(f.position(), f.heading_deg)
 }
 
 /// The report's list of what a blend used, heaviest first: the database's
