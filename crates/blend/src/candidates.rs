@@ -34,6 +34,7 @@ use step_db::steps::{StepLabel, StepMotion, StepRecord};
 pub struct Rig {
     /// The skeleton, metres.
     pub skeleton: Skeleton,
+    /// The ankle and toe of each foot in `skeleton`.
     pub feet: FootJoints,
     /// Joints besides the root whose translation is animated (as in
     /// [`StepDatabase::translated_joints`]).
@@ -99,7 +100,7 @@ impl Rig {
 
     /// The local pose of frame `f` of a step motion (root in the support
     /// frame) into `t` and `r` (one entry per joint).
-    pub fn step_pose(&self, m: &StepMotion, f: usize, t: &mut [DVec3], r: &mut [DQuat]) {
+    pub(crate) fn step_pose(&self, m: &StepMotion, f: usize, t: &mut [DVec3], r: &mut [DQuat]) {
         let n = self.skeleton.joint_count();
         for (j, joint) in self.skeleton.joints().iter().enumerate() {
             t[j] = joint.offset;
@@ -234,8 +235,11 @@ impl Rig {
 /// the heading of ankle → toe (degrees, relative to the support heading).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Landing {
+    /// Mean ankle position (support frame, metres).
     pub ankle: DVec3,
+    /// Mean toe position (support frame, metres).
     pub toe: DVec3,
+    /// Yaw of ankle → toe, degrees, relative to the support heading.
     pub heading_deg: f64,
 }
 
@@ -269,7 +273,9 @@ impl Landing {
 /// keys of time normalisation.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Keys {
+    /// Frames of the step.
     pub frames: usize,
+    /// Seconds per frame.
     pub frame_time: f64,
     /// First frame with the action foot in the air.
     pub liftoff: usize,
@@ -290,8 +296,11 @@ pub struct Keys {
 /// joint's local translation and rotation per frame (frame-major).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct CanonicalMotion {
+    /// Joints per frame.
     pub joints: usize,
+    /// Local translations, `joints` per frame.
     pub translations: Vec<DVec3>,
+    /// Local rotations, `joints` per frame.
     pub rotations: Vec<DQuat>,
     /// Per frame, the height of the action foot's lowest point (ankle or
     /// toe, support frame): what the blended step's swing clearance is
@@ -316,6 +325,7 @@ impl CanonicalMotion {
 /// One candidate step with its precomputed blend features.
 #[derive(Debug, Clone)]
 pub struct Candidate {
+    /// The database step.
     pub step: Arc<StepRecord>,
     /// The motion in canonical form, as blended: computed on the first
     /// blend that uses the candidate ([`CandidateSet::canonical`]).
@@ -331,7 +341,9 @@ pub struct Candidate {
     pub ground: f64,
     /// Action foot's start (`p_start`, support frame) and heading.
     pub start: DVec3,
+    /// Heading of the action foot's start, degrees, relative to the support heading.
     pub start_heading_deg: f64,
+    /// The step's contact-event frames (time-warp keys).
     pub keys: Keys,
 }
 
@@ -370,6 +382,7 @@ pub enum IndexKind {
 /// Settings of a candidate set.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub struct CandidateOptions {
+    /// How nearest-neighbour queries are answered.
     pub index: IndexKind,
 }
 
@@ -505,7 +518,7 @@ impl CandidateSet {
     }
 
     /// Every complete step of a database.
-    pub fn with_options(
+    pub(crate) fn with_options(
         db: &StepDatabase,
         options: CandidateOptions,
     ) -> Result<CandidateSet, BlendError> {
@@ -606,10 +619,12 @@ impl CandidateSet {
         CandidateSet::assemble(&self.rig, options, self.candidates.clone(), self.open_steps)
     }
 
+    /// The skeleton, feet and motion carrier every candidate is blended on.
     pub fn rig(&self) -> &Rig {
         &self.rig
     }
 
+    /// The settings the set was built with.
     pub fn options(&self) -> CandidateOptions {
         self.options
     }
@@ -710,6 +725,7 @@ pub struct Pool<'a> {
     set: &'a CandidateSet,
     /// The behaviours included.
     pub labels: Vec<StepLabel>,
+    /// The action foot of every candidate in the pool.
     pub action: Side,
     groups: Vec<&'a Group>,
 }

@@ -34,6 +34,7 @@ pub struct MirrorConvention {
     /// Mean angle between twins' and similar originals' local rotations,
     /// over joints and samples, before and after the conversion (degrees).
     pub mean_angle_before_deg: f64,
+    /// The same after the conversion (degrees).
     pub mean_angle_after_deg: f64,
 }
 

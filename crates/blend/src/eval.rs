@@ -18,13 +18,17 @@ use step_db::steps::{StepLabel, StepRecord};
 /// The outcome of one held-out target.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Case {
+    /// The held-out clip the step comes from.
     pub clip: String,
     /// Step id in the database.
     pub step: usize,
+    /// The step's behaviour (the target's).
     pub label: StepLabel,
+    /// The step is a mirrored twin.
     pub mirrored: bool,
     /// Steps (motions, twins included) in the database the step was blended from.
     pub motions: usize,
+    /// What was measured, or why the job failed.
     pub outcome: Result<Measured, String>,
 }
 
@@ -35,6 +39,7 @@ pub struct Measured {
     pub ankle_m: f64,
     /// |heading error|, degrees.
     pub heading_deg: f64,
+    /// The solver reports the target reproduced by interpolation ([`crate::Selection::enclosed`]).
     pub enclosed: bool,
     /// Solver-independent: the target ankle is inside the convex hull of
     /// the pool's landing ankles and the target toe point inside the hull
@@ -43,6 +48,7 @@ pub struct Measured {
     /// The held-out step's own motion: its touch-down ankle against its
     /// `p_end` (the data's own offset between landing and plant).
     pub data_ankle_m: f64,
+    /// The same for the heading: its touch-down heading against `p_end`'s, |degrees|.
     pub data_heading_deg: f64,
     /// Examples with non-zero weight.
     pub examples: usize,
@@ -51,9 +57,13 @@ pub struct Measured {
 /// Mean, median and maximum of some values.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Stats {
+    /// Number of values.
     pub n: usize,
+    /// Their mean.
     pub mean: f64,
+    /// Their median.
     pub median: f64,
+    /// Their maximum.
     pub max: f64,
 }
 
@@ -83,8 +93,11 @@ impl Stats {
 /// All cases of one evaluation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Report {
+    /// The solver's [`crate::BlendSolver::name`].
     pub solver: String,
+    /// The database's skeleton set.
     pub set: String,
+    /// One case per held-out target.
     pub cases: Vec<Case>,
 }
 
@@ -143,6 +156,7 @@ impl Report {
 /// Settings of an evaluation.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct EvalOptions {
+    /// Settings of every blend job.
     pub blend: BlendOptions,
     /// Cap on the database per held-out round: this many steps (twins
     /// included) taken evenly from the other clips' original steps, each
@@ -153,7 +167,7 @@ pub struct EvalOptions {
 /// The steps (ids) of a database kept when at most `cap` motions may be
 /// used from those passing `allowed`: evenly spaced originals (by id),
 /// each with its mirrored twin.
-pub fn even_subset(
+pub(crate) fn even_subset(
     db: &StepDatabase,
     allowed: impl Fn(&step_db::steps::StepRecord) -> bool,
     cap: Option<usize>,
@@ -250,7 +264,7 @@ pub fn padded_steps(db: &StepDatabase, n: usize) -> Vec<StepRecord> {
 /// landing ankles of the candidates it may blend, and its toe point (the
 /// footprint plus the pool's mean foot length along its heading) inside the
 /// hull of their toes: the targets an interpolating solver can reach.
-pub fn covered(target: &TargetStep, set: &CandidateSet, labels: crate::LabelMatch) -> bool {
+pub(crate) fn covered(target: &TargetStep, set: &CandidateSet, labels: crate::LabelMatch) -> bool {
     let local = target.local();
     let Ok(pool) = set.pool(local.behaviour, local.action, labels) else {
         return false;

@@ -196,7 +196,7 @@ impl BlendSolver for StepSpaceIdw {
 }
 
 /// Residual of weights: |Σ w (ankle, toe) − (a, t)| and |Σ w − 1|.
-pub fn residual(w: &[f64], points: &[(DVec2, DVec2)], a: DVec2, t: DVec2) -> f64 {
+pub(crate) fn residual(w: &[f64], points: &[(DVec2, DVec2)], a: DVec2, t: DVec2) -> f64 {
     let (mut pa, mut pt, mut s) = (DVec2::ZERO, DVec2::ZERO, 0.0);
     for (wi, (ai, ti)) in w.iter().zip(points) {
         pa += *ai * *wi;
@@ -232,7 +232,7 @@ const MU: f64 = 1e-10;
 /// the targets within 0.1 mm with no negative weight.
 ///
 /// Why: `docs/decisions/blend-weight-projection.md`.
-pub fn project(
+pub(crate) fn project(
     hat: &[f64],
     points: &[(DVec2, DVec2)],
     a: DVec2,

@@ -47,13 +47,9 @@ impl<const D: usize> KdTree<D> {
     }
 
     /// Number of points.
+    #[cfg(test)]
     pub fn len(&self) -> usize {
         self.points.len()
-    }
-
-    /// True when the tree holds no point.
-    pub fn is_empty(&self) -> bool {
-        self.points.is_empty()
     }
 
     /// The `k` nearest points to `q` as `(payload, squared distance)`,

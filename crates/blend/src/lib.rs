@@ -28,7 +28,7 @@
 //! - [`candidates`]: [`CandidateSet`] (the database's complete steps with
 //!   landing features and time-warp keys, grouped by behaviour and action
 //!   foot), [`Pool`] (what one target may use), [`Rig`] (canonical poses).
-//! - [`kdtree`]: the static k-d tree the candidate groups are indexed by.
+//! - `kdtree`: the static k-d tree the candidate groups are indexed by.
 //! - [`convention`]: mirrored twins in the originals' local-rotation
 //!   convention.
 //! - [`solver`]: the [`BlendSolver`] trait, [`BlendJob`] (fill,
@@ -39,7 +39,7 @@
 //!   corrected inverse-distance weights.
 //! - [`synth`]: [`BlendedStep`], the blended clip and contacts;
 //!   [`measure_landing`].
-//! - [`geometry`]: enclosure tests, mean value coordinates, closest points
+//! - `geometry`: enclosure tests, mean value coordinates, closest points
 //!   on hulls.
 //! - [`conformance`]: the properties every solver must have, as functions
 //!   (`tests/solver_properties.rs` runs them).
@@ -56,14 +56,16 @@
 //! module that implements a step states the reading taken; the reasons
 //! are in `docs/decisions/blend-*.md`.
 
+#![warn(missing_docs)]
+
 pub mod candidates;
 pub mod conformance;
 pub mod convention;
 pub mod error;
 pub mod eval;
-pub mod geometry;
+mod geometry;
 pub mod idw;
-pub mod kdtree;
+mod kdtree;
 pub mod paper;
 pub mod solver;
 pub mod synth;

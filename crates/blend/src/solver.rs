@@ -26,19 +26,23 @@ pub struct ExampleWeight {
     pub candidate: usize,
     /// The step's id in its database.
     pub step: usize,
+    /// Its blend weight (the weights of a selection sum to 1).
     pub weight: f64,
 }
 
 /// Which joint a blend polygon encloses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum PolygonJoint {
+    /// The action foot's ankle.
     Ankle,
+    /// The action foot's toe.
     Toe,
 }
 
 /// A blend polygon of the paper's extraction (Figure 2).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Polygon {
+    /// The joint whose landing positions are its vertices.
     pub joint: PolygonJoint,
     /// Candidate indices of its vertices.
     pub examples: Vec<usize>,
@@ -105,6 +109,7 @@ impl Residual {
 /// Settings of a job that are not the solver's.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct BlendOptions {
+    /// Which behaviours' candidates the target may use.
     pub labels: LabelMatch,
     /// Rounds of residual feedback: the solver is run again with the target
     /// moved by the difference between the synthesised landing (forward
@@ -128,14 +133,18 @@ impl Default for BlendOptions {
 /// [`BlendJob::validate`], then [`BlendJob::run`]).
 #[derive(Debug, Clone, Copy)]
 pub struct BlendJob<'a> {
+    /// The step to synthesise (world).
     pub target: TargetStep,
+    /// The examples it may blend.
     pub candidates: &'a CandidateSet,
+    /// Settings that are not the solver's.
     pub options: BlendOptions,
 }
 
 /// The result of a job.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BlendResult {
+    /// The solver's [`BlendSolver::name`].
     pub solver: String,
     /// The target in the support frame.
     pub target: LocalTarget,
@@ -145,6 +154,7 @@ pub struct BlendResult {
     /// The target the kept round asked the solver for (the target moved by
     /// the feedback; equal to `target` in round 0).
     pub aim: LocalTarget,
+    /// The kept round's examples and weights.
     pub selection: Selection,
     /// The weighted examples' landing parameters: what the weights promise.
     pub predicted: Landing,
@@ -157,6 +167,7 @@ pub struct BlendResult {
     pub residual: Residual,
     /// Feedback rounds run (see [`BlendOptions::refine_iterations`]).
     pub refinements: usize,
+    /// The blended clip and its contacts (support frame).
     pub step: BlendedStep,
 }
 
@@ -267,7 +278,7 @@ pub fn solver_by_name(name: &str) -> Result<Box<dyn BlendSolver + Send + Sync>, 
 }
 
 /// Checks a selection: finite weights summing to 1, distinct members of the pool.
-pub fn check_selection(sel: &Selection, pool: &Pool<'_>) -> Result<(), BlendError> {
+pub(crate) fn check_selection(sel: &Selection, pool: &Pool<'_>) -> Result<(), BlendError> {
     if sel.examples.is_empty() {
         return Err(BlendError::BadSelection("no example".into()));
     }
@@ -306,7 +317,7 @@ pub fn check_selection(sel: &Selection, pool: &Pool<'_>) -> Result<(), BlendErro
 }
 
 /// The weighted examples' landing parameters and ground height.
-pub fn predict(sel: &Selection, pool: &Pool<'_>) -> (Landing, f64) {
+pub(crate) fn predict(sel: &Selection, pool: &Pool<'_>) -> (Landing, f64) {
     let (mut ankle, mut toe, mut ground) = (DVec3::ZERO, DVec3::ZERO, 0.0);
     for e in &sel.examples {
         let c = pool.candidate(e.candidate);
@@ -337,7 +348,7 @@ struct Round {
 
 /// The shared pipeline behind [`BlendSolver::run`]: select, synthesise,
 /// feed the landing residual back, keep the best round.
-pub fn run_selection(
+pub(crate) fn run_selection(
     job: &BlendJob<'_>,
     name: &str,
     select: &SelectFn<'_>,

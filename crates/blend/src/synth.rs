@@ -50,7 +50,9 @@ pub struct BlendedStep {
     /// for one whose root is a static reference joint (Bandai Namco), the
     /// root stays at rest at the origin and the pelvis carries it.
     pub clip: Clip,
+    /// The foot that moves.
     pub action: Side,
+    /// The foot it stands on (the action foot for a hop).
     pub support: Side,
     /// Contact intervals of both feet, in the clip's frames.
     pub contacts: FootContacts,

@@ -11,11 +11,14 @@ use step_db::steps::{Family, StepLabel, StepRecord, SupportFrame};
 /// yaw of the foot (ankle → toe), degrees, forward = `(sin h, 0, cos h)`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Footprint {
+    /// The ground point under the ankle (metres, Y up).
     pub position: DVec3,
+    /// Yaw of the foot (ankle → toe), degrees.
     pub heading_deg: f64,
 }
 
 impl Footprint {
+    /// A footprint at `position` (metres) with heading `heading_deg` (degrees).
     pub fn new(position: DVec3, heading_deg: f64) -> Footprint {
         Footprint {
             position,
@@ -53,9 +56,13 @@ impl From<&step_db::footprint::Footprint> for Footprint {
 pub struct TargetStep {
     /// The foot that moves.
     pub action: Side,
+    /// The support foot's footprint: the frame of the step.
     pub support: Footprint,
+    /// Where the action foot starts.
     pub start: Footprint,
+    /// Where the action foot must land.
     pub end: Footprint,
+    /// The behaviour ξ the examples are drawn from.
     pub behaviour: StepLabel,
 }
 
@@ -63,7 +70,9 @@ pub struct TargetStep {
 /// footprint, +Z along its heading): what solvers see.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct LocalTarget {
+    /// The foot that moves.
     pub action: Side,
+    /// The behaviour ξ the examples are drawn from.
     pub behaviour: StepLabel,
     /// Ground point under the ankle where the action foot must land.
     pub end: DVec3,
@@ -71,6 +80,7 @@ pub struct LocalTarget {
     pub end_heading_deg: f64,
     /// Where the action foot starts.
     pub start: DVec3,
+    /// Heading of the action foot's start relative to the support heading, degrees.
     pub start_heading_deg: f64,
 }
 

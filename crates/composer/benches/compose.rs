@@ -77,7 +77,7 @@ fn bench(c: &mut Criterion) {
     group(c, &format!("compose/{set}"), &composer, &lists);
     if let Some(padded) = &padded {
         // Walking paths only: mixed.json's behaviours are covered above.
-        let n = padded.database.steps.steps.len();
+        let n = padded.database().steps.steps.len();
         group(c, &format!("compose/{set}-padded-{n}"), padded, &lists[..3]);
     }
 }

@@ -163,7 +163,7 @@ fn main() {
     let Some(composer) = support::prepare(db) else {
         return;
     };
-    let n = composer.database.steps.steps.len();
+    let n = composer.database().steps.steps.len();
     if n == real {
         println!("using {set}: {n} motions (the real set)");
     } else if n < real {
@@ -268,7 +268,7 @@ fn main() {
     let options = ComposeOptions::default();
     let solver = solver_by_name(&options.blending.solver).expect("the default solver");
     let run = |t: &TargetStep| {
-        let mut job = BlendJob::new(*t, &composer.candidates);
+        let mut job = BlendJob::new(*t, composer.candidates());
         job.options = options.blending.blend;
         black_box(job.run(solver.as_ref()).expect("a step of the path blends"))
     };
@@ -292,7 +292,7 @@ fn main() {
     println!(
         "baseline: one BlendJob (extraction + blending, {} solver, {} candidates) {:.3} ms per step (median over the {} steps of the {}-footprint path)",
         options.blending.solver,
-        composer.database.steps.steps.len(),
+        composer.database().steps.steps.len(),
         blend_step,
         targets.len(),
         c.report.footprints.len()

@@ -13,28 +13,39 @@ use step_db::footprint::Footprint;
 /// One footprint of the corrected sequence.
 #[derive(Debug, Clone, Serialize)]
 pub struct Row {
+    /// Index in the corrected sequence.
     pub index: usize,
+    /// Its foot.
     pub foot: Side,
+    /// The recognised behaviour's name.
     pub behaviour: &'static str,
+    /// The classifier's confidence.
     pub confidence: f64,
+    /// Why the classifier chose it.
     pub reason: String,
     /// The input position of a footprint the correction moved.
     pub corrected_from: Option<[f64; 3]>,
+    /// Its position (metres).
     pub position: [f64; 3],
 }
 
 /// A footprint the correction inserted.
 #[derive(Debug, Clone, Serialize)]
 pub struct Inserted {
+    /// Index in the corrected sequence.
     pub index: usize,
+    /// Its foot.
     pub foot: Side,
+    /// Its position (metres).
     pub position: [f64; 3],
 }
 
 /// Rows of the corrected sequence and the inserted footprints.
 #[derive(Debug, Clone, Serialize)]
 pub struct Report {
+    /// One row per footprint of the corrected sequence, in order.
     pub footprints: Vec<Row>,
+    /// The footprints the correction inserted, in order.
     pub inserted: Vec<Inserted>,
 }
 
@@ -42,8 +53,10 @@ pub struct Report {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum Error {
     #[error(transparent)]
+    /// Correction failed (or, strict, found an unreachable footprint).
     Correction(#[from] CorrectionError),
     #[error(transparent)]
+    /// Classification failed (e.g. an unknown behaviour hint).
     Classify(#[from] ClassifyError),
 }
 
@@ -70,8 +83,11 @@ impl Error {
 /// A corrected, classified sequence.
 #[derive(Debug, Clone)]
 pub struct Classified {
+    /// The corrected sequence and where each footprint came from.
     pub corrected: Corrected,
+    /// One classification per corrected footprint.
     pub labels: Vec<Classification>,
+    /// The same as rows.
     pub report: Report,
 }
 
@@ -79,7 +95,9 @@ pub struct Classified {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{error}")]
 pub struct Failure {
+    /// The error.
     pub error: Error,
+    /// The input footprint it is about ([`Error::footprint`]), when there is one.
     pub footprint: Option<usize>,
 }
 
@@ -109,7 +127,11 @@ pub fn classify(
 }
 
 /// The rows of a corrected, classified sequence.
-pub fn report(input: &[Footprint], corrected: &Corrected, labels: &[Classification]) -> Report {
+pub(crate) fn report(
+    input: &[Footprint],
+    corrected: &Corrected,
+    labels: &[Classification],
+) -> Report {
     let mut footprints = Vec::with_capacity(labels.len());
     let mut inserted = Vec::new();
     for (index, (fp, c)) in corrected.footprints.iter().zip(labels).enumerate() {

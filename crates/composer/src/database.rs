@@ -34,9 +34,13 @@ const KIND: &str = "stepwise database";
 pub struct Database {
     /// Always `"stepwise database"` (tells a bundle from a bare step database).
     pub kind: String,
+    /// The bundle format it was written in ([`FORMAT_VERSION`] for a loaded one).
     pub format_version: u32,
+    /// The step database.
     pub steps: StepDatabase,
+    /// Footprint patterns learned from `steps`.
     pub patterns: Patterns,
+    /// Transition graphs learned from `steps`.
     pub transitions: TransitionGraphs,
     /// True when the models were learned while loading a bare step database.
     #[serde(skip)]
@@ -186,7 +190,7 @@ fn is_ron(path: &Path) -> bool {
 /// step-database format versions, this program's version, the data
 /// manifest, and every BVH file of the set (relative path, size,
 /// modification time). A cached database is reused only while it matches.
-pub fn fingerprint(mocap_dir: &Path, set: &str) -> Result<String, String> {
+pub(crate) fn fingerprint(mocap_dir: &Path, set: &str) -> Result<String, String> {
     use std::fmt::Write as _;
     let dir = mocap_dir.join(set);
     let files = mocap_io::data::bvh_files(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;

@@ -37,7 +37,7 @@ use step_db::footprint::Footprint;
 use step_db::steps::{ClipKinematics, Plant, clip_plants};
 
 /// The database without the steps of `clip` (ids and twin links renumbered).
-pub fn without_clip(db: &StepDatabase, clip: &str) -> StepDatabase {
+pub(crate) fn without_clip(db: &StepDatabase, clip: &str) -> StepDatabase {
     let mut new_id = vec![usize::MAX; db.steps.len()];
     let mut steps = Vec::with_capacity(db.steps.len());
     for s in db.steps.iter().filter(|s| s.clip != clip) {
@@ -217,7 +217,7 @@ pub fn swing_penetration(soles: &SoleTracks, plants: &[PlantSpan]) -> f64 {
 
 /// Per-frame joint accelerations `|p(f+1) − 2p(f) + p(f−1)|` of every
 /// joint (m per frame²), frame-major from frame 1.
-pub fn accelerations(p: &ClipPositions, joints: usize) -> Vec<f64> {
+pub(crate) fn accelerations(p: &ClipPositions, joints: usize) -> Vec<f64> {
     let frames = p.frames();
     let mut out = Vec::with_capacity(frames.saturating_sub(2) * joints);
     for f in 1..frames.saturating_sub(1) {
@@ -247,7 +247,9 @@ pub fn largest_acceleration_near(p: &ClipPositions, centre: usize) -> (f64, usiz
 pub struct JoinAcceleration {
     /// m per frame².
     pub accel: f64,
+    /// The output frame it is at.
     pub frame: usize,
+    /// The joint.
     pub joint: usize,
     /// The join: the first output frame of the step into it.
     pub join: usize,
@@ -296,6 +298,7 @@ pub struct SkatingPlaces {
 }
 
 impl SkatingPlaces {
+    /// All skating foot-frame pairs: the sum of the four places.
     pub fn total(&self) -> usize {
         self.landing + self.liftoff + self.planted + self.swing
     }
@@ -343,22 +346,34 @@ pub fn skating_places(
 
 /// Seconds before a plant (after one) in which a skating foot counts as
 /// landing (lifting off) in [`SkatingPlaces`].
-pub const SKATING_PLACE_WINDOW_S: f64 = 0.2;
+pub(crate) const SKATING_PLACE_WINDOW_S: f64 = 0.2;
 
 /// The outcome of one held-out clip.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct HeldOut {
+    /// The held-out clip (relative path, as step records name clips).
     pub clip: String,
+    /// Footprints of the composed path (the report's).
     pub footprints: usize,
+    /// Steps composed (the report's).
     pub steps: usize,
+    /// The steps' behaviours, repeats merged, joined by ` → `.
     pub behaviours: String,
+    /// Mean of the footprints' `placement_error_m` over the footprints with planted frames (m).
     pub mean_error_m: f64,
+    /// Largest `max_placement_error_m` over the footprints with planted frames (m).
     pub max_error_m: f64,
+    /// Mean `heading_error_deg` over the footprints with planted frames (degrees).
     pub mean_heading_deg: f64,
+    /// Largest `heading_error_deg` over the footprints with planted frames (degrees).
     pub max_heading_deg: f64,
+    /// Mean of the footprints' mean `drift_mm_per_frame` over the footprints with planted frames (mm per frame).
     pub mean_drift_mm: f64,
+    /// Largest mean `drift_mm_per_frame` over the footprints with planted frames (mm per frame).
     pub max_drift_mm: f64,
+    /// Skating ratio of the output (`footskate_ik::metrics`, default settings).
     pub skating: f64,
+    /// The same for the whole real clip.
     pub skating_real: f64,
     /// The real clip's skating over the frames of the motion the output
     /// shows: when it begins (ends) in motion, from the first (to the last)
@@ -386,10 +401,14 @@ pub struct HeldOut {
     /// How deep a swinging foot goes below the ground (m,
     /// [`swing_penetration`]), ours and the real clip's.
     pub swing_below_m: f64,
+    /// The real clip's (m).
     pub swing_below_real_m: f64,
+    /// Footprints with no planted frame, besides a first one a path in motion may leave at once.
     pub unplanted: usize,
+    /// The composition's report.
     pub report: Report,
     #[serde(skip)]
+    /// The composed clip (not serialised).
     pub composed: Clip,
 }
 

@@ -20,11 +20,11 @@ pub const ROUGH_JOIN_RATIO: f64 = 1.2;
 /// A behaviour keeps its rough-join steps for an action foot when fewer
 /// than this many of its candidates for that foot would be left (a blend
 /// needs a polygon of up to four examples).
-pub const MIN_SMOOTH_STEPS: usize = 4;
+pub(crate) const MIN_SMOOTH_STEPS: usize = 4;
 
 /// True when `step` is rough at its joins: its `join_accel` is above
 /// `ratio` × `db`'s `frame_accel_p99` (never when the database has no p99).
-pub fn rough_at_joins(
+pub(crate) fn rough_at_joins(
     step: &step_db::steps::StepRecord,
     db: &step_db::db::StepDatabase,
     ratio: f64,

@@ -20,6 +20,8 @@
 //! program, its web editor, the viewer and the plots are the `stepwise`
 //! crate (`crates/stepwise`).
 
+#![warn(missing_docs)]
+
 pub mod classify;
 pub mod compose;
 pub mod database;

@@ -69,7 +69,7 @@ fn clip_is_finite(clip: &Clip) -> bool {
 }
 
 fn ankle(clip_positions: &ClipPositions, composer: &Composer, frame: usize, side: Side) -> DVec3 {
-    clip_positions.joint(frame, composer.database.steps.feet.side(side).ankle)
+    clip_positions.joint(frame, composer.database().steps.feet.side(side).ankle)
 }
 
 fn horizontal(v: DVec3) -> f64 {
@@ -266,8 +266,8 @@ fn without_cleanup_the_feet_miss_their_footprints() {
 
 /// Mean ankle height of each foot over the standing pose (ground y = 0).
 fn standing_ankle_height(composer: &Composer) -> [f64; 2] {
-    let rig = composer.candidates.rig();
-    let clip = composer.standing.placed(rig, DVec3::ZERO, 0.0).unwrap();
+    let rig = composer.candidates().rig();
+    let clip = composer.standing().placed(rig, DVec3::ZERO, 0.0).unwrap();
     let p = ClipPositions::compute(&clip);
     [Side::Left, Side::Right].map(|side| {
         (0..clip.frame_count())
@@ -290,7 +290,7 @@ fn stairs_are_adapted_and_the_character_stands_on_the_upper_level() {
     let r = &c.report;
     let f = &r.footprints;
     assert!(r.corrections.is_empty(), "{:?}", r.corrections);
-    let threshold = s.composer.database.patterns.height.stair_threshold;
+    let threshold = s.composer.database().patterns.height.stair_threshold;
     let mut rises = 0;
     for st in &r.steps {
         let rise = f[st.footprint].position[1] - f[st.support].position[1];
@@ -321,7 +321,7 @@ fn stairs_are_adapted_and_the_character_stands_on_the_upper_level() {
     let p = ClipPositions::compute(&c.clip);
     let soles = step_db::contact::SoleTracks::from_positions(
         &c.clip,
-        &s.composer.candidates.rig().feet,
+        &s.composer.candidates().rig().feet,
         &p,
     );
     let mut worst = 0.0_f64;
@@ -589,11 +589,11 @@ fn stages_swapped_in_run_in_place_of_the_composers_own() {
     let (classified, planned, blended, cleaned) = Default::default();
     let classifier = CountingClassifier(
         PaperClassifier {
-            lookahead: c.lookahead,
+            lookahead: c.lookahead(),
         },
         &classified,
     );
-    let model = CountingModel(&c.database.transitions, &planned);
+    let model = CountingModel(&c.database().transitions, &planned);
     let solver = CountingSolver(MousasSolver::default(), &blended);
     let cleaner = CountingCleaner(
         KovarCleaner::new(ComposeOptions::default().cleanup.footskate),
@@ -798,7 +798,7 @@ fn a_swapped_in_stage_that_breaks_its_contract_is_named() {
     let file = example("straight-walk.json");
     let f = &file.footprints;
     let short = ShortClassifier(PaperClassifier {
-        lookahead: c.lookahead,
+        lookahead: c.lookahead(),
     });
     let dropped = EditingCleaner(|clip| {
         *clip = reclocked(clip, clip.frame_time(), clip.frame_count() - 1);
@@ -1133,7 +1133,7 @@ fn blended(
         end: bf(&f[k]),
         behaviour,
     };
-    let job = blend::BlendJob::new(target, &composer.candidates);
+    let job = blend::BlendJob::new(target, composer.candidates());
     job.run(&blend::MousasSolver::default()).unwrap().step
 }
 
@@ -1175,7 +1175,7 @@ fn lowest_sole(p: &ClipPositions, foot: mocap_io::Foot, fr: usize) -> f64 {
 fn swing_clearance_raises_low_swings_to_the_examples_clearance() {
     let Some(s) = shared() else { return };
     let composer = &s.composer;
-    let rig = composer.candidates.rig();
+    let rig = composer.candidates().rig();
     let (mut largest, mut checked): (f64, usize) = (0.0, 0);
     for name in ["straight-walk.json", "curved-walk.json"] {
         let f = example(name).footprints;
@@ -1244,7 +1244,7 @@ fn swing_clearance_raises_low_swings_to_the_examples_clearance() {
 fn swing_clearance_raises_a_running_steps_support_foot_before_it_lands() {
     let Some(s) = shared() else { return };
     let composer = &s.composer;
-    let rig = composer.candidates.rig();
+    let rig = composer.candidates().rig();
     let f = example("walk-run-walk.json").footprints;
     let mut checked = 0;
     for k in 2..f.len() {
@@ -1432,7 +1432,7 @@ fn plants_start_once_the_landing_foot_has_slowed() {
     assert!(later > 0, "no plant starts late");
     let p99 = composer::eval::real_frame_accel_p99(
         &s.mocap,
-        &composer::eval::clips_of(&s.composer.database.steps),
+        &composer::eval::clips_of(&s.composer.database().steps),
     )
     .unwrap();
     let (a_ours, a_contact) = (
@@ -1652,9 +1652,9 @@ fn a_run_sets_off_from_a_standing_foot() {
 fn held_out(s: &Shared, clip: &str) -> (Composer, Vec<Footprint>) {
     let captured = composer::eval::read_metres(&s.mocap.join(clip)).unwrap();
     let rest =
-        composer::eval::held_out_database(&s.mocap, &s.composer.database.steps, clip).unwrap();
+        composer::eval::held_out_database(&s.mocap, &s.composer.database().steps, clip).unwrap();
     let composer = Composer::new(Database::from_steps(rest).unwrap()).unwrap();
-    let f = composer::eval::footprints_of(&captured, s.composer.database.steps.feet);
+    let f = composer::eval::footprints_of(&captured, s.composer.database().steps.feet);
     (composer, f)
 }
 
@@ -1673,7 +1673,7 @@ fn largest_join_acceleration(c: &Composition) -> f64 {
 fn steps_rough_at_their_joins_are_not_blended() {
     use composer::joins::{ROUGH_JOIN_RATIO, smooth_join_candidates};
     let Some(s) = shared() else { return };
-    let steps = &s.composer.database.steps;
+    let steps = &s.composer.database().steps;
     let limit = ROUGH_JOIN_RATIO * steps.frame_accel_p99;
     let rough: Vec<usize> = steps
         .steps
@@ -1687,13 +1687,13 @@ fn steps_rough_at_their_joins_are_not_blended() {
     let rough_candidates = all.filtered(|st| st.join_accel > limit).len();
     assert!(rough_candidates > 0, "no rough step is a candidate");
     assert_eq!(smooth.len() + rough_candidates, all.len());
-    assert_eq!(s.composer.candidates.len(), smooth.len());
+    assert_eq!(s.composer.candidates().len(), smooth.len());
     // A ratio nothing is over keeps the set whole.
     assert_eq!(smooth_join_candidates(&all, steps, 1e9).len(), all.len());
 
     let clip = "cmu-deepmimic/127_22.bvh";
     let (gated, f) = held_out(s, clip);
-    let rest = gated.database.clone();
+    let rest = gated.database().clone();
     let every = blend::CandidateSet::from_database(&rest.steps).unwrap();
     let ungated = Composer::with_candidates(rest, every).unwrap();
     let p99 =
@@ -1831,9 +1831,11 @@ fn a_substitute_behaviour_lands_near_its_footprint() {
     // lands: much less skating than without.
     let skating = |options: ComposeOptions| {
         let c = compose_with(&f, &held_out, options);
-        let tracks =
-            footskate_ik::metrics::FootTracks::from_clip(&c.clip, &s.composer.database.steps.feet)
-                .unwrap();
+        let tracks = footskate_ik::metrics::FootTracks::from_clip(
+            &c.clip,
+            &s.composer.database().steps.feet,
+        )
+        .unwrap();
         footskate_ik::metrics::foot_skating(&tracks, &Default::default()).ratio
     };
     let (held, free) = (
@@ -1942,7 +1944,7 @@ fn a_blend_that_never_stands_on_its_support_footprint_is_a_last_resort() {
 #[test]
 fn a_path_that_begins_mid_run_begins_at_the_lift_off() {
     let Some(s) = shared() else { return };
-    let steps = &s.composer.database.steps;
+    let steps = &s.composer.database().steps;
     let p99 =
         composer::eval::real_frame_accel_p99(&s.mocap, &composer::eval::clips_of(steps)).unwrap();
     for clip in ["cmu-deepmimic/127_16.bvh", "cmu-deepmimic/127_10.bvh"] {
@@ -1974,7 +1976,7 @@ fn a_path_that_begins_mid_run_begins_at_the_lift_off() {
 fn the_report_names_the_captured_steps_each_step_blends() {
     let Some(s) = shared() else { return };
     let c = compose(&example("mixed.json").footprints, &s.composer);
-    let db = &s.composer.database.steps;
+    let db = &s.composer.database().steps;
     let mut negative = 0;
     for st in &c.report.steps {
         let what = format!("step to footprint {}", st.footprint);

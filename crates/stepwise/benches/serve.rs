@@ -74,10 +74,10 @@ fn main() {
     let Some((composer, _)) = support::composer(Some("cmu-deepmimic")) else {
         return;
     };
-    let stride = support::walk_stride(&composer.database.patterns);
+    let stride = support::walk_stride(&composer.database().patterns);
     let fifty = support::walking_path(50, stride);
     let twenty = support::walking_path(20, stride);
-    let local = composer::compose::Composer::new(composer.database.clone()).unwrap();
+    let local = composer::compose::Composer::new(composer.database().clone()).unwrap();
     let server = start(
         composer,
         "127.0.0.1:0".parse().unwrap(),
@@ -88,7 +88,7 @@ fn main() {
     let body =
         |f: &[step_db::footprint::Footprint]| serde_json::json!({ "footprints": f }).to_string();
     let (b50, b20) = (body(&fifty), body(&twenty));
-    let patterns = &local.database.patterns;
+    let patterns = &local.database().patterns;
 
     let classify_api = measure(|| {
         std::hint::black_box(post(addr, "/api/classify", &b50));
@@ -99,7 +99,7 @@ fn main() {
                 &fifty,
                 patterns,
                 CorrectionMode::Correct,
-                local.lookahead,
+                local.lookahead(),
             )
             .unwrap(),
         );

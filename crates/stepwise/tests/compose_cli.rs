@@ -114,7 +114,7 @@ fn compose_command_writes_the_animation_and_the_report() {
     assert!((clip.frame_time() - frame_time).abs() < 1e-6);
     assert_eq!(
         joint_names(clip.skeleton()),
-        joint_names(&s.composer.database.steps.skeleton)
+        joint_names(&s.composer.database().steps.skeleton)
     );
     // The program composes what the library composes.
     let c = compose(&file.footprints, &s.composer);
@@ -390,7 +390,7 @@ fn demo_writes_the_mixed_path_and_it_opens_in_threejs() {
 
     let frames = report["frames"].as_u64().unwrap() as usize;
     let loaded = mocap_io::bvh::read_file(&bvh).unwrap();
-    let names = joint_names(&s.composer.database.steps.skeleton);
+    let names = joint_names(&s.composer.database().steps.skeleton);
     assert_eq!(loaded.clip.frame_count(), frames);
     assert_eq!(joint_names(loaded.clip.skeleton()), names);
     // The demo is examples/mixed.json on the same database.

@@ -222,7 +222,7 @@ fn summary_has_the_database_and_the_limits() {
     let a = request(s.server.addr, "GET", "/api/summary", b"");
     assert_eq!(a.status, 200);
     let v = a.json();
-    let db = &s.composer.database;
+    let db = s.composer.database();
     assert_eq!(v["set"], "cmu-deepmimic");
     assert_eq!(v["steps"], db.steps.steps.len());
     let names = common::joint_names(&db.steps.skeleton);
@@ -245,9 +245,9 @@ fn classify_matches_the_library() {
         let file: FootprintFile = serde_json::from_value(body).unwrap();
         let c = composer::classify::classify(
             &file.footprints,
-            &s.composer.database.patterns,
+            &s.composer.database().patterns,
             patterns::correct::CorrectionMode::Correct,
-            s.composer.lookahead,
+            s.composer.lookahead(),
         )
         .unwrap();
         let expected = serde_json::to_value(&c.report).unwrap();
@@ -566,7 +566,7 @@ fn the_program_prints_its_url_and_serves() {
     use std::io::BufRead;
     let dir = tempfile::tempdir().unwrap();
     let db = dir.path().join("db.stepdb");
-    s.composer.database.save(&db).unwrap();
+    s.composer.database().save(&db).unwrap();
     let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_stepwise"))
         .args(["serve", "--port", "0", "--db"])
         .arg(&db)

@@ -53,7 +53,7 @@ pub const FADE_S: f64 = 0.05;
 /// Seconds over which the lift after a join ([`keep_swing_heights`]) fades
 /// in after the join's frame and out before it: there the output is the
 /// previous step's pose, which the inertialization keeps.
-pub const JOIN_FADE_S: f64 = 0.2;
+pub(crate) const JOIN_FADE_S: f64 = 0.2;
 
 /// The step's clip with the action foot raised, during its swing, to the
 /// examples' clearance (see the module docs), and the support foot before
@@ -162,7 +162,7 @@ fn raise(
 /// The joined clip with every swinging foot kept at least as high as its
 /// own step swings it (see the module docs); `None` when nothing needs to
 /// change. Returns the largest lift (m) with it.
-pub fn keep_swing_heights(
+pub(crate) fn keep_swing_heights(
     stitched: &Stitched,
     segments: &[Segment],
     feet: &FootJoints,

@@ -15,7 +15,7 @@
 //!    one is named).
 //! 2. **Recognition** (`patterns::PaperClassifier`, Sections 4.1 and 5):
 //!    one behaviour per footprint, with the look-ahead of [`lookahead`];
-//!    then [`plan_steps`]: one step per footprint after the standing pair
+//!    then `plan_steps`: one step per footprint after the standing pair
 //!    (a two-feet landing is one step), with its support, start and end
 //!    footprints.
 //! 3. **Speeds** (`speeds`, `transitions::speed_profile`, Section 4.2;
@@ -24,23 +24,23 @@
 //!    each step blended from its examples so the foot lands on its
 //!    footprint (else from a substitute behaviour), its swing raised to
 //!    its examples' clearance ([`clearance`]), the body carried by a share
-//!    of the landing miss ([`warp`]), adapted to a height change when it is
+//!    of the landing miss (`warp`), adapted to a height change when it is
 //!    a stair step without stair data or a walking or running step that
 //!    changes height by the stair threshold (the report marks it
 //!    `adapted`), placed in the world by its support footprint, and
 //!    time-scaled towards its target speed inside a transition window.
-//! 5. **Stitching** (`segments`, [`stitch`](mod@stitch); [`StitchOptions`]):
+//! 5. **Stitching** (`segments`, `stitch`; [`StitchOptions`]):
 //!    the standing pose from the data ([`standing`]) on the first two
 //!    footprints, the steps, and the standing pose on the last footprint
 //!    of each foot, joined by inertialization at every touch-down, with
 //!    the footprint each foot stands on in each output frame; the swings
-//!    kept at their steps' heights ([`clearance::keep_swing_heights`]).
+//!    kept at their steps' heights (`clearance::keep_swing_heights`).
 //! 6. **Plants** (`plants`; [`PlantOptions`]): a plant constraint for
 //!    every run of frames in which a foot stands on a footprint (and where
 //!    a step puts it down on none), trimmed to where the ankle is slow.
 //! 7. **Cleanup** (`cleanup`, `footskate_ik::KovarCleaner`, Kovar et al.
 //!    2002; [`CleanupOptions`]): the feet held on the plants, then the
-//!    motion carried by the root ([`portable`](mod@portable)), so three.js
+//!    motion carried by the root (`portable`), so three.js
 //!    reads the same skeleton as Blender and bvhio.
 //! 8. **Report** (`reporting`, [`Report`]): every footprint with the output
 //!    frames it is planted in and the placement error measured by forward
@@ -67,16 +67,17 @@ mod checks;
 mod cleanup;
 pub mod clearance;
 mod options;
-pub mod plan;
+mod plan;
 mod plants;
-pub mod portable;
+mod portable;
+#[allow(missing_docs)] // documented in the report change
 pub mod report;
 mod reporting;
 mod segments;
 mod speeds;
 pub mod standing;
-pub mod stitch;
-pub mod warp;
+mod stitch;
+mod warp;
 
 use crate::database::Database;
 use crate::joins::{ROUGH_JOIN_RATIO, smooth_join_candidates};
@@ -91,7 +92,7 @@ pub use options::{
 };
 use patterns::correct::{CorrectionError, correct};
 use patterns::{BehaviourClassifier, Classification, PaperClassifier};
-pub use plan::{PlannedStep, plan_steps};
+use plan::{PlannedStep, plan_steps};
 use plants::Plants;
 pub use report::{FootprintReport, Report, SourceStep, StepReport};
 use reporting::Reporter;
@@ -108,19 +109,32 @@ use transitions::{Behaviour, TransitionModel};
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ComposeError {
     #[error("{}{message}", index.map(|i| format!("footprint {i}: ")).unwrap_or_default())]
+    /// The footprint list itself is unusable (fewer than two, or the first
+    /// two not one of each foot).
     Footprints {
+        /// The footprint it is about (input index), when there is one.
         index: Option<usize>,
+        /// What is wrong.
         message: String,
     },
     #[error(transparent)]
+    /// The correction stage failed (or, strict, found an unreachable footprint).
     Correction(#[from] CorrectionError),
     #[error("step to footprint {index} (corrected sequence): {source}")]
-    Blend { index: usize, source: BlendError },
+    /// The blend job of the step onto footprint `index` (corrected sequence) failed.
+    Blend {
+        /// The footprint the step lands on (corrected sequence).
+        index: usize,
+        /// Why the job failed.
+        source: BlendError,
+    },
     /// A footprint its foot is not put on (strict mode; otherwise the
     /// same sentence is a report note).
     #[error("{}", unreached_message(*index, "", *foot, *distance_m, *blend_miss_m, *tolerance_m))]
     Unreached {
+        /// The footprint (corrected sequence).
         index: usize,
+        /// Its foot.
         foot: Side,
         /// The largest horizontal distance of its planted ankle from it
         /// (m); `None`: the foot never stands on it.
@@ -128,11 +142,16 @@ pub enum ComposeError {
         /// How far the blended step onto it lands off it (before the
         /// landing warp and the cleanup), when by more than the tolerance.
         blend_miss_m: Option<f64>,
+        /// The placement tolerance it is beyond (m).
         tolerance_m: f64,
     },
     #[error("{stage}: {message}")]
+    /// A stage failed or broke its contract (a swapped-in stage's output
+    /// that does not fit, a database without a standing pose, …).
     Stage {
+        /// Which stage (`"database"`, `"recognition"`, `"blend"`, `"footskate cleanup"`, …).
         stage: &'static str,
+        /// What went wrong, naming the footprint where there is one.
         message: String,
     },
 }
@@ -175,16 +194,39 @@ pub fn lookahead(transitions: &transitions::TransitionGraphs) -> usize {
         .map_or(4, |g| g.points.len().max(1))
 }
 
-/// A database made ready for composing (built once, used by many jobs).
+/// A database made ready for composing (built once, used by many jobs):
+/// its candidate set is drawn from its own steps, and its standing pose
+/// and look-ahead from that set and its transition graphs.
 pub struct Composer {
-    pub database: Database,
-    pub candidates: CandidateSet,
-    pub standing: Standing,
-    /// Steps the look-ahead examines (from the walk → run graph).
-    pub lookahead: usize,
+    database: Database,
+    candidates: CandidateSet,
+    standing: Standing,
+    lookahead: usize,
 }
 
 impl Composer {
+    /// The database bundle this composer was prepared from.
+    pub fn database(&self) -> &Database {
+        &self.database
+    }
+
+    /// The candidate set of the blend stage (steps of [`Composer::database`]).
+    pub fn candidates(&self) -> &CandidateSet {
+        &self.candidates
+    }
+
+    /// The standing pose that paths start and end with, found in
+    /// [`Composer::candidates`].
+    pub fn standing(&self) -> &Standing {
+        &self.standing
+    }
+
+    /// Steps recognition's look-ahead examines ([`lookahead`] of the
+    /// database's transition graphs).
+    pub fn lookahead(&self) -> usize {
+        self.lookahead
+    }
+
     /// Prepares `database`: candidate set (without the steps that are
     /// rough at their joins, [`smooth_join_candidates`] at
     /// [`ROUGH_JOIN_RATIO`]), standing pose, look-ahead.
@@ -198,7 +240,8 @@ impl Composer {
         Composer::with_candidates(database, candidates)
     }
 
-    /// Prepares a database whose candidate set is given (e.g. filtered).
+    /// Prepares `database` with a candidate set of the caller's, which must
+    /// be drawn from its steps (e.g. filtered; not checked).
     pub fn with_candidates(
         database: Database,
         candidates: CandidateSet,
@@ -222,8 +265,11 @@ impl Composer {
 
 /// One composition (fill, `validate()`, `run()`).
 pub struct ComposeJob<'a> {
+    /// The path: footprints in walking order, the first two where the character stands.
     pub footprints: &'a [Footprint],
+    /// The prepared database.
     pub composer: &'a Composer,
+    /// Settings of every stage.
     pub options: ComposeOptions,
     /// Stages of the caller's own in place of the composer's.
     pub stages: Stages<'a>,
@@ -308,7 +354,9 @@ impl std::fmt::Debug for Stages<'_> {
 
 /// The result: the clip and its report.
 pub struct Composition {
+    /// The composed motion on the database skeleton (world, metres, Y up).
     pub clip: Clip,
+    /// What was done to each footprint and step, and how well it landed.
     pub report: Report,
 }
 
@@ -319,7 +367,7 @@ fn ms(t: Instant) -> f64 {
 /// Whether a path that begins in motion with a step blended as `l` begins
 /// at that step's lift-off (a run), not at its first frame (why:
 /// docs/decisions/compose-start-at-liftoff.md). `eval::held_out` cuts the real clip's span the same way.
-pub fn begins_at_liftoff(l: StepLabel) -> bool {
+pub(crate) fn begins_at_liftoff(l: StepLabel) -> bool {
     l.family() == Family::Running
 }
 
@@ -333,7 +381,7 @@ pub(crate) fn has_flight(l: StepLabel) -> bool {
 /// Two footprints of different feet that a person stands on: side by
 /// side (at most 0.3 m apart along their mean heading, 0.05–0.6 m across)
 /// and at about one height (within 5 cm).
-pub fn is_stance(a: &Footprint, b: &Footprint) -> bool {
+pub(crate) fn is_stance(a: &Footprint, b: &Footprint) -> bool {
     let h = mocap_io::geometry::heading_dir(mean_heading(a.heading_deg, b.heading_deg));
     let d = b.position() - a.position();
     let along = (d.x * h.x + d.z * h.z).abs();
@@ -342,6 +390,7 @@ pub fn is_stance(a: &Footprint, b: &Footprint) -> bool {
 }
 
 impl ComposeJob<'_> {
+    /// A job with default options and the composer's own stages.
     pub fn new<'a>(footprints: &'a [Footprint], composer: &'a Composer) -> ComposeJob<'a> {
         ComposeJob {
             footprints,
@@ -531,6 +580,6 @@ struct Recognition {
 }
 
 /// Horizontal distance.
-pub fn horizontal(v: DVec3) -> f64 {
+pub(crate) fn horizontal(v: DVec3) -> f64 {
     v.x.hypot(v.z)
 }

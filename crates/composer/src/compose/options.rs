@@ -234,7 +234,7 @@ impl ComposeOptions {
     /// when a solver is swapped in, nor the footskate settings when a
     /// cleaner is. An error is a [`ComposeError::Stage`] of stage
     /// `options` naming the field.
-    pub fn validate_for(&self, stages: &Stages<'_>) -> Result<(), ComposeError> {
+    pub(crate) fn validate_for(&self, stages: &Stages<'_>) -> Result<(), ComposeError> {
         let bad = |m: String| ComposeError::Stage {
             stage: "options",
             message: m,

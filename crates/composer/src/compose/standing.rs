@@ -22,22 +22,22 @@ use mocap_io::{Clip, Side};
 /// frame) and where its feet are.
 #[derive(Debug, Clone)]
 pub struct Standing {
-    pub frames: usize,
-    pub frame_time: f64,
+    pub(crate) frames: usize,
+    pub(crate) frame_time: f64,
     translations: Vec<DVec3>,
     rotations: Vec<DQuat>,
     /// Midpoint of the two ankles' ground points (y = 0: the ground).
-    pub centre: DVec3,
+    pub(crate) centre: DVec3,
     /// Mean heading of the two feet (degrees).
-    pub heading_deg: f64,
+    pub(crate) heading_deg: f64,
     /// Which data it comes from: `clip frames a–b`.
-    pub source: String,
+    pub(crate) source: String,
     /// The score (mean joint motion, m per frame, plus penalties).
-    pub score: f64,
+    pub(crate) score: f64,
 }
 
 /// Mean heading of two feet headings (degrees).
-pub fn mean_heading(a: f64, b: f64) -> f64 {
+pub(crate) fn mean_heading(a: f64, b: f64) -> f64 {
     let v = heading_dir(a) + heading_dir(b);
     if v.length() < 1e-9 { a } else { yaw_deg(v) }
 }
@@ -46,7 +46,7 @@ const MAX_S: f64 = 0.6;
 const MIN_S: f64 = 0.2;
 
 /// The stillest standing window of a candidate set, if any step has one.
-pub fn find(set: &CandidateSet) -> Option<Standing> {
+pub(crate) fn find(set: &CandidateSet) -> Option<Standing> {
     let rig = set.rig();
     let n = rig.skeleton.joint_count();
     let mut t = vec![DVec3::ZERO; n];

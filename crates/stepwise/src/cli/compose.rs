@@ -296,7 +296,7 @@ pub fn demo(args: DemoArgs) -> CliResult {
     let report_value = serde_json::to_value(&c.report).map_err(|e| e.to_string())?;
     let overlay = stepwise::view::Overlay::new(
         &c.clip,
-        Some(composer.database.steps.feet),
+        Some(composer.database().steps.feet),
         Some(&file.footprints),
         Some(&report_value),
     );

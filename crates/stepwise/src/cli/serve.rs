@@ -27,7 +27,7 @@ pub fn run(args: Args) -> CliResult {
     let composer = Composer::new(db).map_err(|e| e.to_string())?;
     let host = args.host.unwrap_or(IpAddr::V4(Ipv4Addr::LOCALHOST));
     let options = ServeOptions::default();
-    let set = composer.database.steps.set.clone();
+    let set = composer.database().steps.set.clone();
     let server = start(composer, SocketAddr::new(host, args.port), &options)
         .map_err(|e| format!("cannot listen on {host}:{}: {e}", args.port))?;
     println!(

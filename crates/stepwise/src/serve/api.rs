@@ -79,7 +79,7 @@ async fn page() -> Response {
 
 /// `GET /api/summary`, computed once at start.
 pub(super) fn summary(composer: &Composer) -> String {
-    let db = &composer.database;
+    let db = composer.database();
     let steps = &db.steps;
     let counts: serde_json::Map<String, Value> = steps
         .label_counts()
@@ -279,13 +279,13 @@ async fn classify_handler(
 ) -> Result<Response, ApiError> {
     let request = parse(body)?;
     blocking(move || {
-        let patterns = &state.composer.database.patterns;
+        let patterns = &state.composer.database().patterns;
         let mode = request.mode();
         let c = composer::classify::classify(
             &request.footprints,
             patterns,
             mode,
-            state.composer.lookahead,
+            state.composer.lookahead(),
         )
         .map_err(|e| unprocessable(e.to_string()).at(e.footprint))?;
         let answer = ClassifyAnswer {
