@@ -114,7 +114,7 @@ impl Rig {
         }
     }
 
-    /// [`Rig::step_pose`] in canonical form (see the type's docs): same
+    /// `Rig::step_pose` in canonical form (see the type's docs): same
     /// forward kinematics, the motion carried by [`Rig::carrier`], twins in
     /// the originals' convention ([`MirrorConvention`]).
     pub fn canonical_pose(&self, step: &StepRecord, f: usize, t: &mut [DVec3], r: &mut [DQuat]) {

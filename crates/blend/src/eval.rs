@@ -43,7 +43,7 @@ pub struct Measured {
     pub enclosed: bool,
     /// Solver-independent: the target ankle is inside the convex hull of
     /// the pool's landing ankles and the target toe point inside the hull
-    /// of their toes (see [`covered`]).
+    /// of their toes (see `covered`).
     pub covered: bool,
     /// The held-out step's own motion: its touch-down ankle against its
     /// `p_end` (the data's own offset between landing and plant).
@@ -192,7 +192,7 @@ pub(crate) fn even_subset(
 
 /// A database of `n` motions for **timing only** (rounded down to an even
 /// number: every motion comes with its mirrored twin). Up to the real size
-/// it is an even subset of the real steps, as [`even_subset`] picks them;
+/// it is an even subset of the real steps, as `even_subset` picks them;
 /// beyond it, the real steps and then **copies that are not real motion**:
 /// each real original again, with its whole motion (root translation,
 /// `p_start`, `p_end`) shifted by a deterministic offset of up to ±5 cm in

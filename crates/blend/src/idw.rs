@@ -9,7 +9,7 @@
 //! `ŵ_i ∝ d_i^−p`. Shepard weights reproduce an example exactly but pull
 //! interior targets towards the data, so by default (`linear_precision`)
 //! they are corrected by the smallest change that makes the weighted
-//! landing ankle and toe hit the target ([`project`]: a bounded, strictly
+//! landing ankle and toe hit the target (`project`: a bounded, strictly
 //! convex least-squares problem, weights ≥ `min_weight`). When the target
 //! cannot be met within the bound the result is the closest reachable
 //! landing and the selection is not `enclosed`. The same projection

@@ -57,7 +57,7 @@ pub(crate) fn without_clip(db: &StepDatabase, clip: &str) -> StepDatabase {
     }
 }
 
-/// The database without the steps of `clip` ([`without_clip`]), with its
+/// The database without the steps of `clip` (`without_clip`), with its
 /// `frame_accel_p99` taken over the other clips of `db` (read from
 /// `mocap_dir`), so that nothing of the held-out clip is left in it.
 pub fn held_out_database(

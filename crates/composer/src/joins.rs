@@ -34,8 +34,8 @@ pub(crate) fn rough_at_joins(
 }
 
 /// The candidates of `candidates` whose steps are not rough at their joins
-/// ([`rough_at_joins`]), unless their behaviour label would keep fewer than
-/// [`MIN_SMOOTH_STEPS`] candidates for their action foot (then that group
+/// (`rough_at_joins`), unless their behaviour label would keep fewer than
+/// `MIN_SMOOTH_STEPS` candidates for their action foot (then that group
 /// keeps all of its own).
 pub fn smooth_join_candidates(
     candidates: &CandidateSet,

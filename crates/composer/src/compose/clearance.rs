@@ -19,7 +19,7 @@
 //! only at the start of a path that begins in motion (later steps start at
 //! that touch-down).
 //!
-//! **After the joins** ([`keep_swing_heights`]). Inertialization adds each
+//! **After the joins** (`keep_swing_heights`). Inertialization adds each
 //! join's pose difference to the next step as *local joint rotations*
 //! that decay over a few tenths of a second. For a swinging leg that
 //! difference (say a straight standing leg against a bent swinging one)
@@ -28,7 +28,7 @@
 //! planted, its lowest point is raised back to its own step's height at
 //! that frame (the step's clip before the offsets, which already has the
 //! examples' clearance), by the same leg IK, faded in over [`FADE_S`]
-//! after a plant and out before one, and over [`JOIN_FADE_S`] on both
+//! after a plant and out before one, and over `JOIN_FADE_S` on both
 //! sides of every join (the output there is the previous step's pose,
 //! which the inertialization keeps). The result restores the steps' own
 //! swings; it does not make new ones.

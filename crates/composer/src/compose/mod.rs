@@ -24,7 +24,7 @@
 //!    each step blended from its examples so the foot lands on its
 //!    footprint (else from a substitute behaviour), its swing raised to
 //!    its examples' clearance ([`clearance`]), the body carried by a share
-//!    of the landing miss (`warp`), adapted to a height change when it is
+//!    of the landing miss ([`warp`]), adapted to a height change when it is
 //!    a stair step without stair data or a walking or running step that
 //!    changes height by the stair threshold (the report marks it
 //!    `adapted`), placed in the world by its support footprint, and
@@ -77,7 +77,7 @@ mod segments;
 mod speeds;
 pub mod standing;
 mod stitch;
-mod warp;
+pub mod warp;
 
 use crate::database::Database;
 use crate::joins::{ROUGH_JOIN_RATIO, smooth_join_candidates};

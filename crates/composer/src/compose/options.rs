@@ -121,7 +121,7 @@ impl Default for BlendingOptions {
 }
 
 /// Settings of stitching: inertialization half-lives of the joins
-/// ([`stitch`](mod@super::stitch)). Why these:
+/// (`stitch`). Why these:
 /// docs/decisions/compose-join-half-lives.md.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StitchOptions {
