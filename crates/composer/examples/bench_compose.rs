@@ -180,7 +180,7 @@ fn composer(args: &Args) -> Option<(Composer, f64)> {
         None => db,
     };
     let composer = support::prepare(db)?;
-    let n = composer.database.steps.steps.len();
+    let n = composer.database().steps.steps.len();
     if n == real {
         println!("using {set}: {n} motions (the real set)");
     } else if n < real {
@@ -305,7 +305,7 @@ fn baseline(c: &Composition, composer: &Composer, rows: &[(String, Timing)], sca
     let options = ComposeOptions::default();
     let solver = solver_by_name(&options.blending.solver).expect("the default solver");
     let run = |t: &TargetStep| {
-        let mut job = BlendJob::new(*t, &composer.candidates);
+        let mut job = BlendJob::new(*t, composer.candidates());
         job.options = options.blending.blend;
         black_box(job.run(solver.as_ref()).expect("a step of the path blends"))
     };
@@ -329,7 +329,7 @@ fn baseline(c: &Composition, composer: &Composer, rows: &[(String, Timing)], sca
     println!(
         "baseline: one BlendJob (extraction + blending, {} solver, {} candidates) {:.3} ms per step (median over the {} steps of the {}-footprint path)",
         options.blending.solver,
-        composer.database.steps.steps.len(),
+        composer.database().steps.steps.len(),
         blend_step,
         targets.len(),
         c.report.footprints.len()

@@ -19,7 +19,7 @@
 //! only at the start of a path that begins in motion (later steps start at
 //! that touch-down).
 //!
-//! **After the joins** ([`keep_swing_heights`]). Inertialization adds each
+//! **After the joins** (`keep_swing_heights`). Inertialization adds each
 //! join's pose difference to the next step as *local joint rotations*
 //! that decay over a few tenths of a second. For a swinging leg that
 //! difference (say a straight standing leg against a bent swinging one)
@@ -28,7 +28,7 @@
 //! planted, its lowest point is raised back to its own step's height at
 //! that frame (the step's clip before the offsets, which already has the
 //! examples' clearance), by the same leg IK, faded in over [`FADE_S`]
-//! after a plant and out before one, and over [`JOIN_FADE_S`] on both
+//! after a plant and out before one, and over `JOIN_FADE_S` on both
 //! sides of every join (the output there is the previous step's pose,
 //! which the inertialization keeps). The result restores the steps' own
 //! swings; it does not make new ones.
@@ -53,7 +53,7 @@ pub const FADE_S: f64 = 0.05;
 /// Seconds over which the lift after a join ([`keep_swing_heights`]) fades
 /// in after the join's frame and out before it: there the output is the
 /// previous step's pose, which the inertialization keeps.
-pub const JOIN_FADE_S: f64 = 0.2;
+pub(crate) const JOIN_FADE_S: f64 = 0.2;
 
 /// The step's clip with the action foot raised, during its swing, to the
 /// examples' clearance (see the module docs), and the support foot before
@@ -162,7 +162,7 @@ fn raise(
 /// The joined clip with every swinging foot kept at least as high as its
 /// own step swings it (see the module docs); `None` when nothing needs to
 /// change. Returns the largest lift (m) with it.
-pub fn keep_swing_heights(
+pub(crate) fn keep_swing_heights(
     stitched: &Stitched,
     segments: &[Segment],
     feet: &FootJoints,

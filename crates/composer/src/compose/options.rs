@@ -98,7 +98,7 @@ pub struct BlendingOptions {
     pub swing_clearance: bool,
     /// Share (0–1) of a blended step's landing miss — the horizontal
     /// distance from where its action foot lands to its footprint — that
-    /// the body travels during the swing ([`warp`](super::warp); 0: none,
+    /// the body travels during the swing (`compose::warp`; 0: none,
     /// the cleanup moves only the foot). Default 0.75.
     /// Why: docs/decisions/compose-landing-warp.md.
     pub landing_warp: f64,
@@ -121,7 +121,7 @@ impl Default for BlendingOptions {
 }
 
 /// Settings of stitching: inertialization half-lives of the joins
-/// ([`stitch`](mod@super::stitch)). Why these:
+/// (`stitch`). Why these:
 /// docs/decisions/compose-join-half-lives.md.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StitchOptions {
@@ -234,7 +234,7 @@ impl ComposeOptions {
     /// when a solver is swapped in, nor the footskate settings when a
     /// cleaner is. An error is a [`ComposeError::Stage`] of stage
     /// `options` naming the field.
-    pub fn validate_for(&self, stages: &Stages<'_>) -> Result<(), ComposeError> {
+    pub(crate) fn validate_for(&self, stages: &Stages<'_>) -> Result<(), ComposeError> {
         let bad = |m: String| ComposeError::Stage {
             stage: "options",
             message: m,

@@ -29,26 +29,40 @@ use step_db::footprint::Footprint;
 /// Mean and maximum.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct MeanMax {
+    /// The mean.
     pub mean: f64,
+    /// The maximum.
     pub max: f64,
 }
 
 /// One footprint of the corrected sequence.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FootprintReport {
+    /// Index in the corrected sequence.
     pub index: usize,
     /// Index in the input file (`null` for an inserted footprint).
     pub original_index: Option<usize>,
+    /// The foot that stands on it.
     pub foot: Side,
+    /// Its behaviour from recognition (a step label name).
     pub behaviour: String,
+    /// Recognition's confidence in that behaviour, 0–1.
     pub confidence: f64,
+    /// First and last output frame its foot stands on it (`None`: never).
     pub planted_frames: Option<[usize; 2]>,
+    /// The footprint after correction (metres, Y up).
     pub position: [f64; 3],
+    /// Its heading after correction (degrees, 0 = +Z, 90 = +X).
     pub heading_deg: f64,
+    /// Its input position when correction moved it.
     pub corrected_from: Option<[f64; 3]>,
+    /// Mean horizontal ankle–footprint distance over the planted frames (m).
     pub placement_error_m: Option<f64>,
+    /// Largest horizontal ankle–footprint distance over the planted frames (m).
     pub max_placement_error_m: Option<f64>,
+    /// Mean |footprint heading − yaw of ankle → toe| over the planted frames (°).
     pub heading_error_deg: Option<f64>,
+    /// The planted ankle's horizontal motion per frame (mm), mean and largest.
     pub drift_mm_per_frame: Option<MeanMax>,
     /// A walking step adapted to a height change (no stair data).
     pub adapted: bool,
@@ -138,20 +152,26 @@ impl FootprintReport {
 pub struct StepReport {
     /// The footprint it lands on (and the second one of a two-feet landing).
     pub footprint: usize,
+    /// The second footprint of a two-feet landing.
     pub also: Option<usize>,
+    /// The footprint the support foot stands on.
     pub support: usize,
+    /// The footprint the action foot leaves.
     pub start: usize,
     /// Behaviour from recognition.
     pub behaviour: String,
     /// Behaviour whose examples were blended (differs for adapted stairs).
     pub blended_as: String,
+    /// A walking step adapted to a height change (no stair data).
     pub adapted: bool,
+    /// The blend solver's name.
     pub solver: String,
     /// The blend reproduced the target by interpolating its examples
     /// (`blend::Selection::enclosed`: inside the polygons, ankle and toe
     /// met with no negative weight); false: the closest blend the solver
     /// found (possibly with negative weights), the rest closed by cleanup.
     pub enclosed: bool,
+    /// How many examples were blended.
     pub examples: usize,
     /// The captured steps blended, heaviest first: which clip and frames
     /// each comes from and its weight (weights sum to 1; some may be
@@ -162,17 +182,20 @@ pub struct StepReport {
     /// Landing error of the blended step, before the landing warp
     /// (which carries `carried_m` of it) and the cleanup.
     pub blend_ankle_error_m: f64,
+    /// Heading error of the blended step's landing foot, before cleanup (°).
     pub blend_heading_error_deg: f64,
     /// How far the body was moved to carry the landing miss
-    /// (`BlendingOptions::landing_warp`, [`super::warp`]), metres.
+    /// (`BlendingOptions::landing_warp`), metres.
     #[serde(default)]
     pub carried_m: f64,
+    /// The speed plan's root speed for the step (m/s; `None` without a plan).
     pub target_speed_m_s: Option<f64>,
     /// Duration factor applied (1 = as blended).
     pub time_scale: f64,
     /// First output frame of the step and the number of output frames it
     /// plays (from the previous touch-down to the frame before its own).
     pub first_frame: usize,
+    /// The number of output frames it plays.
     pub frames: usize,
 }
 
@@ -187,16 +210,22 @@ pub struct SourceStep {
     pub frames: [usize; 2],
     /// The step is the mirrored twin of the captured one.
     pub mirrored: bool,
+    /// Its blend weight.
     pub weight: f64,
 }
 
 /// Everything `stepwise compose --report` writes.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Report {
+    /// Seconds per output frame.
     pub frame_time: f64,
+    /// Output frames.
     pub frames: usize,
+    /// The database's skeleton set.
     pub database: String,
+    /// The blend solver's name (a swapped-in solver's own).
     pub solver: String,
+    /// Whether the footskate cleanup ran.
     pub cleanup: bool,
     /// Where the standing pose at the start and end comes from.
     pub standing_pose: String,
@@ -204,14 +233,18 @@ pub struct Report {
     pub start: String,
     /// The same for the last footprints.
     pub end: String,
+    /// Every footprint of the corrected sequence, in order.
     pub footprints: Vec<FootprintReport>,
+    /// What correction changed.
     pub corrections: Vec<Correction>,
+    /// Every composed step, in order.
     pub steps: Vec<StepReport>,
     /// What a stage skipped or could not meet, one sentence each: a speed
     /// plan not made, a swing clearance skipped, a footprint whose foot
     /// could not be placed on it (`CleanupOptions::placement_tolerance_m`).
     /// `stepwise compose` and `demo` print them.
     pub notes: Vec<String>,
+    /// Wall time of each stage and in total (ms).
     pub timings_ms: BTreeMap<String, f64>,
 }
 

@@ -295,7 +295,7 @@ pub fn demo(args: DemoArgs) -> CliResult {
     write_text(&html, &page)?;
     let overlay = stepwise::view::Overlay::new(
         &c.clip,
-        Some(composer.database.steps.feet),
+        Some(composer.database().steps.feet),
         Some(&file.footprints),
         Some(&OverlayReport::from(&c.report)),
     );
