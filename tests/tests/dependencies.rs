@@ -67,38 +67,36 @@ fn the_composer_library_has_no_server_argument_parser_or_plotting() {
 #[test]
 fn workspace_crates_depend_one_way() {
     // Each crate and the workspace crates it may depend on (normal
-    // dependencies, transitively).
+    // dependencies, transitively): the stage crates, in one-way order;
+    // the composer on all of them; the program on the composer too.
+    const STAGES: [&str; 6] = [
+        "mocap-io",
+        "step-db",
+        "patterns",
+        "transitions",
+        "blend",
+        "footskate-ik",
+    ];
+    const APP: [&str; 7] = [
+        "mocap-io",
+        "step-db",
+        "patterns",
+        "transitions",
+        "blend",
+        "footskate-ik",
+        "composer",
+    ];
     let allowed: [(&str, &[&str]); 8] = [
         ("mocap-io", &[]),
-        ("step-db", &["mocap-io"]),
-        ("patterns", &["mocap-io", "step-db"]),
-        ("transitions", &["mocap-io", "step-db"]),
-        ("blend", &["mocap-io", "step-db"]),
-        ("footskate-ik", &["mocap-io"]),
-        (
-            "composer",
-            &[
-                "mocap-io",
-                "step-db",
-                "patterns",
-                "transitions",
-                "blend",
-                "footskate-ik",
-            ],
-        ),
-        (
-            "stepwise",
-            &[
-                "mocap-io",
-                "step-db",
-                "patterns",
-                "transitions",
-                "blend",
-                "footskate-ik",
-                "composer",
-            ],
-        ),
+        ("step-db", &STAGES[..1]),
+        ("patterns", &STAGES[..2]),
+        ("transitions", &STAGES[..2]),
+        ("blend", &STAGES[..2]),
+        ("footskate-ik", &STAGES[..1]),
+        ("composer", &STAGES),
+        ("stepwise", &APP),
     ];
+    assert_eq!(APP[..6], STAGES);
     let ours: BTreeSet<&str> = allowed.iter().map(|(c, _)| *c).collect();
     for (krate, may) in allowed {
         let tree = normal_tree(krate);
