@@ -1,7 +1,7 @@
 //! Acceptance on real held-out steps (leave-one-clip-out over the shared
 //! captures, `blend::eval`): the blended step's landing ankle, by forward
 //! kinematics of its clip before any IK, against the target footprint, and
-//! its heading. `cargo run --release -p blend --example heldout` prints the
+//! its heading. `cargo run --release -p blend --example accuracy` prints the
 //! full table (both solvers, 200 motions and the whole set, all and covered
 //! targets).
 //!

@@ -6,7 +6,7 @@
 //! are compared with the target `p_end`.
 //!
 //! ```sh
-//! cargo run --release -p blend --example heldout [-- SET...]
+//! cargo run --release -p blend --example accuracy [-- SET...]
 //! ```
 //!
 //! Rows: database size (`200` = 100 evenly spaced original steps of the
