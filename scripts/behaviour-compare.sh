@@ -5,7 +5,7 @@
 # exits 1 if any does.
 set -euo pipefail
 [ $# -eq 2 ] || { echo "usage: $0 A B" >&2; exit 2; }
-list() { (cd "$1" && find . -type f \( -name '*.bvh' -o -name '*.png' -o -name '*.svg' -o -name '*.stripped' \) | sort); }
+list() { (cd "$1" && find . -type f \( -name '*.bvh' -o -name '*.glb' -o -name '*.png' -o -name '*.svg' -o -name '*.stripped' \) | sort); }
 bad=0; n=0
 while IFS= read -r f; do
     n=$((n + 1))

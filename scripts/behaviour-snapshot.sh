@@ -10,7 +10,7 @@
 # example, then writes: every examples/*.json composed (BVH, report,
 # printout), `stepwise demo` (BVH, report, page, plots), db-info, patterns
 # and graphs with their plots, classify (text and JSON), view, cleanup with a
-# report, and the held-out table with and without cleanup with every
+# report, export (GLB and glTF), inspect, convert, footprints, and the held-out table with and without cleanup with every
 # held-out composition dumped. Each JSON, printout and page also gets a
 # `.stripped` copy without timings and without OUT's own path; compare
 # those, the BVH files and the plots. Needs the shared captures (as the
@@ -19,10 +19,11 @@ set -euo pipefail
 [ $# -eq 1 ] || { echo "usage: $0 OUT_DIR" >&2; exit 2; }
 cd "$(dirname "$0")/.."
 OUT=$(realpath -m "$1")
-cargo build --release --quiet -p stepwise --bin stepwise
-cargo build --release --quiet -p composer --example heldout
-BIN=target/release/stepwise
-HELD=target/release/examples/heldout
+# STEPWISE_BIN and HELDOUT_BIN run other builds (e.g. of an older commit).
+BIN=${STEPWISE_BIN:-target/release/stepwise}
+HELD=${HELDOUT_BIN:-target/release/examples/heldout}
+[ -n "${STEPWISE_BIN:-}" ] || cargo build --release --quiet -p stepwise --bin stepwise
+[ -n "${HELDOUT_BIN:-}" ] || cargo build --release --quiet -p composer --example heldout
 rm -rf "$OUT"; mkdir -p "$OUT"/examples "$OUT"/dump "$OUT"/demo "$OUT"/extra
 for f in examples/*.json; do
     n=$(basename "$f" .json)
@@ -41,6 +42,11 @@ MOCAP=${STEPWISE_MOCAP:-../shared/mocap}
     > "$OUT/extra/view.stdout" 2>&1 || true
 "$BIN" cleanup "$MOCAP/cmu-deepmimic/02_02.bvh" --out "$OUT/extra/cleanup.bvh" \
     --report "$OUT/extra/cleanup.json" > "$OUT/extra/cleanup.stdout" 2>&1 || true
+"$BIN" export "$OUT/demo/demo.bvh" --out "$OUT/extra/demo.glb" > "$OUT/extra/export.stdout" 2>&1 || true
+"$BIN" export "$OUT/demo/demo.bvh" --out "$OUT/extra/demo.gltf" >> "$OUT/extra/export.stdout" 2>&1 || true
+"$BIN" inspect "$MOCAP/bandai-namco/dataset-2_walk_normal_001.bvh" --json > "$OUT/extra/inspect.json" 2>&1 || true
+"$BIN" convert "$MOCAP/cmu-hahne/01_01.bvh" --out "$OUT/extra/convert.bvh" --fps 30 --metres > "$OUT/extra/convert.stdout" 2>&1 || true
+"$BIN" footprints "$MOCAP/cmu-deepmimic/127_04.bvh" --out "$OUT/extra/footprints.json" > "$OUT/extra/footprints.stdout" 2>&1 || true
 HELDOUT_DUMP="$OUT/dump" "$HELD" > "$OUT/heldout.txt" 2> "$OUT/heldout.err"
 "$HELD" --no-cleanup > "$OUT/heldout-nocleanup.txt" 2>> "$OUT/heldout.err"
 python3 - "$OUT" <<'PY'
@@ -61,7 +67,7 @@ for dp, _, fs in os.walk(out):
             except ValueError:
                 continue
             text = json.dumps(strip(d), indent=1, sort_keys=True)
-        elif f.endswith(("stdout", ".txt", ".html")):
+        elif f.endswith(("stdout", ".txt", ".html", ".err", ".gltf")):
             text = open(p, errors="replace").read()
             text = re.sub(r"timings \(ms\):.*", "timings (ms): <T>", text)
             text = re.sub(r"\d+(\.\d+)? ?(ms|s)\b", "<T>", text)

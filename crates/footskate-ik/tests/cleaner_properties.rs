@@ -123,7 +123,7 @@ cleaner_properties! {
         plant_height: PlantHeight::OnGround,
         ..CleanupOptions::default()
     }), SETTLING;
-    // The composer's settings (`composer::compose::ComposeOptions::footskate`).
+    // The composer's settings (`composer::compose::CleanupOptions::footskate`, `options.cleanup.footskate`).
     kovar_as_composed => KovarCleaner::new(CleanupOptions {
         blend_s: 0.5,
         plant_height: PlantHeight::OnGround,

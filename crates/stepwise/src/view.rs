@@ -39,9 +39,8 @@
 //! frames in which its foot's ankle is within [`PLANT_RADIUS_M`] of it
 //! horizontally and slower than [`PLANT_SPEED_M_S`]. (This asks where the
 //! foot is on a given footprint, so it is not step-db's contact detection,
-//! [`step_db::steps::detect_plants`]: on `examples/straight-walk.json`
-//! composed, 10 of its 12 plants start 1–2 frames earlier than the
-//! detected contacts.)
+//! [`step_db::steps::detect_plants`], and its plants may start or end a
+//! few frames from the detected contacts.)
 
 use composer::compose::Report;
 use mocap_io::fk::ClipPositions;

@@ -18,12 +18,16 @@
 //!
 //! Why the last resorts: docs/decisions/compose-stance-last-resort.md.
 
+use super::checks::step_problem;
+use super::composer::Composer;
+use super::error::ComposeError;
 use super::options::{BlendingOptions, SpeedOptions};
 use super::plan::PlannedStep;
 use super::report::{SourceStep, StepReport};
+use super::rules::has_flight;
 use super::speeds::SpeedPlan;
 use super::stitch::Timed;
-use super::{ComposeError, Composer, clearance, has_flight, step_problem, warp};
+use super::{clearance, warp};
 use blend::{BlendError, BlendJob, BlendResult, BlendSolver, CandidateSet, TargetStep};
 use mocap_io::Side;
 use mocap_io::geometry::smoothstep;

@@ -6,8 +6,8 @@
 //! docs/decisions/compose-landing-ease.md,
 //! docs/decisions/compose-liftoff-toe-hold.md.
 
-use super::ComposeError;
 use super::checks::clip_problem;
+use super::error::ComposeError;
 use super::options::CleanupOptions;
 use super::plants::Plants;
 use super::portable;

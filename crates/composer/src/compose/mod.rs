@@ -66,30 +66,34 @@ mod blending;
 mod checks;
 mod cleanup;
 pub mod clearance;
+mod composer;
+mod error;
 mod options;
 mod plan;
 mod plants;
 mod portable;
 pub mod report;
 mod reporting;
+mod rules;
 mod segments;
 mod speeds;
+mod stages;
 pub mod standing;
 mod stitch;
 mod warp;
 
-use crate::database::Database;
-use crate::joins::{ROUGH_JOIN_RATIO, smooth_join_candidates};
-use blend::{BlendError, BlendSolver, CandidateSet, solver_by_name};
+pub use composer::{Composer, lookahead};
+pub use error::ComposeError;
+pub(crate) use rules::begins_at_liftoff;
+pub use stages::Stages;
+
+use blend::{BlendSolver, solver_by_name};
 use blending::{BlendedSteps, StepBlender};
-use checks::step_problem;
-use footskate_ik::FootskateCleaner;
-use glam::DVec3;
-use mocap_io::{Clip, Side};
+use mocap_io::Clip;
 pub use options::{
     BlendingOptions, CleanupOptions, ComposeOptions, PlantOptions, SpeedOptions, StitchOptions,
 };
-use patterns::correct::{CorrectionError, correct};
+use patterns::correct::correct;
 use patterns::{BehaviourClassifier, Classification, PaperClassifier};
 use plan::{PlannedStep, plan_steps};
 use plants::Plants;
@@ -97,170 +101,9 @@ pub use report::{FootprintReport, Report, SourceStep, StepReport};
 use reporting::Reporter;
 use segments::Stitcher;
 use speeds::SpeedPlan;
-use standing::{Standing, mean_heading};
 use std::time::Instant;
 use step_db::footprint::Footprint;
-use step_db::steps::{Family, StepLabel};
-use transitions::{Behaviour, TransitionModel};
-
-/// Why a composition failed. Footprint indices are of the input file,
-/// except where `corrected` says they are of the corrected sequence.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum ComposeError {
-    #[error("{}{message}", index.map(|i| format!("footprint {i}: ")).unwrap_or_default())]
-    /// The footprint list itself is unusable (fewer than two, or the first
-    /// two not one of each foot).
-    Footprints {
-        /// The footprint it is about (input index), when there is one.
-        index: Option<usize>,
-        /// What is wrong.
-        message: String,
-    },
-    #[error(transparent)]
-    /// The correction stage failed (or, strict, found an unreachable footprint).
-    Correction(#[from] CorrectionError),
-    #[error("step to footprint {index} (corrected sequence): {source}")]
-    /// The blend job of the step onto footprint `index` (corrected sequence) failed.
-    Blend {
-        /// The footprint the step lands on (corrected sequence).
-        index: usize,
-        /// Why the job failed.
-        source: BlendError,
-    },
-    /// A footprint its foot is not put on (strict mode; otherwise the
-    /// same sentence is a report note).
-    #[error("{}", unreached_message(*index, "", *foot, *distance_m, *blend_miss_m, *tolerance_m))]
-    Unreached {
-        /// The footprint (corrected sequence).
-        index: usize,
-        /// Its foot.
-        foot: Side,
-        /// The largest horizontal distance of its planted ankle from it
-        /// (m); `None`: the foot never stands on it.
-        distance_m: Option<f64>,
-        /// How far the blended step onto it lands off it (before the
-        /// landing warp and the cleanup), when by more than the tolerance.
-        blend_miss_m: Option<f64>,
-        /// The placement tolerance it is beyond (m).
-        tolerance_m: f64,
-    },
-    #[error("{stage}: {message}")]
-    /// A stage failed or broke its contract (a swapped-in stage's output
-    /// that does not fit, a database without a standing pose, …).
-    Stage {
-        /// Which stage (`"database"`, `"recognition"`, `"blend"`, `"footskate cleanup"`, …).
-        stage: &'static str,
-        /// What went wrong, naming the footprint where there is one.
-        message: String,
-    },
-}
-
-/// The sentence of [`ComposeError::Unreached`] and of its report note;
-/// `origin` says where a footprint of the corrected sequence came from
-/// (", input 5", ", inserted by correction"; empty when it is the input's).
-fn unreached_message(
-    index: usize,
-    origin: &str,
-    foot: Side,
-    distance_m: Option<f64>,
-    blend_miss_m: Option<f64>,
-    tolerance_m: f64,
-) -> String {
-    let what = format!(
-        "footprint {index} ({} foot{origin}) cannot be reached",
-        foot.name()
-    );
-    let Some(d) = distance_m else {
-        return format!("{what}: the foot never stands on it in the composed motion");
-    };
-    let blend = blend_miss_m
-        .map(|m| format!("; the blended step onto it lands {m:.2} m off"))
-        .unwrap_or_default();
-    format!(
-        "{what}: while planted, its ankle stays up to {:.1} cm from it (tolerance {:.1} cm), beyond the leg's reach from where the body is (a stride, jump or height change longer than the database's steps, or both feet planted farther apart than the legs span){blend}",
-        d * 100.0,
-        tolerance_m * 100.0
-    )
-}
-
-/// How many following steps recognition's look-ahead examines: the number
-/// of steps of the learned walk → run transition graph (Section 5), four
-/// (the paper's) without one. `stepwise classify`, `serve` and the
-/// composer all use this, so a dry run recognises what composing does.
-pub fn lookahead(transitions: &transitions::TransitionGraphs) -> usize {
-    transitions
-        .learned(Behaviour::Walk, Behaviour::Run)
-        .map_or(4, |g| g.points.len().max(1))
-}
-
-/// A database made ready for composing (built once, used by many jobs):
-/// its candidate set is drawn from its own steps, and its standing pose
-/// and look-ahead from that set and its transition graphs.
-pub struct Composer {
-    database: Database,
-    candidates: CandidateSet,
-    standing: Standing,
-    lookahead: usize,
-}
-
-impl Composer {
-    /// The database bundle this composer was prepared from.
-    pub fn database(&self) -> &Database {
-        &self.database
-    }
-
-    /// The candidate set of the blend stage (steps of [`Composer::database`]).
-    pub fn candidates(&self) -> &CandidateSet {
-        &self.candidates
-    }
-
-    /// The standing pose that paths start and end with, found in
-    /// [`Composer::candidates`].
-    pub fn standing(&self) -> &Standing {
-        &self.standing
-    }
-
-    /// Steps recognition's look-ahead examines ([`lookahead`] of the
-    /// database's transition graphs).
-    pub fn lookahead(&self) -> usize {
-        self.lookahead
-    }
-
-    /// Prepares `database`: candidate set (without the steps that are
-    /// rough at their joins, [`smooth_join_candidates`] at
-    /// [`ROUGH_JOIN_RATIO`]), standing pose, look-ahead.
-    pub fn new(database: Database) -> Result<Composer, ComposeError> {
-        let all =
-            CandidateSet::from_database(&database.steps).map_err(|e| ComposeError::Stage {
-                stage: "database",
-                message: format!("`{}`: {e}", database.steps.set),
-            })?;
-        let candidates = smooth_join_candidates(&all, &database.steps, ROUGH_JOIN_RATIO);
-        Composer::with_candidates(database, candidates)
-    }
-
-    /// Prepares `database` with a candidate set of the caller's, which must
-    /// be drawn from its steps (e.g. filtered; not checked).
-    pub fn with_candidates(
-        database: Database,
-        candidates: CandidateSet,
-    ) -> Result<Composer, ComposeError> {
-        let standing = standing::find(&candidates).ok_or_else(|| ComposeError::Stage {
-            stage: "database",
-            message: format!(
-                "`{}` has no step in which the character stands on both feet for 0.2 s; a standing pose is needed to start and end",
-                database.steps.set
-            ),
-        })?;
-        let lookahead = lookahead(&database.transitions);
-        Ok(Composer {
-            database,
-            candidates,
-            standing,
-            lookahead,
-        })
-    }
-}
+use transitions::TransitionModel;
 
 /// One composition (fill, `validate()`, `run()`).
 pub struct ComposeJob<'a> {
@@ -274,83 +117,6 @@ pub struct ComposeJob<'a> {
     pub stages: Stages<'a>,
 }
 
-/// Stages a caller puts in place of the composer's own, to run one of
-/// their own through the whole pipeline without touching the others (each
-/// `None`: the composer's). The composer checks what a swapped-in stage
-/// returns before using it — one label per footprint, blended steps and a
-/// cleaned clip on the database skeleton with finite values and the frames
-/// the pipeline expects — and reports a stage that breaks that as a
-/// [`ComposeError::Stage`] naming it (and the footprint), never a panic.
-/// Stages are `Sync`, so a job can be shared by threads.
-///
-/// ```no_run
-/// use blend::{BlendError, BlendSolver, LocalTarget, MousasSolver, Pool, Selection, Tolerance};
-/// use composer::compose::{ComposeJob, Composer, Stages};
-/// use composer::database::Database;
-/// use step_db::footprint::FootprintFile;
-///
-/// /// The paper's solver under another name (a researcher's own would
-/// /// choose its examples and weights here).
-/// struct Mine(MousasSolver);
-///
-/// impl BlendSolver for Mine {
-///     fn name(&self) -> &str {
-///         "mine"
-///     }
-///     fn tolerance(&self) -> Tolerance {
-///         self.0.tolerance()
-///     }
-///     fn select(&self, target: &LocalTarget, pool: &Pool<'_>) -> Result<Selection, BlendError> {
-///         self.0.select(target, pool)
-///     }
-/// }
-///
-/// # fn main() -> Result<(), Box<dyn std::error::Error>> {
-/// let composer = Composer::new(Database::load("out/cmu-deepmimic.stepdb".as_ref())?)?;
-/// let path = FootprintFile::read("examples/walk-run-walk.json".as_ref())?;
-/// let mine = Mine(MousasSolver::default());
-/// let mut job = ComposeJob::new(&path.footprints, &composer);
-/// job.stages = Stages {
-///     solver: Some(&mine),
-///     ..Stages::default()
-/// };
-/// let composition = job.run()?;
-/// assert_eq!(composition.report.solver, "mine");
-/// # Ok(())
-/// # }
-/// ```
-#[derive(Clone, Copy, Default)]
-pub struct Stages<'a> {
-    /// Recognition: one behaviour per footprint of the corrected sequence.
-    /// Default: `patterns::PaperClassifier` with the composer's look-ahead.
-    pub classifier: Option<&'a (dyn BehaviourClassifier + Sync)>,
-    /// Transition planning between behaviours. Default: the database's
-    /// transition graphs. Each behaviour's typical speed, which the plan
-    /// starts from, is the database's either way.
-    pub transitions: Option<&'a (dyn TransitionModel + Sync)>,
-    /// Extraction and blending of each step. Default: the solver that
-    /// [`BlendingOptions::solver`] names (which is then not used). The
-    /// report's `solver` is this one's [`BlendSolver::name`].
-    pub solver: Option<&'a (dyn BlendSolver + Sync)>,
-    /// Footskate cleanup. Default: `footskate_ik::KovarCleaner` with
-    /// [`CleanupOptions::footskate`] (which is then not used). The
-    /// placement check after it measures what the stage did, as for the
-    /// default.
-    pub cleaner: Option<&'a (dyn FootskateCleaner + Sync)>,
-}
-
-impl std::fmt::Debug for Stages<'_> {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let own = |set: bool| if set { "swapped in" } else { "default" };
-        f.debug_struct("Stages")
-            .field("classifier", &own(self.classifier.is_some()))
-            .field("transitions", &own(self.transitions.is_some()))
-            .field("solver", &self.solver.map_or("default", |s| s.name()))
-            .field("cleaner", &own(self.cleaner.is_some()))
-            .finish()
-    }
-}
-
 /// The result: the clip and its report.
 pub struct Composition {
     /// The composed motion on the database skeleton (world, metres, Y up).
@@ -361,31 +127,6 @@ pub struct Composition {
 
 fn ms(t: Instant) -> f64 {
     t.elapsed().as_secs_f64() * 1000.0
-}
-
-/// Whether a path that begins in motion with a step blended as `l` begins
-/// at that step's lift-off (a run), not at its first frame (why:
-/// docs/decisions/compose-start-at-liftoff.md). `eval::held_out` cuts the real clip's span the same way.
-pub(crate) fn begins_at_liftoff(l: StepLabel) -> bool {
-    l.family() == Family::Running
-}
-
-/// Whether a step blended as `l` has a flight of its own (a jump, a hop or
-/// a leap: [`Family::Jumping`]): it is never time-scaled, nor adapted to a
-/// height change.
-pub(crate) fn has_flight(l: StepLabel) -> bool {
-    l.is_jump()
-}
-
-/// Two footprints of different feet that a person stands on: side by
-/// side (at most 0.3 m apart along their mean heading, 0.05–0.6 m across)
-/// and at about one height (within 5 cm).
-pub(crate) fn is_stance(a: &Footprint, b: &Footprint) -> bool {
-    let h = mocap_io::geometry::heading_dir(mean_heading(a.heading_deg, b.heading_deg));
-    let d = b.position() - a.position();
-    let along = (d.x * h.x + d.z * h.z).abs();
-    let across = (d.x * h.z - d.z * h.x).abs();
-    a.foot != b.foot && along <= 0.3 && (0.05..=0.6).contains(&across) && d.y.abs() <= 0.05
 }
 
 impl ComposeJob<'_> {
@@ -576,9 +317,4 @@ impl ComposeJob<'_> {
 struct Recognition {
     labels: Vec<Classification>,
     steps: Vec<PlannedStep>,
-}
-
-/// Horizontal distance.
-pub(crate) fn horizontal(v: DVec3) -> f64 {
-    v.x.hypot(v.z)
 }

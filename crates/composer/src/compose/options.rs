@@ -1,9 +1,11 @@
-//! Settings of a composition, grouped by the stage that reads them.
+//! Settings of a composition, grouped by the stage they concern (a setting
+//! another stage also reads is passed to it explicitly).
 //!
 //! [`ComposeOptions::default`] is the composer's own configuration; each
 //! group's `Default` is its part of it.
 
-use super::{ComposeError, Stages};
+use super::error::ComposeError;
+use super::stages::Stages;
 use blend::{BlendOptions, LabelMatch, solver_by_name};
 use patterns::correct::CorrectionMode;
 

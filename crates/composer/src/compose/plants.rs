@@ -6,9 +6,9 @@
 //! trimmed to the frames in which the stitched ankle is slow
 //! ([`trim`]).
 
-use super::ComposeError;
-use super::horizontal;
+use super::error::ComposeError;
 use super::options::PlantOptions;
+use super::rules::horizontal;
 use super::segments::StitchedPath;
 use super::stitch::{self, Segment, Timed, side_index};
 use footskate_ik::PlantConstraint;

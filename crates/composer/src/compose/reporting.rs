@@ -4,10 +4,10 @@
 //! `placement_tolerance_m` is a report note, or in strict mode
 //! [`ComposeError::Unreached`].
 
+use super::error::{ComposeError, unreached_message};
 use super::options::CleanupOptions;
 use super::plants::Plants;
 use super::report::{self, FootprintReport, StepReport};
-use super::{ComposeError, unreached_message};
 use footskate_ik::metrics::{FootTracks, plant_metrics};
 use mocap_io::{Clip, FootJoints};
 use patterns::Classification;

@@ -17,12 +17,15 @@
 //! docs/decisions/compose-start-at-liftoff.md).
 
 use super::blending::BlendedSteps;
+use super::clearance;
+use super::composer::Composer;
+use super::error::ComposeError;
 use super::options::StitchOptions;
 use super::plan::PlannedStep;
 use super::report::StepReport;
+use super::rules::{begins_at_liftoff, horizontal, is_stance};
 use super::standing::mean_heading;
 use super::stitch::{Segment, Stitched, Timed, side_index, stitch};
-use super::{ComposeError, Composer, begins_at_liftoff, clearance, horizontal, is_stance};
 use mocap_io::{Clip, Side};
 use step_db::footprint::Footprint;
 

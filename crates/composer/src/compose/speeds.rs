@@ -6,10 +6,10 @@
 //! Why the first two footprints plan as standing and footprint times are not
 //! used: docs/decisions/compose-speed-plan.md.
 
-use super::ComposeError;
-use super::has_flight;
+use super::error::ComposeError;
 use super::options::SpeedOptions;
 use super::plan::PlannedStep;
+use super::rules::has_flight;
 use super::stitch::{Timed, retime};
 use patterns::Classification;
 use step_db::steps::{Family, StepLabel};

@@ -26,13 +26,9 @@
 //! snap back by the whole turn in the frames after the plant; so by
 //! default a foot is held at its footprint's heading while the capture's
 //! foot stays within `--pivot-tolerance` (60°) of it and follows the turn
-//! beyond (footskate-ik's `pivot_tolerance_deg`). Chosen by measurement on
-//! the 64 shared clips: at 60° only cmu-hahne/01_01 (whose right foot
-//! turns 134° in one plant; its largest introduced jump at plant
-//! boundaries falls from 26.9 to 21.2 mm/frame, under its 99th percentile
-//! of 23.2) and three other clips change, each still skating less than the
-//! raw clip; at 45° or less more walking plants follow their foot's roll
-//! and skate more. `--hold-heading` holds every plant exactly.
+//! beyond (footskate-ik's `pivot_tolerance_deg`; why 60°:
+//! `docs/decisions/stepwise-pivot-tolerance.md`). `--hold-heading` holds
+//! every plant exactly.
 
 use super::{CliResult, SkeletonArgs, load};
 use footskate_ik::metrics::{

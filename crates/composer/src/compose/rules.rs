@@ -1,0 +1,36 @@
+//! Small rules about labels and footprints that several stages share.
+
+use super::standing::mean_heading;
+use glam::DVec3;
+use step_db::footprint::Footprint;
+use step_db::steps::{Family, StepLabel};
+
+/// Whether a path that begins in motion with a step blended as `l` begins
+/// at that step's lift-off (a run), not at its first frame (why:
+/// docs/decisions/compose-start-at-liftoff.md). `eval::held_out` cuts the real clip's span the same way.
+pub(crate) fn begins_at_liftoff(l: StepLabel) -> bool {
+    l.family() == Family::Running
+}
+
+/// Whether a step blended as `l` has a flight of its own (a jump, a hop or
+/// a leap: [`Family::Jumping`]): it is never time-scaled, nor adapted to a
+/// height change.
+pub(crate) fn has_flight(l: StepLabel) -> bool {
+    l.is_jump()
+}
+
+/// Two footprints of different feet that a person stands on: side by
+/// side (at most 0.3 m apart along their mean heading, 0.05–0.6 m across)
+/// and at about one height (within 5 cm).
+pub(crate) fn is_stance(a: &Footprint, b: &Footprint) -> bool {
+    let h = mocap_io::geometry::heading_dir(mean_heading(a.heading_deg, b.heading_deg));
+    let d = b.position() - a.position();
+    let along = (d.x * h.x + d.z * h.z).abs();
+    let across = (d.x * h.z - d.z * h.x).abs();
+    a.foot != b.foot && along <= 0.3 && (0.05..=0.6).contains(&across) && d.y.abs() <= 0.05
+}
+
+/// Horizontal distance.
+pub(crate) fn horizontal(v: DVec3) -> f64 {
+    v.x.hypot(v.z)
+}
