@@ -11,8 +11,7 @@ use patterns::learn::Family;
 use patterns::{BehaviourClassifier, PaperClassifier, Patterns};
 use std::collections::BTreeMap;
 use step_db::build::{BuildOptions, build_database};
-use step_db::contact::VelocityHeightDetector;
-use step_db::steps::{ClipKinematics, Feet, StepLabel, clip_plants};
+use step_db::steps::{Feet, StepLabel, detect_plants};
 
 fn metres(dir: &std::path::Path, rel: &str) -> Clip {
     let mut clip = mocap_io::bvh::read_file(dir.join(rel)).unwrap().clip;
@@ -61,8 +60,7 @@ fn leave_one_clip_out_recognition() {
             };
             let clip = metres(&dir, rel);
             let feet = FootJoints::detect(clip.skeleton()).unwrap();
-            let k = ClipKinematics::new(&clip, feet);
-            let (_, plants) = clip_plants(&clip, &k, &VelocityHeightDetector::default());
+            let plants = detect_plants(&clip, feet);
             let footprints: Vec<_> = plants
                 .iter()
                 .map(|p| p.to_footprint(clip.frame_time()))

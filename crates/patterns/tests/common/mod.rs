@@ -9,10 +9,9 @@ use patterns::Patterns;
 use std::collections::BTreeMap;
 use std::sync::OnceLock;
 use step_db::build::{BuildOptions, build_database};
-use step_db::contact::VelocityHeightDetector;
 use step_db::db::StepDatabase;
 use step_db::footprint::Footprint;
-use step_db::steps::{ClipKinematics, Plant, StepRecord, clip_plants};
+use step_db::steps::{Plant, StepRecord, detect_plants};
 
 /// The sets whose clips the tests use.
 pub const SETS: [&str; 2] = ["cmu-deepmimic", "bandai-namco"];
@@ -54,8 +53,7 @@ pub fn data() -> &'static Data {
             for src in &db.build.sources {
                 let clip = metres(&dir, &src.path);
                 let feet = FootJoints::detect(clip.skeleton()).unwrap();
-                let k = ClipKinematics::new(&clip, feet);
-                let (_, plants) = clip_plants(&clip, &k, &VelocityHeightDetector::default());
+                let plants = detect_plants(&clip, feet);
                 let footprints = plants
                     .iter()
                     .map(|p| p.to_footprint(clip.frame_time()))
