@@ -59,6 +59,12 @@
 //! that breaks that is a [`ComposeError::Stage`] naming it and the
 //! footprint, not a panic.
 //!
+//! Beside the stage files: `composer` ([`Composer`]), `options`
+//! ([`ComposeOptions`]), `stages` ([`Stages`]), `checks` (what a
+//! swapped-in stage must return), `error` ([`ComposeError`]) and `rules`
+//! (label and footprint rules several stages share); none of them imports
+//! this file, which only orchestrates.
+//!
 //! What was measured for each choice, and what was tried and not kept, is
 //! in `docs/decisions/compose-*.md`.
 
