@@ -77,15 +77,7 @@ fn workspace_crates_depend_one_way() {
         "blend",
         "footskate-ik",
     ];
-    const APP: [&str; 7] = [
-        "mocap-io",
-        "step-db",
-        "patterns",
-        "transitions",
-        "blend",
-        "footskate-ik",
-        "composer",
-    ];
+    let app: Vec<&str> = STAGES.iter().copied().chain(["composer"]).collect();
     let allowed: [(&str, &[&str]); 8] = [
         ("mocap-io", &[]),
         ("step-db", &STAGES[..1]),
@@ -94,9 +86,8 @@ fn workspace_crates_depend_one_way() {
         ("blend", &STAGES[..2]),
         ("footskate-ik", &STAGES[..1]),
         ("composer", &STAGES),
-        ("stepwise", &APP),
+        ("stepwise", &app),
     ];
-    assert_eq!(APP[..6], STAGES);
     let ours: BTreeSet<&str> = allowed.iter().map(|(c, _)| *c).collect();
     for (krate, may) in allowed {
         let tree = normal_tree(krate);

@@ -13,7 +13,7 @@ use blend::{
     BlendError, BlendJob, BlendResult, BlendSolver, LocalTarget, MousasSolver, Pool, Selection,
     Tolerance,
 };
-use common::shared::{Shared, example, examples_dir, shared};
+use common::shared::{Shared, example, example_files, examples_dir, shared};
 use common::stages::{EditingCleaner, NO_PROMISE, selection_of};
 use common::{UNPLACED, joint_names};
 use composer::compose::{
@@ -28,22 +28,10 @@ use mocap_io::fk::ClipPositions;
 use mocap_io::{Clip, Side};
 use patterns::classify::ClassifyError;
 use patterns::{BehaviourClassifier, Classification, PaperClassifier, Patterns};
-use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use step_db::footprint::{Footprint, FootprintFile};
 use transitions::model::PlanKind;
 use transitions::{Behaviour, TransitionError, TransitionModel, TransitionPlan};
-
-/// Every `examples/*.json`, sorted.
-fn example_files() -> Vec<PathBuf> {
-    let mut files: Vec<PathBuf> = std::fs::read_dir(examples_dir())
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "json"))
-        .collect();
-    files.sort();
-    files
-}
 
 fn compose_with(f: &[Footprint], composer: &Composer, options: ComposeOptions) -> Composition {
     let mut job = ComposeJob::new(f, composer);

@@ -6,13 +6,14 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)] // test code: a failed unwrap is a failed test
 
 mod common;
+use common::shared::{example_files, examples_dir};
 
 use composer::compose::{ComposeJob, Composer, Report};
 use composer::database::{Database, cached};
 use serde_json::{Value, json};
 use std::io::{Read, Write};
 use std::net::{SocketAddr, TcpStream};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::LazyLock;
 use std::time::{Duration, Instant};
 use step_db::footprint::FootprintFile;
@@ -25,13 +26,7 @@ struct Shared {
 }
 
 static SHARED: LazyLock<Option<Shared>> = LazyLock::new(|| {
-    let mocap = match mocap_io::data::mocap_dir(None) {
-        Ok(dir) => dir,
-        Err(e) => {
-            eprintln!("skipped: {e}");
-            return None;
-        }
-    };
+    let mocap = common::shared::mocap()?;
     let cache = Path::new(env!("CARGO_TARGET_TMPDIR")).join("composer-serve-cache");
     let (db, _): (Database, bool) = cached(&mocap, "cmu-deepmimic", &cache).unwrap();
     let composer = Composer::new(db.clone()).unwrap();
@@ -159,20 +154,6 @@ fn dechunk(mut b: &[u8]) -> Vec<u8> {
 
 fn post(addr: SocketAddr, path: &str, body: &Value) -> Answer {
     request(addr, "POST", path, body.to_string().as_bytes())
-}
-
-fn examples_dir() -> PathBuf {
-    common::workspace_root().join("examples")
-}
-
-fn example_files() -> Vec<PathBuf> {
-    let mut files: Vec<PathBuf> = std::fs::read_dir(examples_dir())
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "json"))
-        .collect();
-    files.sort();
-    files
 }
 
 fn example(name: &str) -> Value {

@@ -17,16 +17,20 @@ pub struct Shared {
     pub db_file: PathBuf,
 }
 
-static SHARED: LazyLock<Option<Shared>> = LazyLock::new(|| {
-    let mocap = match mocap_io::data::mocap_dir(None) {
-        Ok(dir) => dir,
+/// The shared capture folder, absolute (so that the program finds it from
+/// any working directory), or `None` after a notice saying why not.
+pub fn mocap() -> Option<PathBuf> {
+    match mocap_io::data::mocap_dir(None) {
+        Ok(dir) => Some(std::fs::canonicalize(&dir).unwrap()),
         Err(e) => {
             eprintln!("skipped: {e}");
-            return None;
+            None
         }
-    };
-    // Absolute, so that the program finds it from any working directory.
-    let mocap = std::fs::canonicalize(&mocap).unwrap();
+    }
+}
+
+static SHARED: LazyLock<Option<Shared>> = LazyLock::new(|| {
+    let mocap = mocap()?;
     let opts = BuildOptions::new(&mocap, "cmu-deepmimic").unwrap();
     let (steps, _) = build_database(&opts).unwrap();
     let db = Database::from_steps(steps).unwrap();
@@ -55,6 +59,17 @@ pub fn shared() -> Option<&'static Shared> {
 /// The folder of the bundled footprint files.
 pub fn examples_dir() -> PathBuf {
     super::workspace_root().join("examples")
+}
+
+/// Every `examples/*.json`, sorted.
+pub fn example_files() -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(examples_dir())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "json"))
+        .collect();
+    files.sort();
+    files
 }
 
 /// `examples/NAME`, read.
