@@ -444,8 +444,17 @@ pub fn held_out_with(
     let c = job.run().map_err(|e| format!("{clip_rel}: {e}"))?;
     let r = &c.report;
     let accuracy = Accuracy::of(r);
-    let skating = HeldOutSkating::of(&c, &real, &plants, db, clip_rel)?;
     let positions = ClipPositions::compute(&c.clip);
+    let real_positions = ClipPositions::compute(&real);
+    let skating = HeldOutSkating::of(
+        &c,
+        &positions,
+        &real,
+        &real_positions,
+        &plants,
+        db,
+        clip_rel,
+    )?;
     let (join_accel, join_where) = match largest_join_acceleration(&positions, r) {
         Some(w) => (
             w.accel,
@@ -460,7 +469,6 @@ pub fn held_out_with(
         None => (0.0, String::new()),
     };
     // The same measure on the real clip, around its own touch-downs.
-    let real_positions = ClipPositions::compute(&real);
     let mut real_join_accel: f64 = 0.0;
     for fp in footprints.iter().skip(2) {
         let Some(t) = fp.time else { continue };
@@ -569,19 +577,25 @@ struct HeldOutSkating {
 }
 
 impl HeldOutSkating {
+    /// `positions` and `real_positions` are the forward kinematics of the
+    /// composed and the real clip.
     fn of(
         c: &Composition,
+        positions: &ClipPositions,
         real: &Clip,
+        real_positions: &ClipPositions,
         plants: &[Plant],
         db: &StepDatabase,
         clip_rel: &str,
     ) -> Result<HeldOutSkating, String> {
         let (r, feet) = (&c.report, db.feet);
         let settings = SkatingSettings::default();
-        let tracks = FootTracks::from_clip(&c.clip, &feet).map_err(|e| e.to_string())?;
+        let tracks = FootTracks::from_positions(positions, &feet, c.clip.frame_time())
+            .map_err(|e| e.to_string())?;
         let pairs = skating_pairs(&tracks, &settings);
         let ours = Skating::of_pairs(&pairs).ratio;
-        let real_tracks = FootTracks::from_clip(real, &feet).map_err(|e| e.to_string())?;
+        let real_tracks = FootTracks::from_positions(real_positions, &feet, real.frame_time())
+            .map_err(|e| e.to_string())?;
         let real_pairs = skating_pairs(&real_tracks, &settings);
         let skating_real = Skating::of_pairs(&real_pairs).ratio;
         let place_window = |dt: f64| (SKATING_PLACE_WINDOW_S / dt).round().max(1.0) as usize;
