@@ -39,9 +39,7 @@
 
 use blend::MousasSolver;
 use composer::compose::{ComposeOptions, Stages};
-use composer::eval::{
-    SkatingPlaces, clips_of, held_out_with, real_accel_p99, real_frame_accel_p99,
-};
+use composer::eval::{HeldOut, SkatingPlaces, clips_of, held_out_with, real_frame_accel_p99};
 
 fn main() {
     let mut args: Vec<String> = std::env::args().skip(1).collect();
@@ -135,112 +133,181 @@ fn evaluate_set(dir: &std::path::Path, set: &str, options: &ComposeOptions, stag
     let (db, _) = step_db::build::build_database(&opts).unwrap();
     let clips = clips_of(&db);
     let p99 = real_frame_accel_p99(dir, &clips).unwrap();
-    let p99_joints = real_accel_p99(dir, &clips).unwrap();
     println!(
-        "== {set}: {} clips, real clips' p99 of each frame's largest joint acceleration {:.2} mm/frame² (of every joint and frame: {:.2})",
+        "== {set}: {} clips (the set's real p99 of each frame's largest joint acceleration: {:.2} mm/frame²)",
         clips.len(),
         p99 * 1000.0,
-        p99_joints * 1000.0
     );
     print_header();
-    let (mut sum_mean, mut n, mut worst_ratio, mut worst_max) = (0.0, 0, 0.0_f64, 0.0_f64);
-    let (mut joined, mut smooth, mut skate_ok, mut skate_span_ok) = (0, 0, 0, 0);
     let only: Option<Vec<String>> = std::env::var("HELDOUT_CLIPS").ok().map(|v| {
         v.split(',')
             .filter(|o| !o.is_empty())
             .map(str::to_owned)
             .collect()
     });
-    let mut tried = 0;
-    let (mut ours, mut theirs) = (SkatingPlaces::default(), SkatingPlaces::default());
+    let mut t = Tally::default();
     for clip in &clips {
         if let Some(only) = &only
             && !only.iter().any(|o| clip.contains(o.as_str()))
         {
             continue;
         }
-        tried += 1;
+        t.tried += 1;
         match held_out_with(dir, &db, clip, options, stages) {
             Ok(h) => {
-                let ratio = h.join_accel / p99;
-                print_row(&h, ratio);
-                ours += h.skating_places;
-                theirs += h.skating_places_real;
-                sum_mean += h.mean_error_m;
-                n += 1;
-                worst_ratio = worst_ratio.max(ratio);
-                if h.join_accel > 0.0 {
-                    joined += 1;
-                    smooth += usize::from(ratio <= 1.2);
-                }
-                skate_ok += usize::from(h.skating <= h.skating_real);
-                skate_span_ok += usize::from(h.skating <= h.skating_real_span);
-                worst_max = worst_max.max(h.max_error_m);
+                print_row(&h);
+                t.add(&h, p99);
             }
             Err(e) => println!("{clip:<44} failed: {e}"),
         }
     }
-    println!(
-        "{set}: {n}/{tried} clips composed; mean placement error {:.3} mm, worst max {:.3} mm, worst join acceleration {:.2}× p99; joins ≤ 1.2× p99 on {smooth} of {joined} clips with a join; skating ≤ real on {skate_ok} of {n} (≤ the real clip over the same span: {skate_span_ok})",
-        sum_mean / n.max(1) as f64 * 1000.0,
-        worst_max * 1000.0,
-        worst_ratio
-    );
-    println!(
-        "{set}: skating foot-frame pairs: ours {}; real clips {}",
-        places(&ours),
-        places(&theirs)
-    );
+    t.print(set);
+}
+
+/// A set's counts over its clips.
+#[derive(Default)]
+struct Tally {
+    tried: usize,
+    n: usize,
+    sum_mean: f64,
+    worst_max: f64,
+    worst_heading: f64,
+    worst_drift: f64,
+    never: usize,
+    largest_ok: usize,
+    p99_ok: usize,
+    both_ok: usize,
+    no_worse_than_raw: usize,
+    skate_ok: usize,
+    floor_ok: usize,
+    joined: usize,
+    smooth_joins: usize,
+    misses: Vec<String>,
+    ours: SkatingPlaces,
+    theirs: SkatingPlaces,
+}
+
+impl Tally {
+    fn add(&mut self, h: &HeldOut, p99: f64) {
+        self.n += 1;
+        self.sum_mean += h.mean_error_m;
+        self.worst_max = self.worst_max.max(h.max_error_m);
+        self.worst_heading = self.worst_heading.max(h.max_heading_deg);
+        self.worst_drift = self.worst_drift.max(h.max_drift_mm);
+        self.never += h.never_stood_on;
+        let largest = h.accel.largest_m_s2 <= 1.2 * h.accel_real.largest_m_s2;
+        let p99_ok = h.accel.p99_m_s2 <= 1.2 * h.accel_real.p99_m_s2;
+        self.largest_ok += usize::from(largest);
+        self.p99_ok += usize::from(p99_ok);
+        self.both_ok += usize::from(largest && p99_ok);
+        if !(largest && p99_ok) {
+            let raw_ok = h.accel.largest_m_s2 <= 1.1 * h.accel_no_cleanup.largest_m_s2
+                && h.accel.p99_m_s2 <= 1.1 * h.accel_no_cleanup.p99_m_s2;
+            self.no_worse_than_raw += usize::from(raw_ok);
+            self.misses.push(format!(
+                "{} ({}cleaned ≤ 1.1× its --no-cleanup)",
+                h.clip,
+                if raw_ok { "" } else { "NOT " }
+            ));
+        }
+        self.skate_ok += usize::from(h.skating <= h.skating_real);
+        self.floor_ok += usize::from(h.floor_skating <= h.floor_skating_real);
+        if h.join_accel > 0.0 {
+            self.joined += 1;
+            self.smooth_joins += usize::from(h.join_accel <= 1.2 * p99);
+        }
+        self.ours += h.skating_places;
+        self.theirs += h.skating_places_real;
+    }
+
+    fn print(&self, set: &str) {
+        let n = self.n;
+        println!(
+            "{set}: {n}/{} clips composed; footprints never stood on {}; placement mean {:.3} mm, worst max {:.3} mm; worst heading {:.2}°; worst drift {:.3} mm/frame",
+            self.tried,
+            self.never,
+            self.sum_mean / n.max(1) as f64 * 1000.0,
+            self.worst_max * 1000.0,
+            self.worst_heading,
+            self.worst_drift,
+        );
+        println!(
+            "{set}: largest joint acceleration ≤ 1.2× the real clip's on {} of {n}, p99 on {} of {n}, both on {} of {n}; of the {} others, {} are ≤ 1.1× their --no-cleanup composition{}",
+            self.largest_ok,
+            self.p99_ok,
+            self.both_ok,
+            n - self.both_ok,
+            self.no_worse_than_raw,
+            if self.misses.is_empty() {
+                String::new()
+            } else {
+                format!(": {}", self.misses.join(", "))
+            }
+        );
+        println!(
+            "{set}: skating ≤ the real clip's (same span) on {} of {n}; floor skating ≤ the real clip's on {} of {n}; joins ≤ 1.2× the set's p99 on {} of {} clips with a join",
+            self.skate_ok, self.floor_ok, self.smooth_joins, self.joined
+        );
+        println!(
+            "{set}: skating foot-frame pairs: ours {}; real clips {}",
+            places(&self.ours),
+            places(&self.theirs)
+        );
+    }
 }
 
 /// The table's header.
 fn print_header() {
     println!(
-        "{:<44} {:>3} {:>7} {:>7} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>5} {:>5} {:>5} {:>5}  behaviours",
+        "{:<44} {:>3} {:>3} {:>6} {:>6} {:>5} {:>5} | {:>5} {:>5} {:>5} {:>5} {:>5} {:>5} | {:>5} {:>5} | {:>5} {:>5} {:>5} {:>5}  behaviours",
         "clip",
         "fp",
-        "mean mm",
+        "not",
+        "mean",
         "max mm",
-        "head°",
         "max°",
         "drift",
+        "max",
+        "real",
+        "×",
+        "p99",
+        "real",
+        "×",
+        "raw×",
+        "p99×",
         "skate",
         "real",
-        "span",
-        "join",
-        "×p99",
-        "TD",
-        "×TD",
-        "float",
+        "floor",
         "real",
-        "sink",
-        "real"
     );
 }
 
 /// One clip's row (and with `HELDOUT_DUMP` / `HELDOUT_WHERE`, its files and
 /// where it peaks).
-fn print_row(h: &composer::eval::HeldOut, ratio: f64) {
+fn print_row(h: &HeldOut) {
+    let (a, raw, real) = (&h.accel, &h.accel_no_cleanup, &h.accel_real);
+    let ratio = |x: f64, y: f64| x / y.max(1e-9);
     println!(
-        "{:<44} {:>3} {:>7.3} {:>7.3} {:>6.2} {:>6.2} {:>6.3} {:>6.3} {:>6.3} {:>6.3} {:>6.1} {:>6.2} {:>6.1} {:>6.2} {:>5.1} {:>5.1} {:>5.1} {:>5.1}  {}",
+        "{:<44} {:>3} {:>3} {:>6.3} {:>6.3} {:>5.2} {:>5.3} | {:>5.0} {:>5.0} {:>5.2} {:>5.0} {:>5.0} {:>5.2} | {:>5.2} {:>5.2} | {:>5.3} {:>5.3} {:>5.3} {:>5.3}  {}",
         h.clip,
         h.footprints,
+        h.never_stood_on,
         h.mean_error_m * 1000.0,
         h.max_error_m * 1000.0,
-        h.mean_heading_deg,
         h.max_heading_deg,
-        h.mean_drift_mm,
+        h.max_drift_mm,
+        a.largest_m_s2,
+        real.largest_m_s2,
+        ratio(a.largest_m_s2, real.largest_m_s2),
+        a.p99_m_s2,
+        real.p99_m_s2,
+        ratio(a.p99_m_s2, real.p99_m_s2),
+        ratio(raw.largest_m_s2, real.largest_m_s2),
+        ratio(raw.p99_m_s2, real.p99_m_s2),
         h.skating,
         h.skating_real,
-        h.skating_real_span,
-        h.join_accel * 1000.0,
-        ratio,
-        h.real_join_accel * 1000.0,
-        h.join_accel / h.real_join_accel.max(1e-9),
-        h.plant_height_m * 1000.0,
-        h.plant_height_real_m * 1000.0,
-        h.swing_below_m * 1000.0,
-        h.swing_below_real_m * 1000.0,
+        h.floor_skating,
+        h.floor_skating_real,
         h.behaviours
     );
     if let Some(d) = std::env::var_os("HELDOUT_DUMP") {
@@ -257,10 +324,31 @@ fn print_row(h: &composer::eval::HeldOut, ratio: f64) {
         .unwrap();
     }
     if std::env::var_os("HELDOUT_WHERE").is_some() {
+        let joint = |j: usize| h.composed.skeleton().joints()[j].name.clone();
+        println!(
+            "    largest acceleration: {} at frame {} ({:.0} m/s²; without cleanup {:.0} at frame {}, {}); real clip's {:.0} at frame {} over frames {}–{}",
+            joint(a.joint),
+            a.frame,
+            a.largest_m_s2,
+            raw.largest_m_s2,
+            raw.frame,
+            joint(raw.joint),
+            real.largest_m_s2,
+            real.frame,
+            h.real_span.0,
+            h.real_span.1
+        );
         println!(
             "    largest join acceleration: {}; real clip at its touch-downs {:.1} mm/frame²",
             h.join_where,
             h.real_join_accel * 1000.0
+        );
+        println!(
+            "    planted feet {:.1} mm above their footprints (real {:.1}); swinging feet {:.1} mm below the ground (real {:.1})",
+            h.plant_height_m * 1000.0,
+            h.plant_height_real_m * 1000.0,
+            h.swing_below_m * 1000.0,
+            h.swing_below_real_m * 1000.0
         );
         println!(
             "    skating: {}; real clip: {}",

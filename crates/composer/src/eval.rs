@@ -5,29 +5,36 @@
 //! over the other clips, patterns and transition graphs learned again
 //! from the rest; [`held_out_database`]), its footprints are taken from
 //! its own plants (as `stepwise footprints` writes them), composed, and
-//! the output is compared
-//! with the footprints and with the real clip:
+//! the output is compared with the footprints and with the real clip over
+//! the frames its footprints describe ([`described_span`]: first
+//! footprint's touch-down to last footprint's lift-off):
 //!
 //! - placement: horizontal distance between the planted ankle and its
 //!   footprint over the planted frames (mean per footprint, then mean and
 //!   max over footprints), heading error likewise, planted-ankle drift
-//!   (mm per frame);
-//! - skating ratio of the output against the real clip's, and where the
-//!   feet skate relative to their plants ([`skating_places`]: landing,
-//!   lift-off, planted, swing), for both;
-//! - smoothness at step joins: the largest per-frame joint acceleration
-//!   `|p(f+1) − 2p(f) + p(f−1)|` (m per frame²) over the frames within two
-//!   frames of a join ([`largest_acceleration_near`]), against the 99th
-//!   percentile of the same quantity
-//!   (each frame's largest joint acceleration) over every frame of the
-//!   set's real clips ([`real_frame_accel_p99`]); [`real_accel_p99`] is the
-//!   99th percentile over every frame *and joint*, a stricter yardstick
-//!   that compares a maximum over joints with single joints.
+//!   (mm per frame), and the footprints never stood on;
+//! - smoothness over the whole output ([`Smoothness`]): the largest and the
+//!   99th percentile of each frame's largest joint acceleration
+//!   `|p(f+1) − 2p(f) + p(f−1)|` (m/s²), of the output, of the same
+//!   composition without the footskate cleanup, and of the real clip;
+//! - skating: the project's ratio (`footskate_ik::metrics::foot_skating`)
+//!   and the standard floor-referenced one (`floor_skating`), ours over
+//!   the whole output, the real clip's over its described frames; and where
+//!   the feet skate relative to their plants ([`skating_places`]: landing,
+//!   lift-off, planted, swing);
+//! - at step joins: the largest joint acceleration within two frames of a
+//!   join ([`largest_acceleration_near`]), against the 99th percentile of
+//!   each frame's largest joint acceleration over every frame of the set's
+//!   real clips ([`real_frame_accel_p99`]; [`real_accel_p99`] is that of
+//!   every frame *and joint*);
+//! - planted feet's height above their footprints and swinging feet below
+//!   the ground ([`plant_height`], [`swing_penetration`]).
 
 use crate::compose::{ComposeJob, ComposeOptions, Composer, Composition, Report, Stages};
 use crate::database::Database;
 use footskate_ik::metrics::{
-    FootTrack, FootTracks, Skating, SkatingSettings, foot_skating, percentile, skating_pairs,
+    FootTrack, FootTracks, Skating, SkatingSettings, floor_skating, foot_skating, percentile,
+    skating_pairs,
 };
 use mocap_io::fk::ClipPositions;
 use mocap_io::{Clip, Side};
@@ -365,16 +372,28 @@ pub struct HeldOut {
     pub mean_drift_mm: f64,
     /// Largest mean `drift_mm_per_frame` over the footprints with planted frames (mm per frame).
     pub max_drift_mm: f64,
-    /// Skating ratio of the output (`footskate_ik::metrics`, default settings).
+    /// Skating ratio of the output (`footskate_ik::metrics::foot_skating`,
+    /// default settings), over the whole output.
     pub skating: f64,
-    /// The same for the whole real clip.
+    /// The same for the real clip over the frames its footprints describe
+    /// ([`described_span`]).
     pub skating_real: f64,
-    /// The real clip's skating over the frames of the motion the output
-    /// shows: when it begins (ends) in motion, from the first (to the last)
-    /// frame of the real step that lands where its first (last) step does
-    /// (from that step's lift-off when the first step is a run, as the
-    /// composition's is).
-    pub skating_real_span: f64,
+    /// The standard foot-skating ratio of motion-generation papers
+    /// (`footskate_ik::metrics::floor_skating`, the floor under each foot
+    /// the height of its nearest footprint) of the whole output.
+    pub floor_skating: f64,
+    /// The same for the real clip over [`described_span`], the floor the
+    /// height of its nearest plant.
+    pub floor_skating_real: f64,
+    /// Each frame's largest joint acceleration over the whole output.
+    pub accel: Smoothness,
+    /// The same for the same composition without the footskate cleanup
+    /// (`CleanupOptions::enabled` off): what the cleanup adds.
+    pub accel_no_cleanup: Smoothness,
+    /// The same for the real clip over [`described_span`].
+    pub accel_real: Smoothness,
+    /// The real clip's frames the footprints describe (first and last, inclusive).
+    pub real_span: (usize, usize),
     /// Where the output's feet skate, relative to the footprints' plants.
     pub skating_places: SkatingPlaces,
     /// The same for the whole real clip, relative to its contacts (found
@@ -397,8 +416,8 @@ pub struct HeldOut {
     pub swing_below_m: f64,
     /// The real clip's (m).
     pub swing_below_real_m: f64,
-    /// Footprints with no planted frame, besides a first one a path in motion may leave at once.
-    pub unplanted: usize,
+    /// Footprints of the input with no planted frame in the output.
+    pub never_stood_on: usize,
     /// The composition's report.
     pub report: Report,
     #[serde(skip)]
@@ -438,22 +457,41 @@ pub fn held_out_with(
     let rest = held_out_database(mocap_dir, db, clip_rel)?;
     let bundle = Database::from_steps(rest)?;
     let composer = Composer::new(bundle).map_err(|e| e.to_string())?;
-    let mut job = ComposeJob::new(&footprints, &composer);
-    job.options = options.clone();
-    job.stages = stages;
-    let c = job.run().map_err(|e| format!("{clip_rel}: {e}"))?;
+    let compose = |options: &ComposeOptions| {
+        let mut job = ComposeJob::new(&footprints, &composer);
+        job.options = options.clone();
+        job.stages = stages;
+        job.run().map_err(|e| format!("{clip_rel}: {e}"))
+    };
+    let c = compose(options)?;
     let r = &c.report;
     let accuracy = Accuracy::of(r);
     let positions = ClipPositions::compute(&c.clip);
     let real_positions = ClipPositions::compute(&real);
+    let whole = (0, c.clip.frame_count().saturating_sub(1));
+    let accel = Smoothness::over(&positions, c.clip.frame_time(), whole);
+    let accel_no_cleanup = if options.cleanup.enabled {
+        let mut raw = options.clone();
+        raw.cleanup.enabled = false;
+        let raw = compose(&raw)?.clip;
+        Smoothness::over(
+            &ClipPositions::compute(&raw),
+            raw.frame_time(),
+            (0, raw.frame_count().saturating_sub(1)),
+        )
+    } else {
+        accel
+    };
+    let real_span = described_span(&plants, real.frame_count());
+    let accel_real = Smoothness::over(&real_positions, real.frame_time(), real_span);
     let skating = HeldOutSkating::of(
         &c,
         &positions,
         &real,
         &real_positions,
         &plants,
-        db,
-        clip_rel,
+        feet,
+        real_span,
     )?;
     let (join_accel, join_where) = match largest_join_acceleration(&positions, r) {
         Some(w) => (
@@ -504,7 +542,12 @@ pub fn held_out_with(
         max_drift_mm: accuracy.max_drift_mm,
         skating: skating.ours,
         skating_real: skating.real,
-        skating_real_span: skating.real_span,
+        floor_skating: skating.floor_ours,
+        floor_skating_real: skating.floor_real,
+        accel,
+        accel_no_cleanup,
+        accel_real,
+        real_span,
         skating_places: skating.places,
         skating_places_real: skating.places_real,
         join_accel,
@@ -514,10 +557,64 @@ pub fn held_out_with(
         plant_height_real_m: plant_height(&real_soles, &theirs),
         swing_below_m: swing_penetration(&soles, &ours),
         swing_below_real_m: swing_penetration(&real_soles, &theirs),
-        unplanted: accuracy.unplanted,
+        never_stood_on: accuracy.never_stood_on,
         report: c.report,
         composed: c.clip,
     })
+}
+
+/// The largest and the 99th percentile of each frame's largest joint
+/// acceleration `|p(f+1) − 2p(f) + p(f−1)|` over a span of frames (m/s²),
+/// and where the largest is.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+pub struct Smoothness {
+    /// The largest (m/s²); 0 over no frame.
+    pub largest_m_s2: f64,
+    /// The 99th percentile of each frame's largest (m/s², `percentile`).
+    pub p99_m_s2: f64,
+    /// The frame of the largest.
+    pub frame: usize,
+    /// Its joint.
+    pub joint: usize,
+}
+
+impl Smoothness {
+    /// Over the frames `first..=last` of `p` that have both neighbours
+    /// (`frame_time` seconds apart).
+    pub fn over(p: &ClipPositions, frame_time: f64, (first, last): (usize, usize)) -> Smoothness {
+        let per_s2 = 1.0 / (frame_time * frame_time);
+        let mut out = Smoothness::default();
+        let mut peaks = Vec::new();
+        for f in first.max(1)..=last.min(p.frames().saturating_sub(2)) {
+            let Some((a, joint)) = p.peak_acceleration(f) else {
+                continue;
+            };
+            let a = a * per_s2;
+            if a > out.largest_m_s2 {
+                out = Smoothness {
+                    largest_m_s2: a,
+                    frame: f,
+                    joint,
+                    ..out
+                };
+            }
+            peaks.push(a);
+        }
+        out.p99_m_s2 = percentile(&peaks, 0.99);
+        out
+    }
+}
+
+/// The frames of a real clip its footprints describe (first and last,
+/// inclusive): from the first footprint's touch-down to the last
+/// footprint's lift-off, a plant cut by the clip's end lifting off at its
+/// last frame; the whole clip without plants.
+pub fn described_span(plants: &[Plant], frames: usize) -> (usize, usize) {
+    let last_frame = frames.saturating_sub(1);
+    match (plants.first(), plants.last()) {
+        (Some(a), Some(b)) => (a.frames.start.min(last_frame), b.frames.end.min(last_frame)),
+        _ => (0, last_frame),
+    }
 }
 
 /// Placement, heading and drift of a held-out composition's planted
@@ -530,7 +627,7 @@ struct Accuracy {
     max_heading_deg: f64,
     mean_drift_mm: f64,
     max_drift_mm: f64,
-    unplanted: usize,
+    never_stood_on: usize,
 }
 
 impl Accuracy {
@@ -540,12 +637,10 @@ impl Accuracy {
             .iter()
             .filter(|f| f.placement_error_m.is_some())
             .collect();
-        // A path that starts in motion may begin with a foot already leaving
-        // its first footprint: that footprint has no planted frame.
-        let unplanted = r
+        let never_stood_on = r
             .footprints
             .iter()
-            .filter(|f| f.placement_error_m.is_none() && !r.may_be_unplanted(f.index))
+            .filter(|f| f.original_index.is_some() && f.planted_frames.is_none())
             .count();
         let n = planted.len().max(1) as f64;
         let mean = |g: &dyn Fn(&&crate::compose::FootprintReport) -> f64| {
@@ -561,34 +656,36 @@ impl Accuracy {
             max_heading_deg: max(&|f| f.heading_error_deg.unwrap_or(0.0)),
             mean_drift_mm: mean(&|f| f.drift_mm_per_frame.map_or(0.0, |d| d.mean)),
             max_drift_mm: max(&|f| f.drift_mm_per_frame.map_or(0.0, |d| d.mean)),
-            unplanted,
+            never_stood_on,
         }
     }
 }
 
-/// Skating of a held-out composition and of its real clip (whole, and over
-/// the span the composition shows), and where each skates.
+/// Skating of a held-out composition (whole) and of its real clip (over
+/// the frames its footprints describe), by the project's ratio and the
+/// floor-referenced standard one, and where each skates.
 struct HeldOutSkating {
     ours: f64,
     real: f64,
-    real_span: f64,
+    floor_ours: f64,
+    floor_real: f64,
     places: SkatingPlaces,
     places_real: SkatingPlaces,
 }
 
 impl HeldOutSkating {
     /// `positions` and `real_positions` are the forward kinematics of the
-    /// composed and the real clip.
+    /// composed and the real clip, `span` the real clip's described frames.
     fn of(
         c: &Composition,
         positions: &ClipPositions,
         real: &Clip,
         real_positions: &ClipPositions,
         plants: &[Plant],
-        db: &StepDatabase,
-        clip_rel: &str,
+        feet: mocap_io::FootJoints,
+        (first, last): (usize, usize),
     ) -> Result<HeldOutSkating, String> {
-        let (r, feet) = (&c.report, db.feet);
+        let r = &c.report;
         let settings = SkatingSettings::default();
         let tracks = FootTracks::from_positions(positions, &feet, c.clip.frame_time())
             .map_err(|e| e.to_string())?;
@@ -597,82 +694,64 @@ impl HeldOutSkating {
         let real_tracks = FootTracks::from_positions(real_positions, &feet, real.frame_time())
             .map_err(|e| e.to_string())?;
         let real_pairs = skating_pairs(&real_tracks, &settings);
-        let skating_real = Skating::of_pairs(&real_pairs).ratio;
         let place_window = |dt: f64| (SKATING_PLACE_WINDOW_S / dt).round().max(1.0) as usize;
-        let our_plants: Vec<(Side, usize, usize)> = r
+        let our_plants: Vec<(Side, usize, usize, f64)> = r
             .footprints
             .iter()
-            .filter_map(|f| f.planted_frames.map(|[a, b]| (f.foot, a, b)))
+            .filter_map(|f| f.planted_frames.map(|[a, b]| (f.foot, a, b, f.position[1])))
             .collect();
-        let places = skating_places(&pairs, &our_plants, place_window(c.clip.frame_time()));
-        let real_plants: Vec<(Side, usize, usize)> = plants
+        let real_plants: Vec<(Side, usize, usize, f64)> = plants
             .iter()
-            .map(|p| (p.foot, p.frames.start, p.frames.end))
+            .map(|p| (p.foot, p.frames.start, p.frames.end, p.position.y))
             .collect();
-        let places_real =
-            skating_places(&real_pairs, &real_plants, place_window(real.frame_time()));
-        let (span_first, span_last) = shown_span(r, real, plants, db, clip_rel);
-        // (A span of one frame has no frame pair: the whole clip's ratio.)
-        let real_span = if span_first < span_last {
-            foot_skating(&window(&real_tracks, span_first, span_last), &settings).ratio
-        } else {
-            skating_real
+        let spans = |p: &[(Side, usize, usize, f64)]| -> Vec<(Side, usize, usize)> {
+            p.iter().map(|&(s, a, b, _)| (s, a, b)).collect()
         };
+        let places = skating_places(&pairs, &spans(&our_plants), place_window(c.clip.frame_time()));
+        let places_real =
+            skating_places(&real_pairs, &spans(&real_plants), place_window(real.frame_time()));
+        let floor_ours = floor_skating(
+            &tracks,
+            &floors(&our_plants, c.clip.frame_count()),
+            &settings,
+        )
+        .map_err(|e| e.to_string())?
+        .ratio;
+        // (A span of one frame has no frame pair: its ratios are 0.)
+        let real_window = window(&real_tracks, first, last);
+        let real_floor = floors(&real_plants, real.frame_count()).map(|f| f[first..=last].to_vec());
         Ok(HeldOutSkating {
             ours,
-            real: skating_real,
-            real_span,
+            real: foot_skating(&real_window, &settings).ratio,
+            floor_ours,
+            floor_real: floor_skating(&real_window, &real_floor, &settings)
+                .map_err(|e| e.to_string())?
+                .ratio,
             places,
             places_real,
         })
     }
 }
 
-/// The real clip's frames over the motion the composition `r` shows (first
-/// and last, inclusive): a path that begins (ends) in motion shows its
-/// first (last) step whole, so the span runs from the first frame of the
-/// real step that lands on the first step's footprint to the last frame of
-/// the real step that lands on the last one (the database's own records of
-/// this clip); standing starts and ends have their real counterparts. A
-/// step with no real record (an inserted footprint) leaves that end at the
-/// whole clip's.
-fn shown_span(
-    r: &Report,
-    real: &Clip,
-    plants: &[Plant],
-    db: &StepDatabase,
-    clip_rel: &str,
-) -> (usize, usize) {
-    let real_last = real.frame_count().saturating_sub(1);
-    let real_step = |fp: usize| {
-        let plant = plants.get(r.footprints.get(fp)?.original_index?)?;
-        db.steps.iter().find(|s| {
-            s.clip == clip_rel
-                && !s.mirrored
-                && s.action == plant.foot
-                && s.frames.start as i64 + s.p_end.start == plant.frames.start as i64
-        })
-    };
-    // A path that begins in motion with a run begins at its lift-off
-    // (`compose`), so the span does too.
-    let starts_at_liftoff = r.steps.first().is_some_and(|s| {
-        blend::parse_behaviour(&s.blended_as).is_ok_and(crate::compose::begins_at_liftoff)
-    });
-    let span_first = match r.steps.first() {
-        Some(s) if r.start == "in motion" => real_step(s.footprint).map_or(0, |st| {
-            // The action foot leaves the ground after its start plant.
-            let liftoff = st.p_start.map_or(0, |p| (p.end + 1).max(0) as usize);
-            st.frames.start + if starts_at_liftoff { liftoff } else { 0 }
-        }),
-        _ => 0,
-    };
-    let span_last = match r.steps.last() {
-        Some(s) if r.end == "in motion" => {
-            real_step(s.footprint).map_or(real_last, |s| s.frames.end.min(real_last))
+/// The floor under each foot (left, right) at each of `frames` frames: the
+/// height of that foot's nearest plant in time (`plants`: foot, first and
+/// last frame, height), the earlier on a tie; the lowest plant of either
+/// foot for a foot without one (0 without any).
+fn floors(plants: &[(Side, usize, usize, f64)], frames: usize) -> [Vec<f64>; 2] {
+    let lowest = plants.iter().map(|p| p.3).fold(f64::INFINITY, f64::min);
+    let lowest = if lowest.is_finite() { lowest } else { 0.0 };
+    [Side::Left, Side::Right].map(|side| {
+        let mut planted: Vec<Option<f64>> = vec![None; frames];
+        for &(_, a, b, y) in plants.iter().filter(|p| p.0 == side) {
+            for g in planted.iter_mut().take(b + 1).skip(a) {
+                *g = Some(y);
+            }
         }
-        _ => real_last,
-    };
-    (span_first, span_last)
+        footskate_ik::metrics::nearest_plant(&planted)
+            .into_iter()
+            .map(|n| n.map_or(lowest, |(_, y)| y))
+            .collect()
+    })
 }
 
 /// The 99th percentile of each frame's largest joint acceleration over the

@@ -342,25 +342,69 @@ impl Skating {
 /// Per foot (left, right) and frame pair `(f, f + 1)`: whether that foot
 /// skates there (its ankle or its toe), as [`foot_skating`] counts it.
 pub fn skating_pairs(tracks: &FootTracks, settings: &SkatingSettings) -> [Vec<bool>; 2] {
-    let pairs = tracks.frames().saturating_sub(1);
-    let limit = settings.distance_m * settings.reference_fps * tracks.frame_time;
-    let skates = |points: &[DVec3]| -> Vec<bool> {
+    let own_ground = |points: &[DVec3]| {
         let heights: Vec<f64> = points.iter().map(|p| p.y).collect();
-        let ground = percentile(&heights, settings.ground_percentile);
-        (0..pairs)
-            .map(|f| {
-                let low = |p: DVec3| p.y - ground < settings.height_m;
-                low(points[f])
-                    && low(points[f + 1])
-                    && horizontal(points[f + 1] - points[f]) > limit
-            })
-            .collect()
+        vec![percentile(&heights, settings.ground_percentile); points.len()]
     };
     let foot = |t: &FootTrack| -> Vec<bool> {
-        let (a, b) = (skates(&t.ankle), skates(&t.toe));
+        let (a, b) = (
+            skating_flags(&t.ankle, &own_ground(&t.ankle), tracks.frame_time, settings),
+            skating_flags(&t.toe, &own_ground(&t.toe), tracks.frame_time, settings),
+        );
         a.iter().zip(&b).map(|(x, y)| *x || *y).collect()
     };
     [foot(&tracks.left), foot(&tracks.right)]
+}
+
+/// The standard foot-skating ratio of motion-generation papers: the share
+/// of frame pairs in which a foot joint (ankle or toe of either foot) is
+/// within `settings.height_m` of the floor in both frames and moves
+/// horizontally faster than `settings.distance_m · settings.reference_fps`
+/// (0.5 m/s by default). Unlike [`foot_skating`], the floor is given, not
+/// taken from each point's own heights: `floor[0]` and `floor[1]` are the
+/// floor's height under the left and right foot at each frame (m), e.g.
+/// the height of that foot's nearest footprint; `ground_percentile` is not
+/// used. An ankle that stands higher than `height_m` above the floor when
+/// planted is never counted.
+pub fn floor_skating(
+    tracks: &FootTracks,
+    floor: &[Vec<f64>; 2],
+    settings: &SkatingSettings,
+) -> Result<Skating, MetricsError> {
+    let frames = tracks.frames();
+    if let Some(f) = floor.iter().find(|f| f.len() != frames) {
+        return Err(MetricsError::Mismatch(format!(
+            "{} floor heights for {frames} frames",
+            f.len()
+        )));
+    }
+    let foot = |t: &FootTrack, floor: &[f64]| -> Vec<bool> {
+        let (a, b) = (
+            skating_flags(&t.ankle, floor, tracks.frame_time, settings),
+            skating_flags(&t.toe, floor, tracks.frame_time, settings),
+        );
+        a.iter().zip(&b).map(|(x, y)| *x || *y).collect()
+    };
+    Ok(Skating::of_pairs(&[
+        foot(&tracks.left, &floor[0]),
+        foot(&tracks.right, &floor[1]),
+    ]))
+}
+
+/// Per frame pair `(f, f + 1)` of one point: within `height_m` of
+/// `ground[f]` and `ground[f + 1]` and moving horizontally faster than the
+/// settings' speed.
+fn skating_flags(
+    points: &[DVec3],
+    ground: &[f64],
+    frame_time: f64,
+    settings: &SkatingSettings,
+) -> Vec<bool> {
+    let limit = settings.distance_m * settings.reference_fps * frame_time;
+    let low = |f: usize| points[f].y - ground[f] < settings.height_m;
+    (0..points.len().saturating_sub(1))
+        .map(|f| low(f) && low(f + 1) && horizontal(points[f + 1] - points[f]) > limit)
+        .collect()
 }
 
 /// The `p` quantile (0..=1) of the per-frame motion `|p(f+1) − p(f)|` of
@@ -579,6 +623,39 @@ mod tests {
             foot_skating(&slow, &SkatingSettings::default()).skating_pairs,
             0
         );
+    }
+
+    #[test]
+    fn floor_skating_measures_against_the_given_floor() {
+        // The left ankle slides 2 cm per frame (30 fps: faster than
+        // 0.5 m/s) over frames 10..20 at 4 cm above y = 0, then at 8 cm.
+        let dt = 1.0 / 30.0;
+        let points: Vec<DVec3> = (0..30)
+            .map(|f| {
+                let y = if f < 20 { 0.04 } else { 0.08 };
+                DVec3::new(0.02 * f.max(10) as f64, y, 0.0)
+            })
+            .collect();
+        let tracks = FootTracks {
+            frame_time: dt,
+            left: FootTrack {
+                toe: points.iter().map(|p| *p + DVec3::Y).collect(),
+                ankle: points,
+            },
+            right: track(vec![DVec3::ZERO; 30]),
+        };
+        let flat = [vec![0.0; 30], vec![0.0; 30]];
+        let s = floor_skating(&tracks, &flat, &SkatingSettings::default()).unwrap();
+        // Pairs 10→11 … 18→19 (frame 19→20 ends 8 cm up): 9 of 29.
+        assert_eq!((s.skating_pairs, s.pairs), (9, 29));
+        // A floor 5 cm higher under the left foot puts every frame within.
+        let raised = [vec![0.05; 30], vec![0.0; 30]];
+        let s = floor_skating(&tracks, &raised, &SkatingSettings::default()).unwrap();
+        assert_eq!(s.skating_pairs, 19);
+        // The own-ground ratio counts the 8 cm stretch too (its 10th
+        // percentile is 4 cm).
+        assert_eq!(foot_skating(&tracks, &SkatingSettings::default()).skating_pairs, 19);
+        assert!(floor_skating(&tracks, &[vec![0.0; 29], vec![0.0; 30]], &SkatingSettings::default()).is_err());
     }
 
     fn positions(

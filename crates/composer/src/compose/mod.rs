@@ -90,7 +90,6 @@ mod warp;
 
 pub use composer::{Composer, lookahead};
 pub use error::ComposeError;
-pub(crate) use rules::begins_at_liftoff;
 pub use stages::Stages;
 
 use blend::{BlendSolver, solver_by_name};
