@@ -3,29 +3,39 @@
 //! `cargo run --release -p composer --example heldout [-- [--no-cleanup] [SET…]]`
 //! (default sets: cmu-deepmimic bandai-namco).
 //!
-//! Columns: footprints, planted-ankle placement mean/max (mm), heading mean/
-//! max (°), drift (mm/frame), skating ratio of the output, of the real
-//! clip, and of the real clip over the span the output shows (`span`: a
-//! path that begins or ends in motion shows its first and last steps, not
-//! the real clip's frames before and after them; `eval::HeldOut`), the
-//! largest joint acceleration near a join (mm/frame²), that over
-//! the set's real 99th percentile of each frame's largest joint
-//! acceleration (`eval::real_frame_accel_p99`), the real clip's own around
-//! its touch-downs, and ours over it, and the mean height of the planted
-//! feet's lowest sole point above their footprints over the planted frames,
-//! ours and the real clip's over its contacts (mm, `eval::plant_height`),
-//! and how deep a swinging foot goes below the ground, ours and the real
-//! clip's (`sink`, mm, `eval::swing_penetration`). After each set, where
-//! the feet skate relative to their plants, ours and the real clips'
-//! (`eval::SkatingPlaces`).
-//! Environment: `HELDOUT_WHERE=1` prints which joint and frame, and where
-//! each clip's feet skate; `HELDOUT_DUMP=DIR` writes each composed clip and
+//! Columns (`eval::HeldOut`): footprints, footprints never stood on
+//! (`not`), planted-ankle placement mean/max (mm), largest heading error
+//! (°), largest drift (mm/frame); then over the whole output, against the
+//! real clip over the frames its footprints describe
+//! (`eval::described_span`), each frame's largest joint acceleration: its
+//! largest (m/s²), the real clip's and the ratio, its 99th percentile, the
+//! real clip's and the ratio; the same two ratios for the composition
+//! without cleanup (`raw×`, `p99×`); the skating ratio, ours and the real
+//! clip's, and the standard floor-referenced one (`floor`,
+//! `footskate_ik::metrics::floor_skating`), ours and the real clip's.
+//! After each set: the counts of the lines, the clips that miss the
+//! acceleration line (and whether they are within 1.1× of their own
+//! composition without cleanup), joins within 1.2× the set's real p99 of
+//! each frame's largest joint acceleration (`eval::real_frame_accel_p99`),
+//! and where the feet skate relative to their plants, ours and the real
+//! clips' (`eval::SkatingPlaces`).
+//! Environment: `HELDOUT_WHERE=1` prints, per clip, where the largest
+//! acceleration is (ours, without cleanup, the real clip's), the largest
+//! join acceleration, the planted feet's height and the swinging feet's
+//! depth below the ground (`eval::plant_height`, `eval::swing_penetration`),
+//! and where its feet skate; `HELDOUT_DUMP=DIR` writes each composed clip and
 //! report;
 //! `HELDOUT_HALF_LIFE=S` overrides the join half-life (seconds);
 //! `HELDOUT_TIME_SCALE=LO,HI` and `HELDOUT_RUN_TIME_SCALE=LO,HI` override
 //! the time-scaling ranges (`SpeedOptions::time_scale`, `run_time_scale`);
 //! `HELDOUT_KEEP_SOURCE_HEIGHT=1` keeps the source's vertical foot motion in
 //! plants (`footskate_ik::PlantHeight::KeepSourceMotion`);
+//! `HELDOUT_SOFTEN`, `HELDOUT_BLEND`, `HELDOUT_LIFT_RELEASE`,
+//! `HELDOUT_SETTLE`, `HELDOUT_UNSETTLE` (seconds or a fraction) and
+//! `HELDOUT_TOE_SLIDE` (m/s, 0 for none) override those
+//! `footskate_ik::CleanupOptions`; `HELDOUT_PLANT_SPEED` (m/s) and
+//! `HELDOUT_TRIM_SHARE` override `PlantOptions::plant_speed_m_s` and
+//! `plant_trim_max_share`;
 //! `HELDOUT_SOLVER=NAME` blends with another solver (`blend::SOLVER_NAMES`);
 //! `HELDOUT_MIN_WEIGHT=W`, `HELDOUT_EXACT_HEADING=0|1` and
 //! `HELDOUT_HEADING_WEIGHT=M_PER_DEG` blend with the paper's solver with
@@ -102,6 +112,31 @@ fn settings(no_cleanup: bool) -> (ComposeOptions, MousasSolver, bool) {
     }
     if std::env::var_os("HELDOUT_KEEP_SOURCE_HEIGHT").is_some() {
         options.cleanup.footskate.plant_height = footskate_ik::PlantHeight::KeepSourceMotion;
+    }
+    if let Some(v) = setting("HELDOUT_PLANT_SPEED") {
+        options.plants.plant_speed_m_s = v;
+    }
+    if let Some(v) = setting("HELDOUT_TRIM_SHARE") {
+        options.plants.plant_trim_max_share = v;
+    }
+    let f = &mut options.cleanup.footskate;
+    if let Some(v) = setting("HELDOUT_LIFT_RELEASE") {
+        f.lift_release_s = v;
+    }
+    if let Some(v) = setting("HELDOUT_UNSETTLE") {
+        f.unsettle_s = v;
+    }
+    if let Some(v) = setting("HELDOUT_SETTLE") {
+        f.settle_s = v;
+    }
+    if let Some(v) = setting("HELDOUT_BLEND") {
+        f.blend_s = v;
+    }
+    if let Some(v) = setting("HELDOUT_SOFTEN") {
+        f.soften = v;
+    }
+    if let Some(v) = setting("HELDOUT_TOE_SLIDE") {
+        f.toe_slide_m_s = (v > 0.0).then_some(v);
     }
     if std::env::var_os("HELDOUT_NO_CLEARANCE").is_some() {
         options.blending.swing_clearance = false;

@@ -707,9 +707,16 @@ impl HeldOutSkating {
         let spans = |p: &[(Side, usize, usize, f64)]| -> Vec<(Side, usize, usize)> {
             p.iter().map(|&(s, a, b, _)| (s, a, b)).collect()
         };
-        let places = skating_places(&pairs, &spans(&our_plants), place_window(c.clip.frame_time()));
-        let places_real =
-            skating_places(&real_pairs, &spans(&real_plants), place_window(real.frame_time()));
+        let places = skating_places(
+            &pairs,
+            &spans(&our_plants),
+            place_window(c.clip.frame_time()),
+        );
+        let places_real = skating_places(
+            &real_pairs,
+            &spans(&real_plants),
+            place_window(real.frame_time()),
+        );
         let floor_ours = floor_skating(
             &tracks,
             &floors(&our_plants, c.clip.frame_count()),

@@ -20,7 +20,11 @@
 //!    slides vertically. The settling comes in over the plant's first
 //!    `settle_s` (a landing settles onto the ground instead of being pulled
 //!    down before it touches; a plant at the clip's first frame has no
-//!    landing) and fades out over `lift_release_s` after it, while the
+//!    landing) and, at a lift-off, fades out over the plant's last
+//!    `unsettle_s`, so a foot the source is already lifting rises with it
+//!    instead of being held down and let go at once (the knee pop at
+//!    lift-off: `docs/decisions/footskate-ik-lift-off.md`); what is left
+//!    fades out over `lift_release_s` after it, while the
 //!    constant part is spread over the swing as in step 5, so a swinging
 //!    foot keeps its clearance above the source's own ground (why:
 //!    `docs/decisions/footskate-ik-settling.md`). The foot is turned about
@@ -134,10 +138,21 @@ pub struct CleanupOptions {
     /// from the plant's first frame on (0: on the ground at once).
     #[serde(default = "default_settle_s")]
     pub settle_s: f64,
+    /// With [`PlantHeight::OnGround`], seconds before a plant's last frame
+    /// over which the settling fades out, so that a foot the source
+    /// already lifts at the end of its plant rises with it instead of
+    /// being held down and let go at once (0: settled to the last frame; a
+    /// plant at the clip's last frame has no lift-off).
+    #[serde(default = "default_unsettle_s")]
+    pub unsettle_s: f64,
 }
 
 fn default_settle_s() -> f64 {
     0.07
+}
+
+fn default_unsettle_s() -> f64 {
+    0.1
 }
 
 /// How a planted ankle's height target is set.
@@ -172,6 +187,7 @@ impl Default for CleanupOptions {
             pivot_tolerance_deg: None,
             plant_height: PlantHeight::KeepSourceMotion,
             settle_s: default_settle_s(),
+            unsettle_s: default_unsettle_s(),
         }
     }
 }
@@ -300,6 +316,8 @@ impl CleanupOptions {
             "≥ 0",
         )?;
         check("settle_s", self.settle_s, self.settle_s >= 0.0, "≥ 0")?;
+        check("unsettle_s", self.unsettle_s, self.unsettle_s >= 0.0, "≥ 0")?;
+
         check(
             "max_length_change",
             self.max_length_change,
@@ -747,6 +765,7 @@ impl KovarCleaner {
                 .fold(f64::INFINITY, f64::min);
             let slide = self.options.toe_slide_m_s.map(|v| v * clip.frame_time());
             let settle_frames = frames_for(self.options.settle_s, clip.frame_time());
+            let unsettle_frames = frames_for(self.options.unsettle_s, clip.frame_time());
             // (horizontal ankle → toe distance, pitch) of the previous frame.
             let mut previous: Option<(f64, f64)> = None;
             let mut pivot_heading = c.heading_deg;
@@ -779,9 +798,19 @@ impl KovarCleaner {
                     }
                     _ => 1.0,
                 };
+                // A lift-off rises with the source over the plant's last
+                // frames (a plant at the clip's last frame has none).
+                let settle_out = match c.last_frame - f {
+                    i if c.last_frame + 1 < n && i < unsettle_frames => {
+                        smoothstep((i + 1) as f64 / (unsettle_frames + 1) as f64)
+                    }
+                    _ => 1.0,
+                };
                 let settle = match self.options.plant_height {
                     PlantHeight::KeepSourceMotion => 0.0,
-                    PlantHeight::OnGround => (ground - leg.sole_height(poses, f)) * settle_in,
+                    PlantHeight::OnGround => {
+                        (ground - leg.sole_height(poses, f)) * settle_in * settle_out
+                    }
                 };
                 plan.settle[f] = settle;
                 plan.target[f] = DVec3::new(

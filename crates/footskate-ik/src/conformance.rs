@@ -24,6 +24,11 @@
 //!   height ([`crate::PlantHeight::OnGround`] with `settle_s` > 0) corrects
 //!   its own output again, so its tests hold it to 10 cm (no blow-up)
 //!   instead of 1 µm. Why: `docs/decisions/footskate-ik-idempotence-bound.md`.
+//! - [`adds_no_acceleration`]: the cleaned clip's largest per-frame joint
+//!   acceleration ([`largest_acceleration`]) is at most the input's own
+//!   largest plus a tolerance the caller gives: a correction that lets go
+//!   of a plant all at once (a pop at lift-off) fails it. Meaningful on
+//!   plants where the input's feet are grounded and nearly still.
 //! - [`rejects_invalid_constraints`]: a constraint beyond the clip's
 //!   frames, with its frames reversed, or with a non-finite position or
 //!   heading is an error, not a panic and not a clip.
@@ -229,6 +234,33 @@ pub fn is_idempotent(
     let moved = max_position_difference(cleaned, &again.clip);
     if moved > tol_m {
         return Err(format!("cleaning twice moved a joint by {moved} m"));
+    }
+    Ok(())
+}
+
+/// The largest joint acceleration `|p(f+1) − 2p(f) + p(f−1)|` of `clip`
+/// over every frame with both neighbours and every joint (m/s²), with its
+/// frame and joint.
+pub fn largest_acceleration(clip: &Clip) -> (f64, usize, usize) {
+    let p = ClipPositions::compute(clip);
+    let per_s2 = 1.0 / (clip.frame_time() * clip.frame_time());
+    (1..clip.frame_count().saturating_sub(1))
+        .filter_map(|f| p.peak_acceleration(f).map(|(a, j)| (a * per_s2, f, j)))
+        .fold((0.0, 0, 0), |best, x| if x.0 > best.0 { x } else { best })
+}
+
+/// The cleaned clip's largest per-frame joint acceleration
+/// ([`largest_acceleration`]) is at most `clip`'s own largest plus
+/// `tol_m_s2`: the cleanup's corrections come in and go out no more
+/// abruptly than the motion itself moves.
+pub fn adds_no_acceleration(clip: &Clip, cleaned: &Clip, tol_m_s2: f64) -> Result<(), String> {
+    let (before, _, _) = largest_acceleration(clip);
+    let (after, frame, joint) = largest_acceleration(cleaned);
+    if after > before + tol_m_s2 {
+        return Err(format!(
+            "cleaning raised the largest joint acceleration from {before:.1} to {after:.1} m/s² (joint {} at frame {frame}; allowed {tol_m_s2} more)",
+            clip.skeleton().joints()[joint].name
+        ));
     }
     Ok(())
 }

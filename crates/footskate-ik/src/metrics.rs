@@ -654,8 +654,18 @@ mod tests {
         assert_eq!(s.skating_pairs, 19);
         // The own-ground ratio counts the 8 cm stretch too (its 10th
         // percentile is 4 cm).
-        assert_eq!(foot_skating(&tracks, &SkatingSettings::default()).skating_pairs, 19);
-        assert!(floor_skating(&tracks, &[vec![0.0; 29], vec![0.0; 30]], &SkatingSettings::default()).is_err());
+        assert_eq!(
+            foot_skating(&tracks, &SkatingSettings::default()).skating_pairs,
+            19
+        );
+        assert!(
+            floor_skating(
+                &tracks,
+                &[vec![0.0; 29], vec![0.0; 30]],
+                &SkatingSettings::default()
+            )
+            .is_err()
+        );
     }
 
     fn positions(

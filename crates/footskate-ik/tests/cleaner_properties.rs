@@ -1,7 +1,9 @@
 //! One set of property tests, run against every cleaner through one macro
 //! (`cleaner_properties!`): the checks are `footskate_ik::conformance`'s,
 //! the problems random synthetic walking clips (`common`) with random
-//! plants near the feet.
+//! plants near the feet, and, for `adds_no_acceleration`, plants where the
+//! clip's feet are grounded and nearly still (`still_feet_problem`), as a
+//! blend's stance feet are.
 //!
 //! To check a new cleaner, add one line to the `cleaner_properties!` call.
 
@@ -21,7 +23,8 @@ struct Expect {
     tolerance: Tolerance,
     /// `conformance::is_idempotent`'s bound (m): 1 µm, or 10 cm for a
     /// cleaner that settles a landing onto the ground from the source's own
-    /// height (`PlantHeight::OnGround` with `settle_s` > 0), which corrects
+    /// height, or lets a lift-off rise from it (`PlantHeight::OnGround` with
+    /// `settle_s` or `unsettle_s` > 0), which corrects
     /// its own output again (up to 5.9 cm, 7.2 cm with 0.5 s fades, on 400
     /// of these problems).
     idempotent_m: f64,
@@ -30,6 +33,16 @@ struct Expect {
     /// plants around it (`PlantHeight::OnGround`): one-frame plants in
     /// mid-swing make the swing's own lower frames "below the ground".
     keeps_holding: bool,
+    /// `conformance::adds_no_acceleration`'s tolerance (m/s²) on plants
+    /// where the clip's feet are grounded and nearly still
+    /// (`still_feet_problem`), set about 15 % above the most each
+    /// configuration added over 300 random problems: 17.8 m/s² keeping the
+    /// source's vertical motion (the clips' own largest are 6–14 m/s²);
+    /// 39 settling onto the ground over `settle_s` (up to 2 cm in its 0.07
+    /// s); 56 at once. A cleaner that lets go of each plant at once (no
+    /// fades) added a median 24 and up to 58 with the source's vertical
+    /// motion, 47 and 85 on the ground.
+    added_accel_m_s2: f64,
 }
 
 /// Runs every `conformance` check on `cleaner` for one problem.
@@ -82,6 +95,22 @@ macro_rules! cleaner_properties {
                 }
             }
 
+            proptest! {
+                #![proptest_config(ProptestConfig::with_cases(64))]
+
+                #[test]
+                fn adds_no_acceleration(
+                    m in motion().prop_map(|m| Motion { frames: 90, ..m }),
+                    shift in (-0.01f64..0.01, -0.01f64..0.01),
+                ) {
+                    let (clip, feet, constraints) = still_feet_problem(&m, 0.4, shift);
+                    prop_assume!(!constraints.is_empty());
+                    let cleaned = cleaner().clean(&clip, &feet, &constraints).map_err(|e| TestCaseError::fail(e.to_string()))?;
+                    conformance::adds_no_acceleration(&clip, &cleaned.clip, EXPECT.added_accel_m_s2)
+                        .map_err(TestCaseError::fail)?;
+                }
+            }
+
             #[test]
             fn conforms_on_the_fixed_walk() {
                 let p = problem(&Motion::fixed(1.0), (0.1, 0.6), (0.2, 0.15), (0.02, -0.01), 5.0);
@@ -100,15 +129,18 @@ const ALL: Expect = Expect {
     tolerance: EXACT,
     idempotent_m: 1e-6,
     keeps_holding: true,
+    added_accel_m_s2: 20.0,
 };
 /// `PlantHeight::OnGround`.
 const ON_GROUND: Expect = Expect {
     keeps_holding: false,
+    added_accel_m_s2: 65.0,
     ..ALL
 };
 /// `PlantHeight::OnGround` with landings that settle.
 const SETTLING: Expect = Expect {
     idempotent_m: 0.1,
+    added_accel_m_s2: 45.0,
     ..ON_GROUND
 };
 
@@ -117,6 +149,7 @@ cleaner_properties! {
     kovar_on_ground_at_once => KovarCleaner::new(CleanupOptions {
         plant_height: PlantHeight::OnGround,
         settle_s: 0.0,
+        unsettle_s: 0.0,
         ..CleanupOptions::default()
     }), ON_GROUND;
     kovar_on_ground => KovarCleaner::new(CleanupOptions {
@@ -223,4 +256,108 @@ fn cleaners_that_break_the_contract_fail_the_checks() {
     let longer = Broken::LongerThigh.clean(&clip, &feet, &[]).unwrap();
     let e = conformance::keeps_bone_lengths(&clip, &longer.clip, 1e-6).unwrap_err();
     assert!(e.starts_with("a bone changed length"), "{e}");
+}
+
+/// A foot is grounded within this height (m) of its lowest sole point over
+/// the clip.
+const GROUNDED_M: f64 = 0.02;
+
+/// The plants of `m`'s feet where they are grounded (`GROUNDED_M`) and
+/// nearly still (horizontal ankle speed below `still_m_s`) for at least
+/// three frames, each moved by `shift` (x, z): the problem of a cleanup
+/// after a blend that slides its stance feet a little.
+fn still_feet_problem(
+    m: &Motion,
+    still_m_s: f64,
+    shift: (f64, f64),
+) -> (Clip, FootJoints, Vec<PlantConstraint>) {
+    let (clip, feet) = common::clip_of(m, false);
+    let poses = footskate_ik::leg::WorldPoses::compute(&clip);
+    let legs = footskate_ik::leg::Legs::with_poses(clip.skeleton(), &feet, &poses).unwrap();
+    let n = clip.frame_count();
+    let mut constraints = Vec::new();
+    for side in [mocap_io::Side::Left, mocap_io::Side::Right] {
+        let ankle = feet.side(side).ankle;
+        let leg = legs.side(side);
+        let lowest = (0..n)
+            .map(|f| leg.sole_height(&poses, f))
+            .fold(f64::INFINITY, f64::min);
+        let still: Vec<bool> = (0..n)
+            .map(|f| {
+                let (a, b) = (f.saturating_sub(1), (f + 1).min(n - 1));
+                let d = poses.position(b, ankle) - poses.position(a, ankle);
+                d.x.hypot(d.z) / ((b - a) as f64 * clip.frame_time()) < still_m_s
+                    && leg.sole_height(&poses, f) - lowest < GROUNDED_M
+            })
+            .collect();
+        let mut f = 0;
+        while f < n {
+            if !still[f] {
+                f += 1;
+                continue;
+            }
+            let start = f;
+            while f < n && still[f] {
+                f += 1;
+            }
+            if f - start >= 3 {
+                constraints.push(common::constraint_near(
+                    &poses,
+                    &legs,
+                    side,
+                    start,
+                    f - 1,
+                    shift,
+                    0.0,
+                ));
+            }
+        }
+    }
+    constraints.sort_by_key(|c| c.first_frame);
+    (clip, feet, constraints)
+}
+
+/// A cleaner that lets go of each plant at once (no fades: the correction
+/// snaps off after the plant's last frame) adds a pop that
+/// `conformance::adds_no_acceleration` catches at the tolerance the
+/// default cleaner meets on the same problem.
+#[test]
+fn a_cleaner_that_snaps_the_correction_off_adds_acceleration() {
+    let m = Motion {
+        period: 1.2,
+        frames: 90,
+        ..Motion::fixed(0.8)
+    };
+    let (clip, feet, constraints) = still_feet_problem(&m, 0.4, (0.01, -0.01));
+    assert_eq!(constraints.len(), 2, "{constraints:?}");
+    let tolerance = ALL.added_accel_m_s2;
+    let kovar = KovarCleaner::default()
+        .clean(&clip, &feet, &constraints)
+        .unwrap();
+    conformance::adds_no_acceleration(&clip, &kovar.clip, tolerance).unwrap();
+    let snaps = KovarCleaner::new(CleanupOptions {
+        blend_s: 0.0,
+        lift_release_s: 0.0,
+        ..CleanupOptions::default()
+    })
+    .clean(&clip, &feet, &constraints)
+    .unwrap();
+    // The plants still hold: only the release is wrong.
+    conformance::holds_plants(
+        &KovarCleaner::new(CleanupOptions {
+            blend_s: 0.0,
+            lift_release_s: 0.0,
+            ..CleanupOptions::default()
+        }),
+        &clip,
+        &feet,
+        &constraints,
+        EXACT,
+    )
+    .unwrap();
+    let e = conformance::adds_no_acceleration(&clip, &snaps.clip, tolerance).unwrap_err();
+    assert!(
+        e.starts_with("cleaning raised the largest joint acceleration"),
+        "{e}"
+    );
 }

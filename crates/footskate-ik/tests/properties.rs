@@ -159,8 +159,9 @@ proptest! {
         for on_ground in [false, true] {
         let cleaner = KovarCleaner::new(CleanupOptions {
             plant_height: if on_ground { PlantHeight::OnGround } else { PlantHeight::KeepSourceMotion },
-            // (Exactly on the ground from each plant's first frame.)
+            // (Exactly on the ground from each plant's first frame to its last.)
             settle_s: 0.0,
+            unsettle_s: 0.0,
             ..CleanupOptions::default()
         });
         let cleaned = cleaner.clean(&clip, &feet, &constraints).unwrap();
