@@ -41,6 +41,8 @@
 //! `HELDOUT_HEADING_WEIGHT=M_PER_DEG` blend with the paper's solver with
 //! those settings (`blend::MousasSolver`, swapped in through
 //! `compose::Stages`; the others as its defaults);
+//! `HELDOUT_NO_LEAD_IN=1` turns off the lead-in of a path that begins in
+//! motion (`StitchOptions::lead_in`);
 //! `HELDOUT_NO_CLEARANCE=1` turns off swing clearance
 //! (`BlendingOptions::swing_clearance`);
 //! `HELDOUT_CLIPS=A,B` evaluates only the clips whose path contains `A` or `B`
@@ -123,6 +125,9 @@ fn settings(no_cleanup: bool) -> (ComposeOptions, MousasSolver, bool) {
     if let Some(v) = setting("HELDOUT_LIFT_RELEASE") {
         f.lift_release_s = v;
     }
+    if let Some(v) = setting("HELDOUT_EXTENSION_SLACK") {
+        f.extension_slack = (v >= 0.0).then_some(v);
+    }
     if let Some(v) = setting("HELDOUT_UNSETTLE") {
         f.unsettle_s = v;
     }
@@ -137,6 +142,9 @@ fn settings(no_cleanup: bool) -> (ComposeOptions, MousasSolver, bool) {
     }
     if let Some(v) = setting("HELDOUT_TOE_SLIDE") {
         f.toe_slide_m_s = (v > 0.0).then_some(v);
+    }
+    if std::env::var_os("HELDOUT_NO_LEAD_IN").is_some() {
+        options.stitch.lead_in = false;
     }
     if std::env::var_os("HELDOUT_NO_CLEARANCE").is_some() {
         options.blending.swing_clearance = false;
@@ -190,7 +198,7 @@ fn evaluate_set(dir: &std::path::Path, set: &str, options: &ComposeOptions, stag
         t.tried += 1;
         match held_out_with(dir, &db, clip, options, stages) {
             Ok(h) => {
-                print_row(&h);
+                print_row(&h, p99);
                 t.add(&h, p99);
             }
             Err(e) => println!("{clip:<44} failed: {e}"),
@@ -319,7 +327,7 @@ fn print_header() {
 
 /// One clip's row (and with `HELDOUT_DUMP` / `HELDOUT_WHERE`, its files and
 /// where it peaks).
-fn print_row(h: &HeldOut) {
+fn print_row(h: &HeldOut, p99: f64) {
     let (a, raw, real) = (&h.accel, &h.accel_no_cleanup, &h.accel_real);
     let ratio = |x: f64, y: f64| x / y.max(1e-9);
     println!(
@@ -374,7 +382,9 @@ fn print_row(h: &HeldOut) {
             h.real_span.1
         );
         println!(
-            "    largest join acceleration: {}; real clip at its touch-downs {:.1} mm/frame²",
+            "    largest join acceleration: {:.1} mm/frame², {:.2}× the set's p99, {}; real clip at its touch-downs {:.1} mm/frame²",
+            h.join_accel * 1000.0,
+            h.join_accel / p99,
             h.join_where,
             h.real_join_accel * 1000.0
         );

@@ -1922,15 +1922,16 @@ fn a_blend_that_never_stands_on_its_support_footprint_is_a_last_resort() {
 }
 
 /// A path that begins mid-run (the footprints of real running clips, held
-/// out of the database) begins at its first step's lift-off: the stance
-/// before it, which the blend squeezes from the examples' 0 to several
-/// frames into one or two, is not played. Its first frames' largest joint
+/// out of the database) begins with a lead-in step from a footprint the
+/// composer inserts a stride behind the second one: the output begins
+/// halfway through the first footprint's plant, that foot on it, and every
+/// footprint of the input is stood on. The first frames' largest joint
 /// acceleration stays within 1.5× the data's 99th percentile of each
-/// frame's largest (measured: 136 and 97 mm/frame², p99 102; playing that
-/// stance, 378 and 298 at frame 1), and its first footprint has no planted
-/// frame.
+/// frame's largest (measured with the lead-in: 29 and 26 mm/frame², p99
+/// 102; the blend's own one or two frames of stance before a run's
+/// lift-off, played without a lead-in, gave 378 and 298 at frame 1).
 #[test]
-fn a_path_that_begins_mid_run_begins_at_the_lift_off() {
+fn a_path_that_begins_mid_run_begins_with_its_first_footprint_stood_on() {
     let Some(s) = shared() else { return };
     let steps = &s.composer.database().steps;
     let p99 =
@@ -1938,9 +1939,27 @@ fn a_path_that_begins_mid_run_begins_at_the_lift_off() {
     for clip in ["cmu-deepmimic/127_16.bvh", "cmu-deepmimic/127_10.bvh"] {
         let h =
             composer::eval::held_out(&s.mocap, steps, clip, &ComposeOptions::default()).unwrap();
-        assert_eq!(h.report.start, "in motion", "{clip}");
-        assert!(h.report.steps[0].behaviour.starts_with("run"), "{clip}");
-        assert_eq!(h.report.footprints[0].planted_frames, None, "{clip}");
+        let r = &h.report;
+        assert_eq!(r.start, "in motion", "{clip}");
+        assert!(r.steps[1].behaviour.starts_with("run"), "{clip}");
+        // The lead-in: an inserted footprint of the second footprint's foot,
+        // never stood on, and a step from it to that footprint.
+        let lead = &r.footprints[0];
+        assert_eq!(lead.original_index, None, "{clip}");
+        assert_eq!(lead.planted_frames, None, "{clip}");
+        assert_eq!(lead.foot, r.footprints[2].foot, "{clip}");
+        assert_eq!((r.steps[0].start, r.steps[0].footprint), (0, 2), "{clip}");
+        assert!(
+            r.notes.iter().any(|n| n.contains("lead-in")),
+            "{clip}: {:?}",
+            r.notes
+        );
+        // The input's first footprint is stood on from the first frame.
+        let first = &r.footprints[1];
+        assert_eq!(first.original_index, Some(0), "{clip}");
+        assert_eq!(first.planted_frames.map(|[a, _]| a), Some(0), "{clip}");
+        assert!(first.placement_error_m.is_some_and(|e| e < 1e-3), "{clip}");
+        assert_eq!(h.never_stood_on, 0, "{clip}");
         // Frames 1–3 (the first frame has no predecessor).
         let p = ClipPositions::compute(&h.composed);
         let most = composer::eval::largest_acceleration_near(&p, 1).0;

@@ -52,6 +52,10 @@
 //! 4. **Reach.** A leg reaches exactly up to `max(soften · (L1 + L2),
 //!    source hip–ankle distance)` and is softened beyond (see [`crate::ik`]):
 //!    softening never pulls in a leg the source already had more extended.
+//!    With `extension_slack = Some(s)` the exact reach is at most the
+//!    source's distance plus `s · (L1 + L2)`, so that a plant does not
+//!    stretch a leg into the range where the knee swings fast (the root
+//!    moves instead, step 3).
 //! 5. **Blend.** The world offset of the ankle target from the source ankle
 //!    and the foot's rotation are known at planted frames. Across a gap of
 //!    at most `2 · blend_s` between two plants of one foot they are
@@ -145,6 +149,14 @@ pub struct CleanupOptions {
     /// plant at the clip's last frame has no lift-off).
     #[serde(default = "default_unsettle_s")]
     pub unsettle_s: f64,
+    /// A leg is put at most this fraction of its length (thigh + shank)
+    /// farther from its hip than the source has it (the root moves to keep
+    /// it there), and never beyond `soften`: near full extension the knee
+    /// swings about four times as fast as the hip–ankle distance changes,
+    /// so a plant that stretches the leg makes the knee pop when it lets
+    /// go. `None`: up to `soften` whatever the source's extension.
+    #[serde(default)]
+    pub extension_slack: Option<f64>,
 }
 
 fn default_settle_s() -> f64 {
@@ -188,6 +200,7 @@ impl Default for CleanupOptions {
             plant_height: PlantHeight::KeepSourceMotion,
             settle_s: default_settle_s(),
             unsettle_s: default_unsettle_s(),
+            extension_slack: None,
         }
     }
 }
@@ -317,6 +330,9 @@ impl CleanupOptions {
         )?;
         check("settle_s", self.settle_s, self.settle_s >= 0.0, "≥ 0")?;
         check("unsettle_s", self.unsettle_s, self.unsettle_s >= 0.0, "≥ 0")?;
+        if let Some(v) = self.extension_slack {
+            check("extension_slack", v, v >= 0.0, "≥ 0")?;
+        }
 
         check(
             "max_length_change",
@@ -752,9 +768,12 @@ impl KovarCleaner {
             let a = poses.position(f, leg.ankle);
             let chain = (k - h).length() + (a - k).length();
             plan.chain[f] = chain;
-            plan.reach[f] = (self.options.soften * chain)
-                .max((a - h).length())
-                .min(chain);
+            let source = (a - h).length();
+            let soft = match self.options.extension_slack {
+                Some(slack) => (self.options.soften * chain).min(source + slack * chain),
+                None => self.options.soften * chain,
+            };
+            plan.reach[f] = soft.max(source).min(chain);
         }
         for (ci, c) in constraints.iter().enumerate() {
             if c.foot != leg.side {

@@ -160,6 +160,7 @@ cleaner_properties! {
     kovar_as_composed => KovarCleaner::new(CleanupOptions {
         blend_s: 0.5,
         plant_height: PlantHeight::OnGround,
+        extension_slack: Some(0.0),
         ..CleanupOptions::default()
     }), SETTLING;
 }

@@ -17,7 +17,11 @@
 //!    one behaviour per footprint, with the look-ahead of [`lookahead`];
 //!    then `plan_steps`: one step per footprint after the standing pair
 //!    (a two-feet landing is one step), with its support, start and end
-//!    footprints.
+//!    footprints. A path that begins in motion with a run gets a lead-in
+//!    step in front, from a footprint inserted a stride behind the second
+//!    one (`lead_in`; [`StitchOptions::lead_in`]), so that its first
+//!    footprint is stood on; the output is played from halfway through
+//!    that footprint's plant (after the cleanup).
 //! 3. **Speeds** (`speeds`, `transitions::speed_profile`, Section 4.2;
 //!    [`SpeedOptions`]): a target root speed per step.
 //! 4. **Blending** (`blending`, Sections 3.2–3.3; [`BlendingOptions`]):
@@ -74,6 +78,7 @@ mod cleanup;
 pub mod clearance;
 mod composer;
 mod error;
+mod lead_in;
 mod options;
 mod plan;
 mod plants;
@@ -166,6 +171,29 @@ impl ComposeJob<'_> {
     /// `stitch`, `cleanup` (the footskate stage and the portable output),
     /// `report` and `total` (the plant constraints count only in `total`).
     pub fn run(&self) -> Result<Composition, ComposeError> {
+        let c = self.compose(false)?;
+        // A moving start whose first step left the first footprint at
+        // once gets a lead-in step too.
+        let first_unstood = c.report.start == "in motion"
+            && c.report
+                .footprints
+                .iter()
+                .any(|fp| fp.original_index == Some(0) && fp.planted_frames.is_none());
+        let led = c
+            .report
+            .footprints
+            .first()
+            .is_some_and(|fp| fp.original_index.is_none());
+        if first_unstood && !led && self.options.stitch.lead_in {
+            self.compose(true)
+        } else {
+            Ok(c)
+        }
+    }
+
+    /// [`ComposeJob::run`]'s composition, with a lead-in for every moving
+    /// start with `force_lead_in`.
+    fn compose(&self, force_lead_in: bool) -> Result<Composition, ComposeError> {
         let total = Instant::now();
         self.validate()?;
         let (comp, options) = (self.composer, &self.options);
@@ -174,11 +202,25 @@ impl ComposeJob<'_> {
 
         let t = Instant::now();
         let corrected = correct(self.footprints, &db.patterns, options.correction)?;
-        let f = &corrected.footprints;
         timings.push(("correct", ms(t)));
 
         let t = Instant::now();
-        let recognition = self.recognise(f)?;
+        let mut recognition = self.recognise(&corrected.footprints)?;
+        // A path that begins in motion with a run gets a lead-in step.
+        let first = recognition.steps.first().map(|s| s.label);
+        let lead = lead_in::footprint(&corrected.footprints, first, force_lead_in)
+            .filter(|_| options.stitch.lead_in);
+        let corrected = match &lead {
+            Some(lead) => {
+                let with = lead_in::with(&corrected, lead.clone());
+                let labels = lead_in::labels(&recognition.labels);
+                let steps = plan_steps(&with.footprints, &labels)?;
+                recognition = Recognition { labels, steps };
+                with
+            }
+            None => corrected,
+        };
+        let f = &corrected.footprints;
         timings.push(("recognise", ms(t)));
 
         let t = Instant::now();
@@ -205,7 +247,7 @@ impl ComposeJob<'_> {
         timings.push(("stitch", ms(t)));
 
         let feet = db.steps.feet;
-        let plants = Plants::new(&path, &blended.timed, f, &feet, &options.plants)?;
+        let mut plants = Plants::new(&path, &blended.timed, f, &feet, &options.plants)?;
 
         let t = Instant::now();
         let carrier = comp.candidates.rig().carrier();
@@ -217,6 +259,24 @@ impl ComposeJob<'_> {
             &options.cleanup,
             self.stages.cleaner,
         )?;
+        // The lead-in is played from halfway through the first footprint's
+        // plant.
+        let mut lead_note = None;
+        let clip = if lead.is_some() {
+            let t0 = lead_in::start_frame(&plants);
+            lead_note = Some(format!(
+                "the path begins in motion with a run: footprint 0 is inserted a stride behind footprint 2, and the output begins {} frames into the lead-in step from it, halfway through footprint 1's plant",
+                t0
+            ));
+            lead_in::trim(&clip, t0, &mut plants, &mut blended.reports).map_err(|m| {
+                ComposeError::Stage {
+                    stage: "lead-in",
+                    message: m,
+                }
+            })?
+        } else {
+            clip
+        };
         timings.push(("cleanup", ms(t)));
 
         let t = Instant::now();
@@ -249,7 +309,8 @@ impl ComposeJob<'_> {
             footprints: placement.footprints,
             corrections: corrected.corrections.clone(),
             steps: blended.reports,
-            notes: (speeds.note.into_iter())
+            notes: (lead_note.into_iter())
+                .chain(speeds.note)
                 .chain(blended.notes)
                 .chain(path.notes)
                 .chain(placement.notes)

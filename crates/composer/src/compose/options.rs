@@ -132,6 +132,14 @@ pub struct StitchOptions {
     /// Inertialization half-life into and out of the standing pose (s).
     /// Default 0.15 s.
     pub stand_half_life_s: f64,
+    /// A path that begins in motion with a run, or whose first step leaves
+    /// its first footprint at once, begins with a lead-in step from an
+    /// inserted footprint, halfway through the first footprint's plant, so
+    /// that the first footprint is stood on. Off: it begins at the run's
+    /// lift-off, and its first footprint is not reached (a report note;
+    /// refused in strict mode). Default on.
+    /// Why: docs/decisions/compose-lead-in.md.
+    pub lead_in: bool,
 }
 
 impl Default for StitchOptions {
@@ -139,6 +147,7 @@ impl Default for StitchOptions {
         StitchOptions {
             step_half_life_s: 0.1,
             stand_half_life_s: 0.15,
+            lead_in: true,
         }
     }
 }
@@ -199,13 +208,15 @@ pub struct CleanupOptions {
     pub enabled: bool,
     /// Settings of `footskate_ik::KovarCleaner` (not used when
     /// [`Stages::cleaner`] is set). Default: footskate-ik's, except
-    /// `blend_s` = 0.5 s and `plant_height` = `PlantHeight::OnGround`.
+    /// `blend_s` = 0.5 s, `plant_height` = `PlantHeight::OnGround` and
+    /// `extension_slack` = `Some(0.0)` (a planted leg is never stretched
+    /// beyond the blend's own extension).
     /// Why: docs/decisions/compose-footskate-settings.md.
     pub footskate: footskate_ik::CleanupOptions,
     /// A footprint whose planted ankle stays farther than this (m,
     /// horizontally, at any planted frame) from it, or that its foot never
-    /// stands on (but the first of each foot when the path begins in
-    /// motion), is not reached: with `CorrectionMode::Strict` the
+    /// stands on (but a lead-in's inserted start, `report::may_be_unplanted`),
+    /// is not reached: with `CorrectionMode::Strict` the
     /// composition fails naming it, otherwise the report notes it. Checked
     /// only with the cleanup on. Default 0.01 m.
     /// Why: docs/decisions/compose-placement-tolerance.md.
@@ -219,6 +230,7 @@ impl Default for CleanupOptions {
             footskate: footskate_ik::CleanupOptions {
                 blend_s: 0.5,
                 plant_height: footskate_ik::PlantHeight::OnGround,
+                extension_slack: Some(0.0),
                 ..footskate_ik::CleanupOptions::default()
             },
             placement_tolerance_m: 0.01,

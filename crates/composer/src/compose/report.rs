@@ -248,19 +248,19 @@ pub struct Report {
     pub timings_ms: BTreeMap<String, f64>,
 }
 
-/// Whether footprint `index` may have no planted frame: the first of its
-/// foot on a path that does not begin standing (the path starts at that
-/// foot's lift-off, or in the air above it). Every other footprint is
-/// stood on.
+/// Whether footprint `index` may have no planted frame: an inserted one
+/// (no input index) that is the first of its foot on a path that does not
+/// begin standing, the lead-in's start, where that foot lifted off before
+/// the output begins. Every footprint of the input is stood on.
 pub fn may_be_unplanted(
     footprints: &[FootprintReport],
     index: usize,
     starts_standing: bool,
 ) -> bool {
     !starts_standing
-        && footprints
-            .get(index)
-            .is_some_and(|f| !footprints[..index].iter().any(|g| g.foot == f.foot))
+        && footprints.get(index).is_some_and(|f| {
+            f.original_index.is_none() && !footprints[..index].iter().any(|g| g.foot == f.foot)
+        })
 }
 
 impl Report {

@@ -30,6 +30,21 @@ pub(crate) fn is_stance(a: &Footprint, b: &Footprint) -> bool {
     a.foot != b.foot && along <= 0.3 && (0.05..=0.6).contains(&across) && d.y.abs() <= 0.05
 }
 
+/// Whether a path over footprints `f` begins standing: its first footprint
+/// of each foot side by side ([`is_stance`]), or no step at all
+/// (`has_steps` false). One that begins mid-stride, like a footprint list
+/// taken from a clip of running, begins in motion.
+pub(crate) fn starts_standing(f: &[Footprint], has_steps: bool) -> bool {
+    let first_of = |side| f.iter().find(|x| x.foot == side);
+    match (
+        first_of(mocap_io::Side::Left),
+        first_of(mocap_io::Side::Right),
+    ) {
+        (Some(l), Some(r)) => !has_steps || is_stance(l, r),
+        _ => !has_steps,
+    }
+}
+
 /// Horizontal distance.
 pub(crate) fn horizontal(v: DVec3) -> f64 {
     v.x.hypot(v.z)

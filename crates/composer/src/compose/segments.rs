@@ -23,7 +23,7 @@ use super::error::ComposeError;
 use super::options::StitchOptions;
 use super::plan::PlannedStep;
 use super::report::StepReport;
-use super::rules::{begins_at_liftoff, horizontal, is_stance};
+use super::rules::{begins_at_liftoff, horizontal, is_stance, starts_standing};
 use super::standing::mean_heading;
 use super::stitch::{Segment, Stitched, Timed, side_index, stitch};
 use mocap_io::{Clip, Side};
@@ -114,7 +114,7 @@ impl Stitcher<'_> {
         // list taken from a clip of running, begins in motion with its
         // first step (a run: from its lift-off) and ends with its last
         // step's landing.
-        let stands_start = steps.is_empty() || is_stance(&f[l0], &f[r0]);
+        let stands_start = starts_standing(f, !steps.is_empty());
         let stands_end = steps.is_empty() || is_stance(&f[l1], &f[r1]);
         let mut segments = Vec::with_capacity(self.blended.timed.len() + 2);
         if stands_start {
