@@ -354,7 +354,7 @@ pub(crate) const SKATING_PLACE_WINDOW_S: f64 = 0.2;
 pub struct HeldOut {
     /// The held-out clip (relative path, as step records name clips).
     pub clip: String,
-    /// Footprints of the composed path (the report's).
+    /// Footprints of the input (the report's, but a lead-in's inserted one).
     pub footprints: usize,
     /// Steps composed (the report's).
     pub steps: usize,
@@ -531,7 +531,11 @@ pub fn held_out_with(
     labels.dedup();
     Ok(HeldOut {
         clip: clip_rel.to_owned(),
-        footprints: r.footprints.len(),
+        footprints: r
+            .footprints
+            .iter()
+            .filter(|f| f.original_index.is_some())
+            .count(),
         steps: r.steps.len(),
         behaviours: labels.join(" → "),
         mean_error_m: accuracy.mean_error_m,
