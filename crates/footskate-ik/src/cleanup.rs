@@ -52,10 +52,12 @@
 //! 4. **Reach.** A leg reaches exactly up to `max(soften · (L1 + L2),
 //!    source hip–ankle distance)` and is softened beyond (see [`crate::ik`]):
 //!    softening never pulls in a leg the source already had more extended.
-//!    With `extension_slack = Some(s)` the exact reach is at most the
-//!    source's distance plus `s · (L1 + L2)`, so that a plant does not
-//!    stretch a leg into the range where the knee swings fast (the root
-//!    moves instead, step 3).
+//!    With `extension_slack = Some(s)` the root is moved (step 3) to keep
+//!    a planted target within the source's distance plus `s · (L1 + L2)`
+//!    (never beyond the reach above), so that a plant does not stretch a
+//!    leg into the range where the knee swings fast; where the root cannot
+//!    (two feet pull apart), the leg still reaches exactly up to the reach
+//!    above.
 //! 5. **Blend.** The world offset of the ankle target from the source ankle
 //!    and the foot's rotation are known at planted frames. Across a gap of
 //!    at most `2 · blend_s` between two plants of one foot they are
@@ -149,12 +151,13 @@ pub struct CleanupOptions {
     /// plant at the clip's last frame has no lift-off).
     #[serde(default = "default_unsettle_s")]
     pub unsettle_s: f64,
-    /// A leg is put at most this fraction of its length (thigh + shank)
-    /// farther from its hip than the source has it (the root moves to keep
-    /// it there), and never beyond `soften`: near full extension the knee
-    /// swings about four times as fast as the hip–ankle distance changes,
-    /// so a plant that stretches the leg makes the knee pop when it lets
-    /// go. `None`: up to `soften` whatever the source's extension.
+    /// The root is moved to keep a planted leg at most this fraction of its
+    /// length (thigh + shank) farther from its hip than the source has it
+    /// (and never beyond the reach `soften` gives): near full extension
+    /// the knee swings about four times as fast as the hip–ankle distance
+    /// changes, so a plant that stretches the leg makes the knee pop when
+    /// it lets go. Where the root cannot, the IK still reaches up to
+    /// `soften`. `None`: the root only keeps targets within that reach.
     #[serde(default)]
     pub extension_slack: Option<f64>,
 }
@@ -363,6 +366,9 @@ struct LegPlan {
     target: Vec<DVec3>,
     /// Distance hip → ankle reached exactly.
     reach: Vec<f64>,
+    /// Distance hip → ankle the root is moved to keep a planted target
+    /// within (`extension_slack`; else `reach`).
+    root_reach: Vec<f64>,
     /// Thigh + shank length.
     chain: Vec<f64>,
     /// Ankle offset beyond the root's rigid motion (blended).
@@ -754,6 +760,7 @@ impl KovarCleaner {
             planted: vec![None; n],
             target: vec![DVec3::ZERO; n],
             reach: vec![0.0; n],
+            root_reach: vec![0.0; n],
             chain: vec![0.0; n],
             offset: vec![DVec3::ZERO; n],
             yaw: vec![DQuat::IDENTITY; n],
@@ -769,11 +776,11 @@ impl KovarCleaner {
             let chain = (k - h).length() + (a - k).length();
             plan.chain[f] = chain;
             let source = (a - h).length();
-            let soft = match self.options.extension_slack {
-                Some(slack) => (self.options.soften * chain).min(source + slack * chain),
-                None => self.options.soften * chain,
+            plan.reach[f] = (self.options.soften * chain).max(source).min(chain);
+            plan.root_reach[f] = match self.options.extension_slack {
+                Some(slack) => plan.reach[f].min(source + slack * chain),
+                None => plan.reach[f],
             };
-            plan.reach[f] = soft.max(source).min(chain);
         }
         for (ci, c) in constraints.iter().enumerate() {
             if c.foot != leg.side {
@@ -908,7 +915,7 @@ impl FootskateCleaner for KovarCleaner {
                     .iter()
                     .zip(&plans)
                     .filter(|(_, p)| p.planted[f].is_some())
-                    .map(|(leg, p)| (p.target[f] - poses.position(f, leg.hip), p.reach[f]))
+                    .map(|(leg, p)| (p.target[f] - poses.position(f, leg.hip), p.root_reach[f]))
                     .collect()
             })
             .collect();
