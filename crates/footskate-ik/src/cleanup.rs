@@ -53,8 +53,9 @@
 //!    source hip–ankle distance)` and is softened beyond (see [`crate::ik`]):
 //!    softening never pulls in a leg the source already had more extended.
 //!    With `extension_slack = Some(s)` the root is moved (step 3) to keep
-//!    a planted target within the source's distance plus `s · (L1 + L2)`
-//!    (never beyond the reach above), so that a plant does not stretch a
+//!    a planted target within the source's distance plus `s · (L1 + L2)`,
+//!    or `0.9 · (L1 + L2)` when that is more (never beyond the reach
+//!    above), so that a plant does not stretch a
 //!    leg into the range where the knee swings fast; where the root cannot
 //!    (two feet pull apart), the leg still reaches exactly up to the reach
 //!    above.
@@ -152,8 +153,9 @@ pub struct CleanupOptions {
     #[serde(default = "default_unsettle_s")]
     pub unsettle_s: f64,
     /// The root is moved to keep a planted leg at most this fraction of its
-    /// length (thigh + shank) farther from its hip than the source has it
-    /// (and never beyond the reach `soften` gives): near full extension
+    /// length (thigh + shank) farther from its hip than the source has it,
+    /// or 0.9 of its length when that is more (and never beyond the reach
+    /// `soften` gives): near full extension
     /// the knee swings about four times as fast as the hip–ankle distance
     /// changes, so a plant that stretches the leg makes the knee pop when
     /// it lets go. Where the root cannot, the IK still reaches up to
@@ -390,6 +392,13 @@ struct LegPlan {
     /// Thigh and shank length scale.
     scale: Vec<f64>,
 }
+
+/// The share of a leg's length (thigh + shank) below which
+/// `extension_slack` never asks the root to pull a hip in: the knee swings
+/// fast only near full extension (about 4.6 rad per unit of extension at
+/// 0.9, 8.1 at 0.97), and pulling a bent leg's hip in moves the root by
+/// much in a frame. Measured: docs/decisions/compose-footskate-settings.md.
+const SLACK_FROM_EXTENSION: f64 = 0.9;
 
 /// Raised-cosine kernel of half-width `half` frames (1 at 0, 0 at ±(half+1)).
 fn kernel(x: usize, half: usize) -> f64 {
@@ -778,7 +787,9 @@ impl KovarCleaner {
             let source = (a - h).length();
             plan.reach[f] = (self.options.soften * chain).max(source).min(chain);
             plan.root_reach[f] = match self.options.extension_slack {
-                Some(slack) => plan.reach[f].min(source + slack * chain),
+                Some(slack) => {
+                    plan.reach[f].min((source + slack * chain).max(SLACK_FROM_EXTENSION * chain))
+                }
                 None => plan.reach[f],
             };
         }
