@@ -5,8 +5,9 @@
 //!   hips height, warnings), or the error that stops a clip from loading.
 //! - `cargo xtask import-labels [--mocap DIR]`: regenerate
 //!   `data/mocap-manifest.ron` from the capture folder's verified `labels.csv`.
-//! - `cargo xtask build-db [--mocap DIR] [--set NAME] [--out FILE]`: build the
-//!   step database of one set (default: every set of the committed manifest,
+//! - `cargo xtask build-db [--mocap DIR]… [--set NAME] [--out FILE] [--fps N]`:
+//!   build the step database of one set (from every capture folder given,
+//!   else the default ones; default: every set of the committed manifest,
 //!   into `out/SET.stepdb`) with `step_db::build::build_database` and
 //!   `composer::database::Database`, as `stepwise build-db` does.
 //! - `cargo xtask contacts-report [--mocap DIR]`: detected touch-downs and
@@ -35,7 +36,7 @@ fn main() -> ExitCode {
         }),
         Some("examples") => examples::run(&args[1..]),
         _ => Err(
-            "usage: cargo xtask data-report|contacts-report|import-labels [--mocap DIR] | build-db [--mocap DIR] [--set NAME] [--out FILE] | examples [--out DIR]".to_owned(),
+            "usage: cargo xtask data-report|contacts-report|import-labels [--mocap DIR] | build-db [--mocap DIR]… [--set NAME] [--out FILE] [--fps N] | examples [--out DIR]".to_owned(),
         ),
     };
     match result {
@@ -117,9 +118,10 @@ fn import_labels(dir: &std::path::Path) -> Result<(), String> {
 }
 
 fn build_db(args: &[String]) -> Result<(), String> {
-    let mut mocap = None;
+    let mut mocap = Vec::new();
     let mut set = None;
     let mut out = None;
+    let mut fps = None;
     let mut it = args.iter();
     while let Some(flag) = it.next() {
         let value = it
@@ -127,13 +129,20 @@ fn build_db(args: &[String]) -> Result<(), String> {
             .ok_or_else(|| format!("{flag} needs a value"))?
             .clone();
         match flag.as_str() {
-            "--mocap" => mocap = Some(PathBuf::from(value)),
+            "--mocap" => mocap.push(PathBuf::from(value)),
+            "--fps" => {
+                fps = Some(
+                    value
+                        .parse::<f64>()
+                        .map_err(|_| format!("--fps: bad number `{value}`"))?,
+                )
+            }
             "--set" => set = Some(value),
             "--out" => out = Some(PathBuf::from(value)),
             other => return Err(format!("unknown option {other}")),
         }
     }
-    let dir = mocap_io::data::mocap_dir(mocap.as_deref()).map_err(|e| e.to_string())?;
+    let roots = mocap_io::data::mocap_roots(&mocap).map_err(|e| e.to_string())?;
     let sets = match set {
         Some(s) => vec![s],
         None => step_db::manifest::DataManifest::shared()
@@ -152,8 +161,10 @@ fn build_db(args: &[String]) -> Result<(), String> {
         if let Some(parent) = path.parent() {
             std::fs::create_dir_all(parent).map_err(|e| format!("{}: {e}", parent.display()))?;
         }
-        let mut opts = step_db::build::BuildOptions::new(&dir, &set).map_err(|e| e.to_string())?;
+        let mut opts =
+            step_db::build::BuildOptions::new(&roots, &set).map_err(|e| e.to_string())?;
         opts.progress = true;
+        opts.fps = fps;
         let (db, report) = step_db::build::build_database(&opts).map_err(|e| e.to_string())?;
         for w in &report.warnings {
             eprintln!("warning: {w}");

@@ -52,7 +52,8 @@ fn main() {
     } else {
         args
     };
-    let dir = mocap_io::data::mocap_dir(None).expect("capture folder");
+    // Every capture folder of the set (`STEPWISE_MOCAP=../shared/mocap`: the first alone).
+    let dir = mocap_io::data::mocap_roots(&[]).expect("capture folder");
     let (options, mousas, tuned) = settings(no_cleanup);
     let stages = Stages {
         solver: tuned.then_some(&mousas as &(dyn blend::BlendSolver + Sync)),
@@ -130,12 +131,17 @@ fn settings(no_cleanup: bool) -> (ComposeOptions, MousasSolver, bool) {
 }
 
 /// Evaluates every clip of `set` held out and prints its table.
-fn evaluate_set(dir: &std::path::Path, set: &str, options: &ComposeOptions, stages: Stages<'_>) {
+fn evaluate_set(
+    dir: &mocap_io::data::MocapRoots,
+    set: &str,
+    options: &ComposeOptions,
+    stages: Stages<'_>,
+) {
     let opts = step_db::build::BuildOptions::new(dir, set).unwrap();
     let (db, _) = step_db::build::build_database(&opts).unwrap();
     let clips = clips_of(&db);
-    let p99 = real_frame_accel_p99(dir, &clips).unwrap();
-    let p99_joints = real_accel_p99(dir, &clips).unwrap();
+    let p99 = real_frame_accel_p99(dir, &clips, db.build.fps).unwrap();
+    let p99_joints = real_accel_p99(dir, &clips, db.build.fps).unwrap();
     println!(
         "== {set}: {} clips, real clips' p99 of each frame's largest joint acceleration {:.2} mm/frame² (of every joint and frame: {:.2})",
         clips.len(),

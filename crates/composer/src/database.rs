@@ -14,6 +14,7 @@
 //! [`Database::load`] also reads a bare step database (`StepDatabase::save`)
 //! and learns the two models on the spot, saying so in `learned_on_load`.
 
+use mocap_io::data::MocapRoots;
 use patterns::Patterns;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -188,16 +189,16 @@ fn is_ron(path: &Path) -> bool {
 
 /// A fingerprint of what a default database is built from: the bundle and
 /// step-database format versions, this program's version, the data
-/// manifest, and every BVH file of the set (relative path, size,
-/// modification time). A cached database is reused only while it matches.
-pub(crate) fn fingerprint(mocap_dir: &Path, set: &str) -> Result<String, String> {
+/// manifest, the capture folders in order, and every BVH file of the set
+/// under each (folder, relative path, size, modification time). A cached
+/// database is reused only while it matches.
+pub(crate) fn fingerprint(mocap: &MocapRoots, set: &str) -> Result<String, String> {
     use std::fmt::Write as _;
-    let dir = mocap_dir.join(set);
-    let files = mocap_io::data::bvh_files(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let files = mocap.set_clips(set)?;
     if files.is_empty() {
         return Err(format!(
-            "{}: no BVH files for the skeleton set `{set}` (see the README for where the data comes from)",
-            dir.display()
+            "no BVH files for the skeleton set `{set}` in a folder `{set}` under {} (see the README for where the data comes from)",
+            mocap.describe()
         ));
     }
     let manifest = step_db::manifest::DataManifest::shared().map_err(|e| e.to_string())?;
@@ -212,25 +213,33 @@ pub(crate) fn fingerprint(mocap_dir: &Path, set: &str) -> Result<String, String>
     for c in &manifest.clips {
         let _ = writeln!(s, "  {c:?}");
     }
-    for f in files {
+    for root in mocap.roots() {
+        let _ = writeln!(s, "root {}", root.display());
+    }
+    for c in files {
+        let f = mocap.roots()[c.root].join(&c.rel);
         let meta = std::fs::metadata(&f).map_err(|e| format!("{}: {e}", f.display()))?;
         let mtime = meta
             .modified()
             .ok()
             .and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok())
             .map_or(0, |d| d.as_nanos());
-        let rel = f.strip_prefix(mocap_dir).unwrap_or(&f);
-        let _ = writeln!(s, "{} {} {mtime}", rel.display(), meta.len());
+        let _ = writeln!(s, "{} {} {} {mtime}", c.root, c.rel, meta.len());
     }
     Ok(s)
 }
 
-/// The database of `set` built from `mocap_dir`, reused from `cache_dir`
-/// (`SET.stepdb` with its fingerprint in `SET.key`) when the data has not
-/// changed since it was built, else built and cached. Returns whether it
-/// was built.
-pub fn cached(mocap_dir: &Path, set: &str, cache_dir: &Path) -> Result<(Database, bool), String> {
-    let key = fingerprint(mocap_dir, set)?;
+/// The database of `set` built from the capture folders `mocap`, reused
+/// from `cache_dir` (`SET.stepdb` with its fingerprint in `SET.key`) when
+/// the data has not changed since it was built, else built and cached.
+/// Returns whether it was built.
+pub fn cached(
+    mocap: impl Into<MocapRoots>,
+    set: &str,
+    cache_dir: &Path,
+) -> Result<(Database, bool), String> {
+    let mocap = mocap.into();
+    let key = fingerprint(&mocap, set)?;
     let db_path = cache_dir.join(format!("{set}.stepdb"));
     let key_path = cache_dir.join(format!("{set}.key"));
     if std::fs::read_to_string(&key_path).is_ok_and(|k| k == key)
@@ -238,7 +247,7 @@ pub fn cached(mocap_dir: &Path, set: &str, cache_dir: &Path) -> Result<(Database
     {
         return Ok((db, false));
     }
-    let opts = step_db::build::BuildOptions::new(mocap_dir, set).map_err(|e| e.to_string())?;
+    let opts = step_db::build::BuildOptions::new(mocap, set).map_err(|e| e.to_string())?;
     let (steps, _) = step_db::build::build_database(&opts).map_err(|e| e.to_string())?;
     let db = Database::from_steps(steps)?;
     std::fs::create_dir_all(cache_dir).map_err(|e| format!("{}: {e}", cache_dir.display()))?;

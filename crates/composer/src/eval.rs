@@ -29,6 +29,7 @@ use crate::database::Database;
 use footskate_ik::metrics::{
     FootTrack, FootTracks, Skating, SkatingSettings, foot_skating, percentile, skating_pairs,
 };
+use mocap_io::data::MocapRoots;
 use mocap_io::fk::ClipPositions;
 use mocap_io::{Clip, Side};
 use step_db::contact::SoleTracks;
@@ -58,17 +59,19 @@ pub(crate) fn without_clip(db: &StepDatabase, clip: &str) -> StepDatabase {
 }
 
 /// The database without the steps of `clip` (`without_clip`), with its
-/// `frame_accel_p99` taken over the other clips of `db` (read from
-/// `mocap_dir`), so that nothing of the held-out clip is left in it.
+/// `frame_accel_p99` taken over the other clips of `db` (read from the
+/// capture folders `mocap_dir` at the database's rate), so that nothing of
+/// the held-out clip is left in it.
 pub fn held_out_database(
-    mocap_dir: &std::path::Path,
+    mocap_dir: impl Into<MocapRoots>,
     db: &StepDatabase,
     clip: &str,
 ) -> Result<StepDatabase, String> {
+    let mocap_dir = mocap_dir.into();
     let mut rest = without_clip(db, clip);
     let mut peaks = Vec::new();
     for other in clips_of(&rest) {
-        peaks.extend(frame_peaks_m_s2(&mocap_dir.join(other))?.iter());
+        peaks.extend(frame_peaks_m_s2(&resolve(&mocap_dir, &other)?, db.build.fps)?.iter());
     }
     rest.frame_accel_p99 = percentile(&peaks, 0.99);
     Ok(rest)
@@ -77,15 +80,17 @@ pub fn held_out_database(
 /// Each frame's largest joint acceleration (m/s²) of a capture file, as
 /// the database build takes them; memoised, because holding out each clip
 /// of a set in turn needs every other clip's.
-fn frame_peaks_m_s2(path: &std::path::Path) -> Result<std::sync::Arc<Vec<f64>>, String> {
+fn frame_peaks_m_s2(path: &std::path::Path, fps: f64) -> Result<std::sync::Arc<Vec<f64>>, String> {
     use std::collections::HashMap;
     use std::sync::{Arc, Mutex, OnceLock};
-    static MEMO: OnceLock<Mutex<HashMap<std::path::PathBuf, Arc<Vec<f64>>>>> = OnceLock::new();
+    type Memo = HashMap<(std::path::PathBuf, u64), Arc<Vec<f64>>>;
+    static MEMO: OnceLock<Mutex<Memo>> = OnceLock::new();
     let memo = MEMO.get_or_init(Default::default);
-    if let Some(p) = memo.lock().map_err(|e| e.to_string())?.get(path) {
+    let key = (path.to_owned(), fps.to_bits());
+    if let Some(p) = memo.lock().map_err(|e| e.to_string())?.get(&key) {
         return Ok(p.clone());
     }
-    let clip = read_metres(path)?;
+    let clip = read_metres_at(path, fps)?;
     let p = ClipPositions::compute(&clip);
     let per_s2 = 1.0 / (clip.frame_time() * clip.frame_time());
     let peaks: Arc<Vec<f64>> = Arc::new(
@@ -96,7 +101,7 @@ fn frame_peaks_m_s2(path: &std::path::Path) -> Result<std::sync::Arc<Vec<f64>>, 
     );
     memo.lock()
         .map_err(|e| e.to_string())?
-        .insert(path.to_owned(), peaks.clone());
+        .insert(key, peaks.clone());
     Ok(peaks)
 }
 
@@ -113,6 +118,17 @@ pub fn read_metres(path: &std::path::Path) -> Result<Clip, String> {
     clip.scale_lengths(s.metres_per_unit)
         .map_err(|e| format!("{shown}: {e}"))?;
     Ok(clip)
+}
+
+/// [`read_metres`] at `fps` frames per second, resampled as the database
+/// build resamples a clip at another rate than its set's.
+pub fn read_metres_at(path: &std::path::Path, fps: f64) -> Result<Clip, String> {
+    let clip = read_metres(path)?;
+    step_db::build::at_rate(&clip, fps, None).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+fn resolve(mocap_dir: &MocapRoots, rel: &str) -> Result<std::path::PathBuf, String> {
+    mocap_dir.resolve(rel).map_err(|e| e.to_string())
 }
 
 /// The footprints of a real clip: one per plant of either foot, in time order.
@@ -406,10 +422,11 @@ pub struct HeldOut {
     pub composed: Clip,
 }
 
-/// Composes the footprints of `clip_rel` (a path relative to `mocap_dir`,
-/// as step records name clips) on `db` without that clip.
+/// Composes the footprints of `clip_rel` (a path relative to one of the
+/// capture folders `mocap_dir`, as step records name clips; read at the
+/// database's frame rate) on `db` without that clip.
 pub fn held_out(
-    mocap_dir: &std::path::Path,
+    mocap_dir: impl Into<MocapRoots>,
     db: &StepDatabase,
     clip_rel: &str,
     options: &ComposeOptions,
@@ -425,17 +442,18 @@ pub fn held_out(
 /// from data must have been learned without that clip for the evaluation
 /// to be held out.
 pub fn held_out_with(
-    mocap_dir: &std::path::Path,
+    mocap_dir: impl Into<MocapRoots>,
     db: &StepDatabase,
     clip_rel: &str,
     options: &ComposeOptions,
     stages: Stages<'_>,
 ) -> Result<HeldOut, String> {
-    let real = read_metres(&mocap_dir.join(clip_rel))?;
+    let mocap_dir = mocap_dir.into();
+    let real = read_metres_at(&resolve(&mocap_dir, clip_rel)?, db.build.fps)?;
     let feet = db.feet;
     let plants = detect_plants(&real, feet);
     let footprints = to_footprints(&plants, real.frame_time());
-    let rest = held_out_database(mocap_dir, db, clip_rel)?;
+    let rest = held_out_database(&mocap_dir, db, clip_rel)?;
     let bundle = Database::from_steps(rest)?;
     let composer = Composer::new(bundle).map_err(|e| e.to_string())?;
     let mut job = ComposeJob::new(&footprints, &composer);
@@ -676,28 +694,37 @@ fn shown_span(
 }
 
 /// The 99th percentile of each frame's largest joint acceleration over the
-/// real clips `clips` (relative paths) of a set: the quantity the join
-/// measure takes at every frame near a join.
-pub fn real_frame_accel_p99(mocap_dir: &std::path::Path, clips: &[String]) -> Result<f64, String> {
-    real_accel_quantile(mocap_dir, clips, true)
+/// real clips `clips` (relative paths) of a set, at `fps`: the quantity
+/// the join measure takes at every frame near a join.
+pub fn real_frame_accel_p99(
+    mocap_dir: impl Into<MocapRoots>,
+    clips: &[String],
+    fps: f64,
+) -> Result<f64, String> {
+    real_accel_quantile(&mocap_dir.into(), clips, fps, true)
 }
 
 /// The 99th percentile of per-frame joint accelerations (every frame and
-/// joint) over the real clips `clips` (relative paths) of a set.
-pub fn real_accel_p99(mocap_dir: &std::path::Path, clips: &[String]) -> Result<f64, String> {
-    real_accel_quantile(mocap_dir, clips, false)
+/// joint) over the real clips `clips` (relative paths) of a set, at `fps`.
+pub fn real_accel_p99(
+    mocap_dir: impl Into<MocapRoots>,
+    clips: &[String],
+    fps: f64,
+) -> Result<f64, String> {
+    real_accel_quantile(&mocap_dir.into(), clips, fps, false)
 }
 
 /// The 99th percentile of the real clips' joint accelerations: of each
 /// frame's largest (`per_frame`) or of every joint and frame.
 fn real_accel_quantile(
-    mocap_dir: &std::path::Path,
+    mocap_dir: &MocapRoots,
     clips: &[String],
+    fps: f64,
     per_frame: bool,
 ) -> Result<f64, String> {
     let mut all = Vec::new();
     for rel in clips {
-        let clip = read_metres(&mocap_dir.join(rel))?;
+        let clip = read_metres_at(&resolve(mocap_dir, rel)?, fps)?;
         let p = ClipPositions::compute(&clip);
         if per_frame {
             all.extend(p.peak_accelerations());

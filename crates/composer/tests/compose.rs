@@ -1421,6 +1421,7 @@ fn plants_start_once_the_landing_foot_has_slowed() {
     let p99 = composer::eval::real_frame_accel_p99(
         &s.mocap,
         &composer::eval::clips_of(&s.composer.database().steps),
+        s.composer.database().steps.build.fps,
     )
     .unwrap();
     let (a_ours, a_contact) = (
@@ -1684,8 +1685,12 @@ fn steps_rough_at_their_joins_are_not_blended() {
     let rest = gated.database().clone();
     let every = blend::CandidateSet::from_database(&rest.steps).unwrap();
     let ungated = Composer::with_candidates(rest, every).unwrap();
-    let p99 =
-        composer::eval::real_frame_accel_p99(&s.mocap, &composer::eval::clips_of(steps)).unwrap();
+    let p99 = composer::eval::real_frame_accel_p99(
+        &s.mocap,
+        &composer::eval::clips_of(steps),
+        steps.build.fps,
+    )
+    .unwrap();
     let ours = largest_join_acceleration(&compose_with(&f, &gated, ComposeOptions::default()));
     let with_rough =
         largest_join_acceleration(&compose_with(&f, &ungated, ComposeOptions::default()));
@@ -1933,8 +1938,12 @@ fn a_blend_that_never_stands_on_its_support_footprint_is_a_last_resort() {
 fn a_path_that_begins_mid_run_begins_at_the_lift_off() {
     let Some(s) = shared() else { return };
     let steps = &s.composer.database().steps;
-    let p99 =
-        composer::eval::real_frame_accel_p99(&s.mocap, &composer::eval::clips_of(steps)).unwrap();
+    let p99 = composer::eval::real_frame_accel_p99(
+        &s.mocap,
+        &composer::eval::clips_of(steps),
+        steps.build.fps,
+    )
+    .unwrap();
     for clip in ["cmu-deepmimic/127_16.bvh", "cmu-deepmimic/127_10.bvh"] {
         let h =
             composer::eval::held_out(&s.mocap, steps, clip, &ComposeOptions::default()).unwrap();

@@ -52,7 +52,7 @@ fn held_out_clips_land_on_their_footprints() {
     for set in ["cmu-deepmimic", "bandai-namco"] {
         let (db, _) = build_database(&BuildOptions::new(&dir, set).unwrap()).unwrap();
         let set_clips = clips_of(&db);
-        let p99 = real_frame_accel_p99(&dir, &set_clips).unwrap();
+        let p99 = real_frame_accel_p99(&dir, &set_clips, db.build.fps).unwrap();
         for clip in CLIPS.iter().filter(|c| c.starts_with(set)) {
             let h = held_out(&dir, &db, clip, &ComposeOptions::default())
                 .unwrap_or_else(|e| panic!("{clip}: {e}"));

@@ -1,14 +1,17 @@
 //! Building a database from a capture folder: the one function behind
 //! `stepwise build-db` and `cargo xtask build-db`.
 //!
-//! For every clip of the set (the manifest's entries for it, or every BVH in
-//! `<mocap>/<set>/` when the manifest has none): read it, scale it to metres
-//! (unit detected from the leg, or given), find the feet, detect contacts,
-//! cut steps, and store each step's record and motion; then do the same for
-//! the mirrored clip (same contacts, left and right exchanged), so every step
-//! has a twin. A clip that cannot be used is skipped with the reason, never
-//! fatal. Output is deterministic: clips are taken in path order and nothing
-//! depends on time or hash-map order.
+//! For every clip of the set (every BVH in `<root>/<set>/` of each capture
+//! folder, labelled by the manifest's entries): read it, scale it to metres
+//! (unit detected from the leg, or given), resample it to the set's frame
+//! rate when it has another ([`BuildOptions::fps`]), find the feet, detect
+//! contacts, cut steps, and store each step's record and motion; then do the
+//! same for the mirrored clip (same contacts, left and right exchanged), so
+//! every step has a twin. A clip that cannot be used (or that the manifest
+//! leaves out) is skipped with the reason; a clip that cannot be resampled,
+//! or a relative path under two folders, is an error naming it. Output is
+//! deterministic: clips are taken in path order and nothing depends on time
+//! or hash-map order. Why: docs/decisions/step-db-mixed-frame-rates.md.
 
 use crate::contact::{
     ContactDetector, DetectorSettings, FootContacts, SoleTracks, VelocityHeightDetector,
@@ -17,18 +20,22 @@ use crate::db::{BuildInfo, FORMAT_VERSION, SkippedClip, SourceFile, StepDatabase
 use crate::manifest::{DataManifest, ManifestClip};
 use crate::mirror::MirrorMap;
 use crate::steps::{self, ClipKinematics, SegmentSettings, StepLabel, StepRecord, StepSpan};
+use mocap_io::data::MocapRoots;
 use mocap_io::{Clip, FootJoints, LengthUnit, Skeleton};
 use sha2::{Digest, Sha256};
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// What to build.
 #[derive(Debug, Clone)]
 pub struct BuildOptions {
-    /// The capture folder (e.g. `../shared/mocap`).
-    pub mocap_dir: PathBuf,
-    /// The skeleton set: a subfolder of the capture folder.
+    /// The capture folders (e.g. `../shared/mocap` and `../shared/mocap-extra`).
+    pub mocap: MocapRoots,
+    /// The skeleton set: a subfolder of each capture folder.
     pub set: String,
+    /// The frame rate of the database's motions; `None`: the rate of most
+    /// clips (ties: the lowest). Clips at another rate are resampled.
+    pub fps: Option<f64>,
     /// Labels; `DataManifest::shared()` for the shared data.
     pub manifest: DataManifest,
     /// The contact detector's settings.
@@ -44,12 +51,13 @@ pub struct BuildOptions {
 impl BuildOptions {
     /// Defaults for a set of the shared data.
     pub fn new(
-        mocap_dir: impl Into<PathBuf>,
+        mocap: impl Into<MocapRoots>,
         set: impl Into<String>,
     ) -> Result<BuildOptions, BuildError> {
         Ok(BuildOptions {
-            mocap_dir: mocap_dir.into(),
+            mocap: mocap.into(),
             set: set.into(),
+            fps: None,
             manifest: DataManifest::shared().map_err(|e| BuildError::Manifest(e.to_string()))?,
             detector: DetectorSettings::default(),
             segmentation: SegmentSettings::default(),
@@ -65,22 +73,33 @@ pub enum BuildError {
     /// The shared manifest could not be read (the message says why).
     #[error("{0}")]
     Manifest(String),
-    /// The set's folder could not be listed.
-    #[error("{path}: {source}")]
-    Io {
-        /// The folder.
+    /// The set's folders could not be listed, or two hold the same clip
+    /// (the message names it).
+    #[error("{0}")]
+    Folders(String),
+    /// A clip could not be resampled to the set's frame rate.
+    #[error("{path}: cannot resample from {from} fps to the set's {to} fps: {reason}")]
+    Resample {
+        /// The clip, relative to its capture folder.
         path: String,
-        /// The I/O error.
-        source: std::io::Error,
+        /// Its frame rate.
+        from: f64,
+        /// The set's.
+        to: f64,
+        /// Why.
+        reason: String,
     },
+    /// The frame rate asked for is not a positive number.
+    #[error("bad frame rate {0} for the database (frames per second, > 0)")]
+    BadFps(f64),
     /// The set has no manifest entries and its folder no BVH files.
     #[error(
-        "set `{set}` has no clips: no manifest entries and no .bvh files in {dir} (sets in the manifest: {known})"
+        "set `{set}` has no clips: no .bvh files in a folder `{set}` under {dir} (sets in the manifest: {known})"
     )]
     NoClips {
         /// The set.
         set: String,
-        /// The folder that was searched.
+        /// The capture folders searched, `:`-separated.
         dir: String,
         /// The manifest's sets, comma-separated.
         known: String,
@@ -125,6 +144,8 @@ pub struct BuildReport {
     pub open_steps: usize,
     /// Reader warnings, as "file: message".
     pub warnings: Vec<String>,
+    /// Manifest entries of the set that no capture folder holds.
+    pub absent: Vec<String>,
     /// Largest bone-length difference between mirrored partners, metres.
     pub mirror_asymmetry_m: f64,
 }
@@ -154,14 +175,41 @@ impl BuildReport {
         }
         let _ = writeln!(
             o,
-            "\nclips used: {}, skipped: {}; open steps (action foot airborne at the clip's start, no p_start): {}; touch-downs that are no step (no support plant): {}",
+            "\nclips used: {}, left out: {}; open steps (action foot airborne at the clip's start, no p_start): {}; touch-downs that are no step (no support plant): {}",
             db.build.sources.len(),
             db.build.skipped.len(),
             self.open_steps,
             self.partial_steps
         );
+        let _ = writeln!(
+            o,
+            "frame rate: {} fps ({})",
+            db.build.fps, db.build.fps_rule
+        );
+        for root in &db.build.roots {
+            let used: Vec<_> = db
+                .build
+                .sources
+                .iter()
+                .filter(|s| &s.root == root)
+                .collect();
+            let resampled = used.iter().filter(|s| s.fps != db.build.fps).count();
+            let _ = writeln!(
+                o,
+                "  {root}: {} clips used ({resampled} resampled), {} steps",
+                used.len(),
+                used.iter().map(|s| s.steps).sum::<usize>()
+            );
+        }
         for s in &db.build.skipped {
-            let _ = writeln!(o, "  skipped {}: {}", s.path, s.reason);
+            let _ = writeln!(o, "  left out {}: {}", s.path, s.reason);
+        }
+        if !self.absent.is_empty() {
+            let _ = writeln!(
+                o,
+                "  in the manifest but in no capture folder: {}",
+                self.absent.join(", ")
+            );
         }
         if !self.disagreements.is_empty() {
             let _ = writeln!(
@@ -186,39 +234,77 @@ impl BuildReport {
     }
 }
 
-/// The clips of a set, relative paths in sorted order, with their manifest
-/// entries when there are any.
-fn clips_of_set(opts: &BuildOptions) -> Result<Vec<(String, Option<ManifestClip>)>, BuildError> {
-    let mut entries: Vec<(String, Option<ManifestClip>)> = opts
-        .manifest
-        .clips
-        .iter()
-        .filter(|c| c.set == opts.set)
-        .map(|c| (c.file.clone(), Some(c.clone())))
-        .collect();
-    if entries.is_empty() {
-        let dir = opts.mocap_dir.join(&opts.set);
-        if dir.is_dir() {
-            let files = mocap_io::data::bvh_files(&dir).map_err(|source| BuildError::Io {
-                path: dir.display().to_string(),
-                source,
-            })?;
-            entries = files
-                .iter()
-                .filter_map(|p| p.strip_prefix(&opts.mocap_dir).ok())
-                .map(|p| (p.to_string_lossy().replace('\\', "/"), None))
-                .collect();
-        }
-    }
-    if entries.is_empty() {
+/// A clip of the set: its root, relative path and manifest entry.
+struct SetEntry {
+    root: usize,
+    rel: String,
+    entry: Option<ManifestClip>,
+}
+
+/// The clips of a set under every root, in relative-path order, with their
+/// manifest entries; also the manifest entries no root holds.
+fn clips_of_set(opts: &BuildOptions) -> Result<(Vec<SetEntry>, Vec<String>), BuildError> {
+    let files = opts
+        .mocap
+        .set_clips(&opts.set)
+        .map_err(BuildError::Folders)?;
+    if files.is_empty() {
         return Err(BuildError::NoClips {
             set: opts.set.clone(),
-            dir: opts.mocap_dir.join(&opts.set).display().to_string(),
+            dir: opts.mocap.describe(),
             known: opts.manifest.sets().join(", "),
         });
     }
-    entries.sort_by(|a, b| a.0.cmp(&b.0));
-    Ok(entries)
+    let entries: Vec<SetEntry> = files
+        .into_iter()
+        .map(|c| SetEntry {
+            entry: opts.manifest.clip(&c.rel).cloned(),
+            root: c.root,
+            rel: c.rel,
+        })
+        .collect();
+    let absent = opts
+        .manifest
+        .clips
+        .iter()
+        .filter(|c| c.set == opts.set && !entries.iter().any(|e| e.rel == c.file))
+        .map(|c| c.file.clone())
+        .collect();
+    Ok((entries, absent))
+}
+
+/// The set's frame rate: `fps` when given, else the nominal rate of most
+/// clips (ties: the lowest), with the rule in words.
+fn set_fps(fps: Option<f64>, rates: &[f64]) -> Result<(f64, String), BuildError> {
+    if let Some(f) = fps {
+        if !(f.is_finite() && f > 0.0) {
+            return Err(BuildError::BadFps(f));
+        }
+        return Ok((f, "given".to_owned()));
+    }
+    let mut counts: Vec<(f64, usize)> = Vec::new();
+    for &r in rates {
+        match counts.iter_mut().find(|(x, _)| *x == r) {
+            Some(c) => c.1 += 1,
+            None => counts.push((r, 1)),
+        }
+    }
+    counts.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.total_cmp(&b.0)));
+    let (rate, n) = counts.first().copied().unwrap_or((30.0, 0));
+    let others: Vec<String> = counts
+        .iter()
+        .skip(1)
+        .map(|(r, k)| format!("{k} at {r} fps"))
+        .collect();
+    let rule = if others.is_empty() {
+        format!("the rate of all {n} clips")
+    } else {
+        format!(
+            "the rate of most clips: {n} at {rate} fps, {}; the others resampled",
+            others.join(", ")
+        )
+    };
+    Ok((rate, rule))
 }
 
 fn hex(bytes: &[u8]) -> String {
@@ -242,8 +328,14 @@ struct Prepared {
     source: SourceFile,
 }
 
-fn prepare(opts: &BuildOptions, rel: &str, report: &mut BuildReport) -> Result<Prepared, String> {
-    let path = opts.mocap_dir.join(rel);
+fn prepare(
+    opts: &BuildOptions,
+    root: usize,
+    rel: &str,
+    report: &mut BuildReport,
+) -> Result<Prepared, String> {
+    let root = &opts.mocap.roots()[root];
+    let path = root.join(rel);
     let bytes = std::fs::read(&path).map_err(|e| format!("cannot read: {e}"))?;
     let loaded = mocap_io::bvh::read_bytes(&bytes).map_err(|e| e.to_string())?;
     for w in &loaded.warnings {
@@ -277,6 +369,7 @@ fn prepare(opts: &BuildOptions, rel: &str, report: &mut BuildReport) -> Result<P
         path: rel.to_owned(),
         source: SourceFile {
             path: rel.to_owned(),
+            root: root.display().to_string(),
             sha256: hex(&Sha256::digest(&bytes)),
             frames: clip.frame_count(),
             fps: clip.nominal_fps(),
@@ -289,8 +382,15 @@ fn prepare(opts: &BuildOptions, rel: &str, report: &mut BuildReport) -> Result<P
 
 /// The manifest label of a step: a jump segment it contains, else the
 /// segment at the action foot's touch-down.
-fn manifest_label(entry: Option<&ManifestClip>, span: &StepSpan) -> Option<String> {
+/// `source_per_frame`: the clip's source frames per database frame (4 for a
+/// 120 fps clip in a 30 fps set): the manifest's segments are in source frames.
+fn manifest_label(
+    entry: Option<&ManifestClip>,
+    span: &StepSpan,
+    source_per_frame: f64,
+) -> Option<String> {
     let entry = entry?;
+    let src = |f: usize| (f as f64 * source_per_frame).round() as usize;
     if entry.segments.is_empty() {
         return None;
     }
@@ -302,14 +402,64 @@ fn manifest_label(entry: Option<&ManifestClip>, span: &StepSpan) -> Option<Strin
         .iter()
         .filter(|seg| {
             jumps.contains(&seg.label.as_str())
-                && seg.start > span.frames.start
-                && seg.end < span.frames.end
+                && seg.start > src(span.frames.start)
+                && seg.end < src(span.frames.end)
         })
         .max_by_key(|seg| seg.end)
     {
         return Some(seg.label.clone());
     }
-    entry.label_at(span.p_end.frames.start).map(str::to_owned)
+    entry
+        .label_at(src(span.p_end.frames.start))
+        .map(str::to_owned)
+}
+
+/// `clip` at `fps` frames per second: itself when its nominal rate is
+/// `fps`, else resampled (translations linear, rotations slerp, at the
+/// target times: for an integer ratio such as 120 → 30 fps, every fourth
+/// frame as captured) with frame time `frame_time` when given (the set's
+/// other clips', within 1e-6 s of 1/fps). Why:
+/// docs/decisions/step-db-mixed-frame-rates.md.
+pub fn at_rate(clip: &Clip, fps: f64, frame_time: Option<f64>) -> Result<Clip, String> {
+    if clip.nominal_fps() == fps {
+        return Ok(clip.clone());
+    }
+    let resampled = clip.resample(fps).map_err(|e| e.to_string())?;
+    if resampled.frame_count() < 3 {
+        return Err(format!(
+            "only {} frames would be left",
+            resampled.frame_count()
+        ));
+    }
+    match frame_time {
+        Some(ft) => with_frame_time(&resampled, ft),
+        None => Ok(resampled),
+    }
+}
+
+/// The same poses with another frame time (within 1e-6 s of its own).
+fn with_frame_time(clip: &Clip, frame_time: f64) -> Result<Clip, String> {
+    if (clip.frame_time() - frame_time).abs() > 1e-6 {
+        return Err(format!(
+            "frame time {} s is not {frame_time} s",
+            clip.frame_time()
+        ));
+    }
+    let n = clip.frame_count();
+    let mut translations = Vec::with_capacity(n * clip.skeleton().joint_count());
+    let mut rotations = Vec::with_capacity(translations.capacity());
+    for f in 0..n {
+        translations.extend_from_slice(clip.frame_translations(f));
+        rotations.extend_from_slice(clip.frame_rotations(f));
+    }
+    Clip::from_poses(
+        clip.skeleton().clone(),
+        frame_time,
+        n,
+        translations,
+        rotations,
+    )
+    .map_err(|e| e.to_string())
 }
 
 fn nothing_usable(set: &str, skipped: &[SkippedClip]) -> BuildError {
@@ -338,7 +488,7 @@ pub fn build_database_with(
     opts: &BuildOptions,
     detector: &dyn ContactDetector,
 ) -> Result<(StepDatabase, BuildReport), BuildError> {
-    let clips = clips_of_set(opts)?;
+    let (clips, absent) = clips_of_set(opts)?;
     let progress = if opts.progress {
         indicatif::ProgressBar::new(clips.len() as u64)
     } else {
@@ -350,14 +500,25 @@ pub fn build_database_with(
             .progress_chars("=> "),
     );
     progress.set_prefix(format!("building {}", opts.set));
-    let mut report = BuildReport::default();
+    let mut report = BuildReport {
+        absent,
+        ..BuildReport::default()
+    };
     let mut skipped = Vec::new();
     let mut sources = Vec::new();
     let mut prepared: Vec<(Prepared, Option<ManifestClip>)> = Vec::new();
     let mut reference: Option<Skeleton> = None;
-    for (rel, entry) in &clips {
+    for SetEntry { root, rel, entry } in &clips {
         progress.set_message(rel.clone());
-        match prepare(opts, rel, &mut report) {
+        if let Some(why) = entry.as_ref().and_then(|e| e.left_out.as_ref()) {
+            skipped.push(SkippedClip {
+                path: rel.clone(),
+                reason: format!("left out by the manifest: {why}"),
+            });
+            progress.inc(1);
+            continue;
+        }
+        match prepare(opts, *root, rel, &mut report) {
             Ok(p) => match &reference {
                 Some(r) if !same_structure(r, p.clip.skeleton()) => skipped.push(SkippedClip {
                     path: rel.clone(),
@@ -383,6 +544,26 @@ pub fn build_database_with(
     let Some(skeleton) = reference else {
         return Err(nothing_usable(&opts.set, &skipped));
     };
+    // One frame rate for every motion: resample the clips at another.
+    let rates: Vec<f64> = prepared.iter().map(|(p, _)| p.source.fps).collect();
+    let (fps, fps_rule) = set_fps(opts.fps, &rates)?;
+    // The frame time of the clips already at that rate (as their files say
+    // it: `0.0333333`), so that every motion has one frame time exactly.
+    let frame_time = prepared
+        .iter()
+        .find(|(p, _)| p.source.fps == fps)
+        .map_or(1.0 / fps, |(p, _)| p.clip.frame_time());
+    for (p, _) in &mut prepared {
+        if p.source.fps != fps {
+            p.clip =
+                at_rate(&p.clip, fps, Some(frame_time)).map_err(|reason| BuildError::Resample {
+                    path: p.path.clone(),
+                    from: p.source.fps,
+                    to: fps,
+                    reason,
+                })?;
+        }
+    }
     let feet = FootJoints::detect(&skeleton).map_err(|e| BuildError::NothingUsable {
         set: opts.set.clone(),
         reasons: e.to_string(),
@@ -451,7 +632,7 @@ pub fn build_database_with(
         frame_peaks.extend(k.positions.peak_accelerations().iter().map(|a| a * per_s2));
         report.open_steps += spans.iter().filter(|s| s.p_start.is_none()).count();
         for (span, mspan) in spans.iter().zip(&mspans) {
-            let label = manifest_label(entry.as_ref(), span);
+            let label = manifest_label(entry.as_ref(), span, p.source.fps / fps);
             if let Some(l) = &label {
                 *report.per_manifest_label.entry(l.clone()).or_default() += 1;
                 if !span.label.agrees_with(l) {
@@ -510,6 +691,14 @@ pub fn build_database_with(
             tool: format!("step-db {}", env!("CARGO_PKG_VERSION")),
             sources,
             skipped,
+            roots: opts
+                .mocap
+                .roots()
+                .iter()
+                .map(|r| r.display().to_string())
+                .collect(),
+            fps,
+            fps_rule,
             detector: opts.detector,
             segmentation: opts.segmentation,
         },

@@ -26,20 +26,24 @@ use std::path::Path;
 
 /// Version of the database layout; bump on any change to the stored types
 /// (3: `StepRecord::join_accel` and `StepDatabase::frame_accel_p99`).
-pub const FORMAT_VERSION: u32 = 3;
+pub const FORMAT_VERSION: u32 = 4;
 
 const MAGIC: &[u8; 8] = b"STEPWDB\0";
 
 /// One source clip.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SourceFile {
-    /// Relative to the capture folder, `/`-separated.
+    /// Relative to its capture folder, `/`-separated.
     pub path: String,
+    /// The capture folder it was read from, as given.
+    pub root: String,
     /// SHA-256 of the file's bytes, lower-case hex.
     pub sha256: String,
     /// Number of frames.
     pub frames: usize,
-    /// Nominal frame rate, frames per second.
+    /// Nominal frame rate of the file, frames per second (the database's
+    /// motions are at [`BuildInfo::fps`]: a clip at another rate was
+    /// resampled).
     pub fps: f64,
     /// The length unit of the file (its lengths were scaled to metres).
     pub unit: LengthUnit,
@@ -65,6 +69,12 @@ pub struct BuildInfo {
     pub sources: Vec<SourceFile>,
     /// The clips not used, in path order.
     pub skipped: Vec<SkippedClip>,
+    /// The capture folders read, in order.
+    pub roots: Vec<String>,
+    /// The frame rate of every step motion, frames per second.
+    pub fps: f64,
+    /// How [`BuildInfo::fps`] was chosen, in words.
+    pub fps_rule: String,
     /// The contact detector's settings.
     pub detector: DetectorSettings,
     /// The segmentation and labelling settings.
@@ -345,12 +355,35 @@ impl StepDatabase {
         );
         let _ = writeln!(
             o,
-            "sources:      {} clips used, {} skipped",
+            "sources:      {} clips used, {} left out; every motion at {} fps ({})",
             self.build.sources.len(),
-            self.build.skipped.len()
+            self.build.skipped.len(),
+            self.build.fps,
+            self.build.fps_rule
         );
+        for root in &self.build.roots {
+            let used: Vec<&SourceFile> = self
+                .build
+                .sources
+                .iter()
+                .filter(|s| &s.root == root)
+                .collect();
+            let _ = writeln!(o, "  {root}: {} clips used", used.len());
+            for s in used {
+                let rate = if s.fps == self.build.fps {
+                    String::new()
+                } else {
+                    format!(", resampled from {} fps", s.fps)
+                };
+                let _ = writeln!(
+                    o,
+                    "    {} ({} frames{rate}, {} steps)",
+                    s.path, s.frames, s.steps
+                );
+            }
+        }
         for s in &self.build.skipped {
-            let _ = writeln!(o, "  skipped {}: {}", s.path, s.reason);
+            let _ = writeln!(o, "  left out {}: {}", s.path, s.reason);
         }
         let _ = writeln!(o, "steps:        {}", self.steps.len());
         let _ = writeln!(o, "{:<20} {:>9} {:>9}", "label", "original", "mirrored");

@@ -41,6 +41,9 @@ pub struct ManifestClip {
     /// Free text (e.g. take-off and landing feet of each jump).
     #[serde(default)]
     pub notes: String,
+    /// Why the clip is not used, when it is left out of the database.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub left_out: Option<String>,
 }
 
 /// The manifest.
@@ -125,9 +128,14 @@ impl DataManifest {
     }
 
     /// Converts a `labels.csv` (columns `file,skeleton,fps,frames,behaviour,
-    /// segments,flights,notes`; segments `start-end:label;…`).
+    /// segments,flights,notes`, or with `left_out` (empty: used) before
+    /// `notes`; segments `start-end:label;…`).
     pub fn from_labels_csv(text: &str, path: &str) -> Result<DataManifest, ManifestError> {
         let mut clips = Vec::new();
+        let with_left_out = text.lines().next().is_some_and(|h| {
+            h.trim() == "file,skeleton,fps,frames,behaviour,segments,flights,left_out,notes"
+        });
+        let n = if with_left_out { 9 } else { 8 };
         for (i, line) in text.lines().enumerate().skip(1) {
             if line.trim().is_empty() {
                 continue;
@@ -137,10 +145,15 @@ impl DataManifest {
                 line: i + 1,
                 message,
             };
-            let cols: Vec<&str> = line.splitn(8, ',').collect();
+            let mut cols: Vec<&str> = line.splitn(n, ',').collect();
+            let left_out = if with_left_out && cols.len() == 9 {
+                Some(cols.remove(7)).filter(|s| !s.trim().is_empty())
+            } else {
+                None
+            };
             let [file, set, fps, frames, behaviour, segments, _flights, notes] = cols.as_slice()
             else {
-                return Err(err(format!("expected 8 columns, found {}", cols.len())));
+                return Err(err(format!("expected {n} columns, found {}", cols.len())));
             };
             let fps: f64 = fps.parse().map_err(|_| err(format!("bad fps `{fps}`")))?;
             let frames: usize = frames
@@ -170,6 +183,7 @@ impl DataManifest {
                 behaviour: behaviour.to_string(),
                 segments: segs,
                 notes: notes.to_string(),
+                left_out: left_out.map(str::to_owned),
             });
         }
         Ok(DataManifest { clips })

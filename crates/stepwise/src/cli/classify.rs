@@ -22,7 +22,7 @@ use mocap_io::Side;
 use patterns::Patterns;
 use patterns::correct::{Corrected, CorrectionMode, Rule};
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use step_db::build::{BuildOptions, build_database};
 use step_db::db::StepDatabase;
 use step_db::footprint::FootprintFile;
@@ -35,9 +35,10 @@ pub struct Args {
     /// database of `--set` from the capture folder in memory).
     #[arg(long, value_name = "DB", conflicts_with_all = ["mocap", "set"])]
     db: Option<PathBuf>,
-    /// The capture folder (default: $STEPWISE_MOCAP, else ../shared/mocap).
+    /// A capture folder, repeatable (default: the `:`-separated folders of
+    /// $STEPWISE_MOCAP, else ../shared/mocap and ../shared/mocap-extra).
     #[arg(long, value_name = "DIR")]
-    mocap: Option<PathBuf>,
+    mocap: Vec<PathBuf>,
     /// The skeleton set whose database gives the patterns.
     #[arg(long, value_name = "NAME")]
     set: Option<String>,
@@ -64,7 +65,7 @@ fn patterns_of(args: &Args) -> Result<(Patterns, usize), String> {
             Ok((db.patterns, composer::compose::lookahead(&db.transitions)))
         }
         None => {
-            let db = build_default(args.mocap.as_deref(), args.set.as_deref())?;
+            let db = build_default(&args.mocap, args.set.as_deref())?;
             let patterns =
                 Patterns::learn(&db).map_err(|e| format!("database of `{}`: {e}", db.set))?;
             let lookahead = transitions::TransitionGraphs::learn(&db)
@@ -75,12 +76,9 @@ fn patterns_of(args: &Args) -> Result<(Patterns, usize), String> {
 }
 
 /// Builds the database of `set` (default `cmu-deepmimic`) from the capture folder.
-pub(super) fn build_default(
-    mocap: Option<&Path>,
-    set: Option<&str>,
-) -> Result<StepDatabase, String> {
-    let dir = mocap_io::data::mocap_dir(mocap).map_err(|e| e.to_string())?;
-    let opts = BuildOptions::new(&dir, set.unwrap_or(DEFAULT_SET)).map_err(|e| e.to_string())?;
+pub(super) fn build_default(mocap: &[PathBuf], set: Option<&str>) -> Result<StepDatabase, String> {
+    let roots = mocap_io::data::mocap_roots(mocap).map_err(|e| e.to_string())?;
+    let opts = BuildOptions::new(roots, set.unwrap_or(DEFAULT_SET)).map_err(|e| e.to_string())?;
     let (db, _report) = build_database(&opts).map_err(|e| e.to_string())?;
     Ok(db)
 }

@@ -63,9 +63,10 @@ pub struct Args {
 
 #[derive(Debug, clap::Args)]
 pub struct DemoArgs {
-    /// The capture folder (default: $STEPWISE_MOCAP, else ../shared/mocap).
+    /// A capture folder, repeatable (default: the `:`-separated folders of
+    /// $STEPWISE_MOCAP, else ../shared/mocap and ../shared/mocap-extra).
     #[arg(long, value_name = "DIR")]
-    mocap: Option<PathBuf>,
+    mocap: Vec<PathBuf>,
     /// Where to write demo.bvh, demo.report.json, demo.html and the plots
     /// (plan, speed, placement as SVG and PNG).
     #[arg(long, value_name = "DIR", default_value = "out")]
@@ -79,9 +80,10 @@ pub struct DatabaseArgs {
     /// A database written by `stepwise build-db`.
     #[arg(long, value_name = "DB", conflicts_with_all = ["mocap", "set"])]
     db: Option<PathBuf>,
-    /// The capture folder (default: $STEPWISE_MOCAP, else ../shared/mocap).
+    /// A capture folder, repeatable (default: the `:`-separated folders of
+    /// $STEPWISE_MOCAP, else ../shared/mocap and ../shared/mocap-extra).
     #[arg(long, value_name = "DIR")]
-    mocap: Option<PathBuf>,
+    mocap: Vec<PathBuf>,
     /// The skeleton set whose database is built (default cmu-deepmimic).
     #[arg(long, value_name = "NAME")]
     set: Option<String>,
@@ -90,31 +92,27 @@ pub struct DatabaseArgs {
 impl DatabaseArgs {
     /// The database these arguments name (see [`database`]).
     pub(super) fn load(&self) -> Result<Database, String> {
-        database(
-            self.db.as_deref(),
-            self.mocap.as_deref(),
-            self.set.as_deref(),
-        )
+        database(self.db.as_deref(), &self.mocap, self.set.as_deref())
     }
 }
 
 /// The database of `--db`, or the cached default database of a set.
 pub(super) fn database(
     db: Option<&Path>,
-    mocap: Option<&Path>,
+    mocap: &[PathBuf],
     set: Option<&str>,
 ) -> Result<Database, String> {
     if let Some(path) = db {
         return Database::load(path);
     }
-    let dir = mocap_io::data::mocap_dir(mocap).map_err(|e| e.to_string())?;
+    let roots = mocap_io::data::mocap_roots(mocap).map_err(|e| e.to_string())?;
     let set = set.unwrap_or(DEFAULT_SET);
     let t = Instant::now();
-    let (db, built) = cached(&dir, set, Path::new("out/cache"))?;
+    let (db, built) = cached(&roots, set, Path::new("out/cache"))?;
     if built {
         eprintln!(
             "built the `{set}` database from {} in {:.2} s (cached in out/cache/)",
-            dir.display(),
+            roots.describe(),
             t.elapsed().as_secs_f64()
         );
     }
@@ -278,7 +276,7 @@ pub fn demo(args: DemoArgs) -> CliResult {
     let t = Instant::now();
     let file = FootprintFile::parse(MIXED, Encoding::Json, "examples/mixed.json")
         .map_err(|e| e.to_string())?;
-    let db = database(None, args.mocap.as_deref(), None)?;
+    let db = database(None, &args.mocap, None)?;
     let load_s = t.elapsed().as_secs_f64();
     let composer = Composer::new(db).map_err(|e| e.to_string())?;
     let c = compose(

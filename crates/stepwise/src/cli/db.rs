@@ -9,10 +9,15 @@ use step_db::footprint::FootprintFile;
 
 #[derive(Debug, clap::Args)]
 pub struct BuildArgs {
-    /// The capture folder (default: $STEPWISE_MOCAP, else ../shared/mocap).
+    /// A capture folder, repeatable (default: the `:`-separated folders of
+    /// $STEPWISE_MOCAP, else ../shared/mocap and ../shared/mocap-extra).
     #[arg(long, value_name = "DIR")]
-    mocap: Option<PathBuf>,
-    /// The skeleton set (a subfolder of the capture folder).
+    mocap: Vec<PathBuf>,
+    /// The frame rate of the database's motions (default: the rate of most
+    /// of the set's clips); clips at another rate are resampled.
+    #[arg(long, value_name = "FPS")]
+    fps: Option<f64>,
+    /// The skeleton set (a folder of that name under each capture folder).
     #[arg(long, default_value = "cmu-deepmimic")]
     set: String,
     /// Output file: `.ron` for RON, anything else binary
@@ -26,8 +31,9 @@ pub struct BuildArgs {
 
 /// Builds a database; shared with `cargo xtask build-db`.
 pub fn build(args: BuildArgs) -> CliResult {
-    let dir = mocap_io::data::mocap_dir(args.mocap.as_deref()).map_err(|e| e.to_string())?;
-    let mut opts = BuildOptions::new(&dir, &args.set).map_err(|e| e.to_string())?;
+    let roots = mocap_io::data::mocap_roots(&args.mocap).map_err(|e| e.to_string())?;
+    let mut opts = BuildOptions::new(roots, &args.set).map_err(|e| e.to_string())?;
+    opts.fps = args.fps;
     if let Some(m) = &args.manifest {
         opts.manifest = step_db::manifest::DataManifest::read(m).map_err(|e| e.to_string())?;
     }
