@@ -338,8 +338,10 @@ fn running_min(v: &[f64], k: usize) -> Vec<f64> {
 }
 
 impl VelocityHeightDetector {
-    /// Per frame, per foot: (strict condition, loose condition).
-    fn conditions(&self, soles: &SoleTracks) -> [(Vec<bool>, Vec<bool>); 2] {
+    /// Per frame, per foot: (strict condition, loose condition, height of
+    /// the lowest sole point below the ankle above the local ground; the
+    /// ankle's less `ankle_extra_height` when the foot has no other).
+    fn conditions(&self, soles: &SoleTracks) -> [(Vec<bool>, Vec<bool>, Vec<f64>); 2] {
         let s = &self.settings;
         let n = soles.frames;
         let dt = soles.frame_time;
@@ -362,6 +364,8 @@ impl VelocityHeightDetector {
         [Side::Left, Side::Right].map(|side| {
             let mut strict = vec![false; n];
             let mut loose = vec![false; n];
+            let mut low = vec![f64::INFINITY; n];
+            let mut ankle_low = vec![f64::INFINITY; n];
             for (kind, p) in &soles.foot(side).points {
                 let heights: Vec<f64> = p.iter().map(|v| v.y).collect();
                 let own_min = running_min(&heights, ko);
@@ -380,6 +384,11 @@ impl VelocityHeightDetector {
                         (0.0, 0.0)
                     };
                     let h = heights[f] - ground[f];
+                    if *kind == SolePoint::Ankle {
+                        ankle_low[f] = h - extra;
+                    } else {
+                        low[f] = low[f].min(h);
+                    }
                     let own = heights[f] - own_min[f];
                     let test =
                         |speed: f64, vspeed: f64, height: f64, own_margin: f64, slide: f64| {
@@ -410,7 +419,10 @@ impl VelocityHeightDetector {
                     }
                 }
             }
-            (strict, loose)
+            if low.iter().all(|h| h.is_infinite()) {
+                low = ankle_low;
+            }
+            (strict, loose, low)
         })
     }
 }
@@ -422,7 +434,7 @@ impl ContactDetector for VelocityHeightDetector {
         let max_gap = frames_for(s.max_gap_s, dt);
         let enter = frames_for(s.velocity_half_window_s, dt).max(1);
         let min_len = frames_for(s.min_contact_s, dt).max(1);
-        let [left, right] = self.conditions(soles).map(|(strict, loose)| {
+        let [left, right] = self.conditions(soles).map(|(strict, loose, low)| {
             // Hysteresis. A contact starts where the strict test holds for
             // `enter` frames in a row (one frame at 30 fps: a single
             // borderline sample at a high rate must not decide), and lasts
@@ -454,8 +466,30 @@ impl ContactDetector for VelocityHeightDetector {
             }
             // A contact cut by the clip's first or last frame may be longer
             // than it looks: the minimum duration applies to whole contacts.
+            // One cut by the last frame and shorter than twice that must
+            // also come down to within half `max_height` of the foot's other
+            // contacts (the median of their lowest heights): a clip may end
+            // on a foot still coming down, slowing 10 cm up
+            // (sie_run_forward08).
             let last = soles.frames.saturating_sub(1);
-            merged.retain(|i| i.len() >= min_len || i.start == 0 || i.end == last);
+            let lowest = |i: &Interval| {
+                (i.start..=i.end)
+                    .map(|f| low[f])
+                    .fold(f64::INFINITY, f64::min)
+            };
+            let mut others: Vec<f64> = merged
+                .iter()
+                .filter(|i| i.end != last)
+                .map(lowest)
+                .filter(|h| h.is_finite())
+                .collect();
+            others.sort_by(f64::total_cmp);
+            let typical = others.get(others.len() / 2).copied();
+            merged.retain(|i| {
+                let cut_end = i.end == last && i.start != 0 && i.len() < 2 * min_len;
+                (i.len() >= min_len || i.start == 0 || i.end == last)
+                    && !(cut_end && typical.is_some_and(|t| lowest(i) > t + 0.5 * s.max_height))
+            });
             merged
         });
         FootContacts {
