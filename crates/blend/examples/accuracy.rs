@@ -9,10 +9,16 @@
 //! cargo run --release -p blend --example accuracy [-- SET...]
 //! ```
 //!
-//! Rows: database size (`200` = 100 evenly spaced original steps of the
-//! other clips and their twins; `all` = every other clip's step), solver,
-//! and errors over all targets and over the *covered* targets (inside the
-//! hull of the pool's landings, which an interpolating solver can reach).
+//! The clips of a set come from every capture folder
+//! (`mocap_io::data::mocap_roots`: `../shared/mocap` and
+//! `../shared/mocap-extra`; `STEPWISE_MOCAP=../shared/mocap` for the first
+//! alone). Rows: database size (`200` = 100 evenly spaced original steps of
+//! the other clips and their twins, `600` likewise 300, `all` = every other
+//! clip's step), solver, the mean time per blended step (ms, the blend job
+//! alone), and errors over all targets and over the *covered* targets
+//! (inside the hull of the pool's landings, which an interpolating solver
+//! can reach). After each set, for the default solver at each size: the
+//! errors per behaviour and the worst targets (where the misses are).
 
 use blend::eval::{EvalOptions, Report, Stats, leave_one_clip_out};
 use blend::{BlendSolver, CandidateSet, MousasSolver, StepSpaceIdw};
@@ -36,12 +42,13 @@ fn row(r: &Report, cap: &str, name: &str) {
     let (lo, hi) = r.motions();
     let (ca, ch) = r.covered();
     println!(
-        "{:<14} {:>4} {:>4}-{:<4} {:<22} {:>4} {:>3} | {} | {} | {:>4} | {} | {}",
+        "{:<14} {:>4} {:>4}-{:<4} {:<22} {:>6.3} {:>4} {:>3} | {} | {} | {:>4} | {} | {}",
         r.set,
         cap,
         lo,
         hi,
         name,
+        r.seconds_per_step() * 1000.0,
         r.cases.len(),
         r.failures().len(),
         cell(r.ankle(), 100.0),
@@ -52,6 +59,74 @@ fn row(r: &Report, cap: &str, name: &str) {
     );
 }
 
+/// Where the default solver misses: errors per behaviour, and the worst
+/// targets with whether the pool's landings enclose them.
+fn misses(size: &str, r: &Report) {
+    use std::collections::BTreeMap;
+    let mut per: BTreeMap<String, Vec<f64>> = BTreeMap::new();
+    let mut worst: Vec<(f64, String)> = Vec::new();
+    for c in &r.cases {
+        if let Ok(m) = &c.outcome {
+            per.entry(c.label.name().to_owned())
+                .or_default()
+                .push(m.ankle_m);
+            worst.push((
+                m.ankle_m,
+                format!(
+                    "{} step {}{} ({}, {}, {:.1}°)",
+                    c.clip,
+                    c.step,
+                    if c.mirrored { " mirrored" } else { "" },
+                    c.label.name(),
+                    if m.covered {
+                        "covered"
+                    } else {
+                        "outside the pool's landings"
+                    },
+                    m.heading_deg
+                ),
+            ));
+        }
+    }
+    println!("   default solver, {size} motions: ankle cm per behaviour (n mean median max):");
+    for (label, v) in &per {
+        if let Some(s) = Stats::of(v.iter().copied()) {
+            println!("     {label:<16} {:>4} {}", s.n, cell(Some(s), 100.0));
+        }
+    }
+    let gait: Vec<f64> = r
+        .cases
+        .iter()
+        .filter(|c| {
+            matches!(
+                c.label.family(),
+                step_db::steps::Family::Walking | step_db::steps::Family::Running
+            )
+        })
+        .filter_map(|c| c.outcome.as_ref().ok().map(|m| m.ankle_m))
+        .collect();
+    if let Some(s) = Stats::of(gait) {
+        println!(
+            "     walking and running families: {:>4} {}",
+            s.n,
+            cell(Some(s), 100.0)
+        );
+    }
+    worst.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let over = worst.iter().filter(|w| w.0 > 0.02).count();
+    println!(
+        "   {over} of {} targets over 2 cm ({} of them outside the pool's landings); the worst:",
+        worst.len(),
+        worst
+            .iter()
+            .filter(|w| w.0 > 0.02 && w.1.contains("outside"))
+            .count()
+    );
+    for (e, what) in worst.iter().take(6) {
+        println!("     {:6.1} cm  {what}", e * 100.0);
+    }
+}
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let sets: Vec<String> = if args.is_empty() {
@@ -59,13 +134,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     } else {
         args
     };
-    let dir = mocap_io::data::mocap_dir(None)?;
+    let dir = mocap_io::data::mocap_roots(&[])?;
+    println!("capture folders: {}", dir.describe());
     println!(
-        "{:<14} {:>4} {:>9} {:<22} {:>4} {:>3} | {:^20} | {:^20} | {:>4} | {:^20} | {:^20}",
+        "{:<14} {:>4} {:>9} {:<22} {:>6} {:>4} {:>3} | {:^20} | {:^20} | {:>4} | {:^20} | {:^20}",
         "set",
         "db",
         "motions",
         "solver",
+        "ms",
         "n",
         "err",
         "ankle cm mean med max",
@@ -87,15 +164,23 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for set in &sets {
         let (db, _) = build_database(&BuildOptions::new(&dir, set.as_str())?)?;
         let full = CandidateSet::from_database(&db)?;
-        for cap in [Some(200), None] {
+        let mut defaults = Vec::new();
+        for cap in [Some(200), Some(600), None] {
             for (name, solver) in solvers {
                 let opts = EvalOptions {
                     motions: cap,
                     ..Default::default()
                 };
                 let r = leave_one_clip_out(&db, &full, solver, opts);
-                row(&r, &cap.map_or("all".into(), |c| c.to_string()), name);
+                let size = cap.map_or("all".into(), |c| c.to_string());
+                row(&r, &size, name);
+                if name.ends_with("(default)") {
+                    defaults.push((size, r));
+                }
             }
+        }
+        for (size, r) in &defaults {
+            misses(size, r);
         }
         let r = leave_one_clip_out(&db, &full, &MousasSolver::default(), EvalOptions::default());
         let mut reasons: Vec<String> = r

@@ -30,6 +30,8 @@ pub struct Case {
     pub motions: usize,
     /// What was measured, or why the job failed.
     pub outcome: Result<Measured, String>,
+    /// Wall-clock seconds of the blend job (`BlendJob::run`).
+    pub seconds: f64,
 }
 
 /// What was measured for one target.
@@ -144,6 +146,11 @@ impl Report {
             .iter()
             .filter_map(|c| c.outcome.as_ref().err().map(|e| (c, e.as_str())))
             .collect()
+    }
+
+    /// Mean wall-clock seconds per blend job.
+    pub fn seconds_per_step(&self) -> f64 {
+        self.cases.iter().map(|c| c.seconds).sum::<f64>() / self.cases.len().max(1) as f64
     }
 
     /// Range of database sizes used.
@@ -305,7 +312,10 @@ pub fn leave_one_clip_out(
             let mut job = BlendJob::new(target, &set);
             job.options = options.blend;
             let covered = covered(&target, &set, options.blend.labels);
-            let outcome = job.run(solver).map_err(|e| e.to_string()).map(|r| {
+            let clock = std::time::Instant::now();
+            let run = job.run(solver);
+            let seconds = clock.elapsed().as_secs_f64();
+            let outcome = run.map_err(|e| e.to_string()).map(|r| {
                 let landing = measure_landing(set.rig(), &r.step);
                 let dx = landing.ankle - s.p_end.position;
                 let (data_ankle_m, data_heading_deg) = own.get(&s.id).map_or((0.0, 0.0), |c| {
@@ -337,6 +347,7 @@ pub fn leave_one_clip_out(
                 mirrored: s.mirrored,
                 motions: keep.len(),
                 outcome,
+                seconds,
             });
         }
     }
