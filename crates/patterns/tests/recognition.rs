@@ -2,10 +2,15 @@
 //! acceptance): for every clip, patterns are learned from the database
 //! without that clip (and its mirrored twins), the clip's own footprints are
 //! classified, and each footprint that ends a complete step of the database
-//! is compared with that step's data-derived label.
+//! is compared with that step's data-derived label. The sets are built from
+//! every capture folder (for `cmu-deepmimic`, `../shared/mocap` and
+//! `../shared/mocap-extra`), each clip read at its database's frame rate;
+//! the footprints are classified timed (their touch-down times, the
+//! acceptance) and untimed (positions and headings only, reported).
 
 #![allow(clippy::unwrap_used, clippy::expect_used)] // test code
 
+use mocap_io::data::MocapRoots;
 use mocap_io::{Clip, FootJoints};
 use patterns::learn::Family;
 use patterns::{BehaviourClassifier, PaperClassifier, Patterns};
@@ -13,11 +18,13 @@ use std::collections::BTreeMap;
 use step_db::build::{BuildOptions, build_database};
 use step_db::steps::{Feet, StepLabel, detect_plants};
 
-fn metres(dir: &std::path::Path, rel: &str) -> Clip {
-    let mut clip = mocap_io::bvh::read_file(dir.join(rel)).unwrap().clip;
+fn metres(dir: &MocapRoots, rel: &str, fps: f64) -> Clip {
+    let mut clip = mocap_io::bvh::read_file(dir.resolve(rel).unwrap())
+        .unwrap()
+        .clip;
     let s = mocap_io::summary::summarize(&clip, &Default::default());
     clip.scale_lengths(s.metres_per_unit).unwrap();
-    clip
+    step_db::build::at_rate(&clip, fps, None).unwrap()
 }
 
 fn family_name(l: StepLabel) -> &'static str {
@@ -32,12 +39,14 @@ fn family_name(l: StepLabel) -> &'static str {
 
 #[test]
 fn leave_one_clip_out_recognition() {
-    let dir = mocap_io::data::mocap_dir(None).unwrap();
+    let dir = mocap_io::data::mocap_roots(&[]).unwrap();
+    let (mut untimed_right, mut untimed_extra) = (0usize, (0usize, 0usize));
+    let mut timed_extra = 0usize;
     let mut confusion: BTreeMap<(&str, &str), usize> = BTreeMap::new();
     let (mut right, mut total) = (0usize, 0usize);
     let (mut cfg_right, mut cfg_total) = (0usize, 0usize);
     let mut misses = Vec::new();
-    let mut per_set: BTreeMap<&str, (usize, usize, usize, usize)> = BTreeMap::new();
+    let mut per_set: BTreeMap<&str, (usize, usize, usize, usize, usize)> = BTreeMap::new();
     let mut dbs = BTreeMap::new();
     for set in ["cmu-deepmimic", "bandai-namco", "cmu-hahne"] {
         dbs.insert(
@@ -58,7 +67,14 @@ fn leave_one_clip_out_recognition() {
             } else {
                 Patterns::learn_from(db, |s| &s.clip != rel).unwrap()
             };
-            let clip = metres(&dir, rel);
+            let clip = metres(&dir, rel, db.build.fps);
+            let extra = db.build.sources.iter().any(|s| {
+                &s.path == rel
+                    && dir
+                        .roots()
+                        .first()
+                        .is_some_and(|r| r.display().to_string() != s.root)
+            });
             let feet = FootJoints::detect(clip.skeleton()).unwrap();
             let plants = detect_plants(&clip, feet);
             let footprints: Vec<_> = plants
@@ -67,6 +83,16 @@ fn leave_one_clip_out_recognition() {
                 .collect();
             let labels = PaperClassifier::default()
                 .classify(&footprints, &patterns)
+                .unwrap();
+            let untimed: Vec<_> = footprints
+                .iter()
+                .map(|f| step_db::footprint::Footprint {
+                    time: None,
+                    ..f.clone()
+                })
+                .collect();
+            let untimed_labels = PaperClassifier::default()
+                .classify(&untimed, &patterns)
                 .unwrap();
             for (i, plant) in plants.iter().enumerate() {
                 let Some(step) = db.steps.iter().find(|s| {
@@ -82,6 +108,14 @@ fn leave_one_clip_out_recognition() {
                 let got = family_name(labels[i].label);
                 *confusion.entry((truth, got)).or_default() += 1;
                 total += 1;
+                let untimed_ok = family_name(untimed_labels[i].label) == truth;
+                untimed_right += usize::from(untimed_ok);
+                per_set.entry(*set).or_default().4 += usize::from(untimed_ok);
+                if extra {
+                    untimed_extra.1 += 1;
+                    untimed_extra.0 += usize::from(untimed_ok);
+                    timed_extra += usize::from(truth == got);
+                }
                 let tally = per_set.entry(*set).or_default();
                 tally.1 += 1;
                 if truth == got {
@@ -125,19 +159,31 @@ fn leave_one_clip_out_recognition() {
         100.0 * acc,
         100.0 * cfg
     );
-    for (set, (r, t, cr, ct)) in &per_set {
-        eprintln!("  {set}: {r}/{t} steps, jump feet {cr}/{ct}");
+    eprintln!(
+        "untimed footprints: {untimed_right}/{total} = {:.1}%; the clips of the other folders (mocap-extra): timed {timed_extra}/{n}, untimed {}/{n}",
+        100.0 * untimed_right as f64 / total as f64,
+        untimed_extra.0,
+        n = untimed_extra.1
+    );
+    for (set, (r, t, cr, ct, u)) in &per_set {
+        eprintln!("  {set}: {r}/{t} steps ({u} untimed), jump feet {cr}/{ct}");
     }
     for m in &misses {
         eprintln!("  {m}");
     }
     assert!(total > 300, "only {total} steps compared");
     // The issue's targets are 95 % (walk / run / jump) and 90 % (jump feet);
-    // measured today: 346/359 = 96.4 % and 42/42 = 100 % (345 and 41 before
-    // the running reach made cmu 49_04's leap a leap; before the timed
-    // two-feet landing, hop-gap and speed rules: 92.5 % and 85.7 %). These
-    // floors, slightly below, guard what the rules reach now (and stay above
-    // the targets), so a change that makes recognition worse fails here.
+    // measured with both capture folders (issue 27): 639/667 = 95.8 % and
+    // 43/44 = 97.7 %, untimed 503/667 = 75.4 %; on ../shared/mocap alone
+    // 346/359 = 96.4 % and 42/42 = 100 %, untimed 311/359 = 86.6 % (345 and
+    // 41 before the running reach made cmu 49_04's leap a leap; before the
+    // timed two-feet landing, hop-gap and speed rules: 92.5 % and 85.7 %).
+    // These floors, slightly below, guard what the rules reach now (and stay
+    // above the targets), so a change that makes recognition worse fails
+    // here. Untimed, a stride alone cannot tell the mocap-extra runs' slow
+    // first steps from walking: reported, with a floor.
+    let untimed = untimed_right as f64 / total as f64;
     assert!(acc >= 0.955, "accuracy {acc}");
     assert!(cfg >= 0.95, "jump configuration accuracy {cfg}");
+    assert!(untimed >= 0.74, "untimed accuracy {untimed}");
 }
