@@ -43,7 +43,7 @@ fn filtered(clip: &Clip) -> Clip {
                 if r.dot(q0) < 0.0 {
                     r = -r;
                 }
-                q = q + r * W[k];
+                q += r * W[k];
             }
             ts.push(t);
             rs.push(q.normalize());

@@ -145,7 +145,8 @@ fn worst_planted_slide(clip: &Clip) -> f64 {
 fn the_clip_left_out_is_the_one_whose_planted_foot_slides() {
     let Some(roots) = roots() else { return };
     let manifest = DataManifest::shared().unwrap();
-    let (mut kept, mut left_out): (Vec<(String, f64)>, Vec<(String, f64)>) = Default::default();
+    let mut kept: Vec<(String, f64)> = Vec::new();
+    let mut left_out: Vec<(String, f64)> = Vec::new();
     for c in roots.set_clips(SET).unwrap() {
         let slide = worst_planted_slide(&in_metres(&roots, &c.rel));
         let row = manifest.clip(&c.rel);
