@@ -76,7 +76,12 @@ fn damaged_bytes_are_clear_errors() {
             false,
             "x: written by database format version 2",
         ),
-        (b"STEPWDB\0\x03\0\0\0\x05", false, "x: cannot decode"),
+        (
+            b"STEPWDB\0\x03\0\0\0",
+            false,
+            "x: written by database format version 3",
+        ),
+        (b"STEPWDB\0\x04\0\0\0\x05", false, "x: cannot decode"),
         (
             b"(kind: \"stepwise database\", format_version: 7)",
             true,

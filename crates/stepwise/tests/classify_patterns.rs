@@ -148,13 +148,14 @@ fn classify_with_a_saved_database_matches_the_default() {
     let default = classify_json(&[f.as_os_str()]);
     let saved = classify_json(&[f.as_os_str(), OsStr::new("--db"), db.as_os_str()]);
     assert_eq!(default, saved);
-    let explicit = classify_json(&[
-        f.as_os_str(),
-        OsStr::new("--mocap"),
-        mocap().as_os_str(),
-        OsStr::new("--set"),
-        OsStr::new("cmu-deepmimic"),
-    ]);
+    // Every default capture folder, each given with `--mocap`.
+    let roots = mocap_io::data::mocap_roots(&[]).unwrap();
+    let mut args = vec![f.as_os_str()];
+    for r in roots.roots() {
+        args.extend([OsStr::new("--mocap"), r.as_os_str()]);
+    }
+    args.extend([OsStr::new("--set"), OsStr::new("cmu-deepmimic")]);
+    let explicit = classify_json(&args);
     assert_eq!(default, explicit);
     // Another set has other patterns (bandai-namco has no jumps).
     let other = classify_json(&[

@@ -187,7 +187,8 @@ fn every_clip_gets_one_footprint_per_plant() {
 
 #[test]
 fn walks_and_runs_alternate_feet_with_plausible_step_lengths() {
-    let dir = mocap();
+    // Every capture folder: the manifest names clips of ../shared/mocap-extra too.
+    let roots = mocap_io::data::mocap_roots(&[]).unwrap_or_else(|e| panic!("{e}"));
     let manifest = DataManifest::shared().expect("manifest");
     let tmp = temp();
     let mut problems = Vec::new();
@@ -204,7 +205,8 @@ fn walks_and_runs_alternate_feet_with_plausible_step_lengths() {
         // printed (the feet must still alternate).
         let exempt = clip.file == "cmu-deepmimic/08_07.bvh";
         let out = tmp.path().join("footprints.json");
-        let file = run_footprints(&dir.join(&clip.file), &out);
+        let path = roots.resolve(&clip.file).unwrap_or_else(|e| panic!("{e}"));
+        let file = run_footprints(&path, &out);
         let prints = &file.footprints;
         if prints.len() < 3 {
             problems.push(format!(
@@ -218,7 +220,19 @@ fn walks_and_runs_alternate_feet_with_plausible_step_lengths() {
         let mut lengths = Vec::new();
         for (i, pair) in prints.windows(2).enumerate() {
             let (a, b) = (&pair[0], &pair[1]);
-            if a.foot == b.foot {
+            // A clip whose segments name a start or a stop (the runs of
+            // mocap-extra set off from standing and stop, some with a hop)
+            // is checked only where it is at its behaviour: the step's
+            // touch-down inside a segment of that label.
+            let in_behaviour = b.time.is_some_and(|t| {
+                let frame = (t * clip.fps).round() as usize;
+                clip.segments.is_empty()
+                    || clip
+                        .segments
+                        .iter()
+                        .any(|g| g.label == clip.behaviour && (g.start..=g.end).contains(&frame))
+            });
+            if a.foot == b.foot && in_behaviour {
                 problems.push(format!(
                     "{}: footprints {i} and {} are both {:?} (times {:?}, {:?})",
                     clip.file,
@@ -231,7 +245,7 @@ fn walks_and_runs_alternate_feet_with_plausible_step_lengths() {
             // Two footprints that both start at frame 0 are the initial
             // double support (both feet already down), not a step: only
             // pairs whose later footprint starts after frame 0 are steps.
-            if b.time.is_some_and(|t| t > 0.0) {
+            if b.time.is_some_and(|t| t > 0.0) && in_behaviour {
                 let d = horizontal_distance(a, b);
                 lengths.push(d);
                 if !exempt && !range.contains(&d) {
