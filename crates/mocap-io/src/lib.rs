@@ -20,8 +20,9 @@
 //! - [`geometry`]: the yaw convention (0° = +Z, 90° = +X), angle wrapping
 //!   and the smoothstep ease every stage shares.
 //! - [`atomic`]: write-to-temporary-then-rename, used by every output.
-//! - [`data`]: where the capture data is found (`--mocap`,
-//!   `$STEPWISE_MOCAP`, `../shared/mocap`).
+//! - [`data`]: where the capture data is found ([`data::MocapRoots`]: the
+//!   folders of `--mocap`, `$STEPWISE_MOCAP`, or `../shared/mocap` and
+//!   `../shared/mocap-extra`; a clip's relative path resolved against them).
 //!
 //! Conventions: all math is `f64` glam (`DVec3`, `DQuat`). A clip is in its
 //! file's units and axes; [`Clip::scale_lengths`] with
