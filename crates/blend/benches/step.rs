@@ -6,7 +6,7 @@
 //!
 //! Databases (`blend::eval::padded_steps`): bandai-namco (442 real
 //! motions, twins included); 200 = 100 evenly spaced original steps and
-//! their twins. Beyond 442 there is no real capture of one skeleton: the
+//! their twins. Beyond 442 bandai-namco has no more real motion: the
 //! 600-, 2,500- and 10,000-motion sets add copies of the real steps (each
 //! with its twin) with the whole motion shifted by up to ±5 cm in the
 //! support frame (so their landings differ), for timing only.

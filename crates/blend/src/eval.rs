@@ -204,9 +204,10 @@ pub(crate) fn even_subset(
 /// each real original again, with its whole motion (root translation,
 /// `p_start`, `p_end`) shifted by a deterministic offset of up to ±5 cm in
 /// its support frame so that the copies' landings differ from the real
-/// ones, and its twin copied with the mirrored offset. No captured skeleton
-/// has more than 442 motions; this is how benchmarks measure 600 or
-/// 10,000. Never evaluate accuracy on it.
+/// ones, and its twin copied with the mirrored offset. This is how
+/// benchmarks measure a set beyond its real size (bandai-namco has 442
+/// motions; `cmu-deepmimic` from both capture folders 984), up to 10,000.
+/// Never evaluate accuracy on it.
 ///
 /// The result is laid out as a built database is: originals first (the
 /// real ones, then the copies), then their twins in the same order; `id`

@@ -86,9 +86,10 @@ pub fn database(only: Option<&str>) -> Option<(Database, Vec<(&'static str, usiz
 /// an even subset of its steps, or its steps and shifted copies of them
 /// (`blend::eval::padded_steps`; the copies are not real motion). The
 /// patterns and transition graphs are learned again on the padded steps,
-/// so every stage works on a database of that size. No captured skeleton
-/// has 600 motions (bandai-namco, the largest, has 442); issue 8's timing
-/// target is stated for 600.
+/// so every stage works on a database of that size. Issue 8's timing
+/// target is stated for 600 motions; on `../shared/mocap` alone no set has
+/// that many (bandai-namco, the largest, 442; with `../shared/mocap-extra`
+/// `cmu-deepmimic` has 984).
 pub fn padded(db: &Database, motions: usize) -> Result<Database, String> {
     let steps = StepDatabase {
         steps: blend::eval::padded_steps(&db.steps, motions),
