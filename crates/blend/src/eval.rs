@@ -30,6 +30,8 @@ pub struct Case {
     pub motions: usize,
     /// What was measured, or why the job failed.
     pub outcome: Result<Measured, String>,
+    /// Wall-clock seconds of the blend job (`BlendJob::run`).
+    pub seconds: f64,
 }
 
 /// What was measured for one target.
@@ -146,6 +148,11 @@ impl Report {
             .collect()
     }
 
+    /// Mean wall-clock seconds per blend job.
+    pub fn seconds_per_step(&self) -> f64 {
+        self.cases.iter().map(|c| c.seconds).sum::<f64>() / self.cases.len().max(1) as f64
+    }
+
     /// Range of database sizes used.
     pub fn motions(&self) -> (usize, usize) {
         let it = self.cases.iter().map(|c| c.motions);
@@ -197,9 +204,10 @@ pub(crate) fn even_subset(
 /// each real original again, with its whole motion (root translation,
 /// `p_start`, `p_end`) shifted by a deterministic offset of up to ±5 cm in
 /// its support frame so that the copies' landings differ from the real
-/// ones, and its twin copied with the mirrored offset. No captured skeleton
-/// has more than 442 motions; this is how benchmarks measure 600 or
-/// 10,000. Never evaluate accuracy on it.
+/// ones, and its twin copied with the mirrored offset. This is how
+/// benchmarks measure a set beyond its real size (bandai-namco has 442
+/// motions; `cmu-deepmimic` from both capture folders 984), up to 10,000.
+/// Never evaluate accuracy on it.
 ///
 /// The result is laid out as a built database is: originals first (the
 /// real ones, then the copies), then their twins in the same order; `id`
@@ -305,7 +313,10 @@ pub fn leave_one_clip_out(
             let mut job = BlendJob::new(target, &set);
             job.options = options.blend;
             let covered = covered(&target, &set, options.blend.labels);
-            let outcome = job.run(solver).map_err(|e| e.to_string()).map(|r| {
+            let clock = std::time::Instant::now();
+            let run = job.run(solver);
+            let seconds = clock.elapsed().as_secs_f64();
+            let outcome = run.map_err(|e| e.to_string()).map(|r| {
                 let landing = measure_landing(set.rig(), &r.step);
                 let dx = landing.ankle - s.p_end.position;
                 let (data_ankle_m, data_heading_deg) = own.get(&s.id).map_or((0.0, 0.0), |c| {
@@ -337,6 +348,7 @@ pub fn leave_one_clip_out(
                 mirrored: s.mirrored,
                 motions: keep.len(),
                 outcome,
+                seconds,
             });
         }
     }

@@ -41,14 +41,14 @@ const CLIPS: &[&str] = &[
 ];
 
 /// The counts `held_out_clips_land_on_their_footprints` guards (see there).
-const MEASURED_WITHIN: usize = 15;
+const MEASURED_WITHIN: usize = 16;
 const MEASURED_NO_WORSE: usize = 21;
 const MEASURED_SKATING: usize = 24;
-const MEASURED_JOINS: usize = 23;
+const MEASURED_JOINS: usize = 21;
 
 #[test]
 fn held_out_clips_land_on_their_footprints() {
-    let Ok(dir) = mocap_io::data::mocap_dir(None) else {
+    let Ok(dir) = mocap_io::data::mocap_roots(&[]) else {
         eprintln!("skipped: no capture folder (set STEPWISE_MOCAP)");
         return;
     };
@@ -59,7 +59,7 @@ fn held_out_clips_land_on_their_footprints() {
     for set in ["cmu-deepmimic", "bandai-namco"] {
         let (db, _) = build_database(&BuildOptions::new(&dir, set).unwrap()).unwrap();
         let set_clips = clips_of(&db);
-        let p99 = real_frame_accel_p99(&dir, &set_clips).unwrap();
+        let p99 = real_frame_accel_p99(&dir, &set_clips, db.build.fps).unwrap();
         for clip in CLIPS.iter().filter(|c| c.starts_with(set)) {
             let h = held_out(&dir, &db, clip, &ComposeOptions::default())
                 .unwrap_or_else(|e| panic!("{clip}: {e}"));
@@ -159,19 +159,21 @@ fn held_out_clips_land_on_their_footprints() {
         failures.push(format!("median skating excess {k:.3} > 0.1"));
     }
     // Issue 28's lines over the whole output, counted over these clips as
-    // measured when this guard was set (`cargo run --release -p composer
-    // --example heldout` prints every clip and says which miss): the
-    // largest and the 99th percentile of each frame's largest joint
-    // acceleration within 1.2× the real clip's over the frames its
-    // footprints describe on 15 of 25 (10 with the settling held to a
-    // plant's last frame, `footskate_ik::CleanupOptions::unsettle_s` 0; 14
-    // with planted legs stretched up to `soften`, `extension_slack` None),
-    // and the others
-    // within 1.1× of their own composition without cleanup on 21 of 25;
-    // skating ≤ the real clip's over those frames on 24. Joins ≤ 1.2× the
-    // set's p99 (the older yardstick): 23 of 25 (25 before the lead-in of a
-    // path that begins with a run put a join in front of its first step:
-    // cmu 127_05's and 127_21's are rough).
+    // measured when this guard was set, on the default data (both capture
+    // folders; `cargo run --release -p composer --example heldout` prints
+    // every clip and says which miss): the largest and the 99th percentile
+    // of each frame's largest joint acceleration within 1.2× the real
+    // clip's over the frames its footprints describe on 16 of 25 (11 with
+    // the settling held to a plant's last frame,
+    // `footskate_ik::CleanupOptions::unsettle_s` 0; 15 with planted legs
+    // stretched up to `soften`, `extension_slack` None; 17 without the
+    // lead-in, which leaves 6 of these clips' first footprints unstood),
+    // and the others within 1.1× of their own composition without cleanup
+    // on 21 of 25; skating ≤ the real clip's over those frames on 24.
+    // Joins ≤ 1.2× the set's p99 (the older yardstick): 21 of 25 (22
+    // without the lead-in, which puts a join in front of a first run; 23
+    // of 25 on `../shared/mocap` alone, where runs are blended from fewer
+    // subjects).
     eprintln!(
         "whole output within 1.2× real on {smooth_whole}, or ≤ 1.1× without cleanup on {no_worse}; joins ≤ 1.2× p99 on {smooth} of {joined}; skating ≤ real (same span) on {skating_ok}"
     );
@@ -208,7 +210,7 @@ fn held_out_clips_land_on_their_footprints() {
 /// flight, it stood one frame and slid 12 cm along the ground.
 #[test]
 fn a_run_after_a_two_feet_landing_sets_off_from_the_landed_foot() {
-    let Ok(dir) = mocap_io::data::mocap_dir(None) else {
+    let Ok(dir) = mocap_io::data::mocap_roots(&[]) else {
         eprintln!("skipped: no capture folder (set STEPWISE_MOCAP)");
         return;
     };
