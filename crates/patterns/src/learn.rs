@@ -53,8 +53,10 @@ use std::collections::HashMap;
 use step_db::db::StepDatabase;
 use step_db::steps::{Family as LabelFamily, Feet, StepLabel, StepRecord};
 
-/// Version of the stored patterns; bump when the fields change.
-pub const PATTERNS_VERSION: u32 = 3;
+/// Version of the stored patterns; bump when the fields or what is learned
+/// change (4: the two-feet pattern skips jumps the manifest calls
+/// something else), so cached databases are learned again.
+pub const PATTERNS_VERSION: u32 = 4;
 
 /// Upper limit of a step's height change when the database has no stair
 /// steps: 0.30 m, above the 0.18–0.20 m maximum riser of building codes and
@@ -300,7 +302,8 @@ pub struct JumpExample {
 pub struct LocalPatterns {
     /// Every jump-family step learned from, in database order.
     pub examples: Vec<JumpExample>,
-    /// Every two-feet take-off and landing of the jumps.
+    /// Every two-feet take-off and landing of the jumps (those the manifest
+    /// agrees are jumps, `StepRecord::manifest_agrees`).
     pub pairs: Vec<FeetPair>,
     /// `θ_thres`: the largest `|θ|` of a two-feet pair, degrees.
     pub theta_thres_deg: f64,
@@ -557,7 +560,14 @@ impl Patterns {
         let mut pose = Pose::for_skeleton(&db.skeleton);
         let mut pairs = Vec::new();
         let mut examples = Vec::new();
-        for s in steps.iter().filter(|s| s.label.is_jump()) {
+        // (Not a jump the manifest calls something else: the last flight of
+        // a running stop, landing with the feet staggered, is a one-foot
+        // jump to the data, and its |θ| of 79° would make every walking
+        // pair a two-feet jump. docs/decisions/patterns-two-feet-pairs.md.)
+        for s in steps
+            .iter()
+            .filter(|s| s.label.is_jump() && s.manifest_agrees())
+        {
             let lift = match (s.takeoff, &s.p_start) {
                 (Feet::Both, Some(p)) => {
                     Some(pair_measure(DVec3::new(p.position.x, 0.0, p.position.z)))

@@ -174,7 +174,9 @@ fn leave_one_clip_out_recognition() {
     assert!(total > 300, "only {total} steps compared");
     // The issue's targets are 95 % (walk / run / jump) and 90 % (jump feet);
     // measured with both capture folders (issue 27): 639/667 = 95.8 % and
-    // 43/44 = 97.7 %, untimed 503/667 = 75.4 %; on ../shared/mocap alone
+    // 43/44 = 97.7 %, untimed 544/667 = 81.6 % (503/667 = 75.4 % while the
+    // two-feet pattern learned from mocap-extra's running stops, which the
+    // data calls one-foot jumps); on ../shared/mocap alone
     // 346/359 = 96.4 % and 42/42 = 100 %, untimed 311/359 = 86.6 % (345 and
     // 41 before the running reach made cmu 49_04's leap a leap; before the
     // timed two-feet landing, hop-gap and speed rules: 92.5 % and 85.7 %).
@@ -185,5 +187,5 @@ fn leave_one_clip_out_recognition() {
     let untimed = untimed_right as f64 / total as f64;
     assert!(acc >= 0.955, "accuracy {acc}");
     assert!(cfg >= 0.95, "jump configuration accuracy {cfg}");
-    assert!(untimed >= 0.74, "untimed accuracy {untimed}");
+    assert!(untimed >= 0.80, "untimed accuracy {untimed}");
 }

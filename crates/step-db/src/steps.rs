@@ -186,7 +186,7 @@ impl StepLabel {
     }
 
     /// The manifest segment labels (labels.csv vocabulary) this label agrees with.
-    pub(crate) fn agrees_with(self, manifest: &str) -> bool {
+    pub fn agrees_with(self, manifest: &str) -> bool {
         let accepted: &[&str] = match self {
             StepLabel::Walk => &["walk", "start", "stop", "walk-turn"],
             StepLabel::WalkTurn => &["walk-turn", "walk", "start", "stop", "stand"],
@@ -999,6 +999,15 @@ impl StepRecord {
     /// True when both stances of the action foot were captured.
     pub fn is_complete(&self) -> bool {
         self.p_start.is_some()
+    }
+
+    /// True unless the manifest labels this step's segment as something its
+    /// data label does not agree with ([`StepLabel::agrees_with`]; a clip
+    /// without segments agrees).
+    pub fn manifest_agrees(&self) -> bool {
+        self.manifest_label
+            .as_deref()
+            .is_none_or(|m| self.label.agrees_with(m))
     }
 }
 
