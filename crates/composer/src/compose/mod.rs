@@ -170,6 +170,10 @@ impl ComposeJob<'_> {
     /// `timings_ms` has `correct`, `recognise`, `plan_speeds`, `blend`,
     /// `stitch`, `cleanup` (the footskate stage and the portable output),
     /// `report` and `total` (the plant constraints count only in `total`).
+    /// A path that begins in motion and whose first step (not a run) leaves
+    /// its first footprint unstood is composed a second time, with a
+    /// lead-in step ([`StitchOptions::lead_in`]); the timings are the
+    /// second composition's.
     pub fn run(&self) -> Result<Composition, ComposeError> {
         let c = self.compose(false)?;
         // A moving start whose first step left the first footprint at
@@ -265,7 +269,7 @@ impl ComposeJob<'_> {
         let clip = if lead.is_some() {
             let t0 = lead_in::start_frame(&plants);
             lead_note = Some(format!(
-                "the path begins in motion with a run: footprint 0 is inserted a stride behind footprint 2, and the output begins {} frames into the lead-in step from it, halfway through footprint 1's plant",
+                "the path begins in motion: footprint 0 is inserted a stride behind footprint 2 for a lead-in step, and the output begins {} frames into it, halfway through footprint 1's plant",
                 t0
             ));
             lead_in::trim(&clip, t0, &mut plants, &mut blended.reports).map_err(|m| {
