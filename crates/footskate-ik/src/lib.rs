@@ -20,7 +20,8 @@
 //! - [`conformance`]: the properties every [`FootskateCleaner`] must have,
 //!   as functions (`tests/cleaner_properties.rs` runs them).
 //! - [`metrics`]: per-plant drift, distance to target, heading error, the
-//!   foot-skating ratio and the joint jumps a cleanup introduces.
+//!   foot-skating ratio (against each point's own ground, and the standard
+//!   one against the floor) and the joint jumps a cleanup introduces.
 //!
 //! Everything is metres, Y up, `f64` glam, like the rest of stepwise.
 //! Where the cleanup departs from Kovar et al.:

@@ -20,6 +20,9 @@
 //!   the ground), so ankles, which stand several centimetres above the
 //!   floor, are measured against their own planted height.
 //!   [`skating_pairs`] gives the pairs in which each foot skates.
+//!   [`floor_skating`] is the same against a given floor height (the
+//!   standard ratio of those papers), where an ankle standing higher than
+//!   5 cm never counts.
 //! - **Introduced jump**: the change between consecutive frames of the
 //!   correction `p_cleaned − p_raw` of a joint, compared with the raw clip's
 //!   own per-frame joint motion `|p(f+1) − p(f)|` ([`motion_percentile`]).
