@@ -26,10 +26,10 @@ use step_db::steps::StepLabel;
 /// The footprint to insert in front of `f` (corrected, in walking order)
 /// when the path begins in motion and its first step, planned as `first`,
 /// begins at its lift-off, or with `force` (a first step that began with
-/// its action foot already off the first footprint): the second footprint's foot, a stride behind
-/// it (that foot's next stride, else the first foot's), with its heading,
-/// height and, when both are timed, a time one stride earlier (untimed
-/// when that is before 0). `None`
+/// its action foot already off the first footprint): the second
+/// footprint's foot, a stride behind it (that foot's next stride, else the
+/// first foot's), with its heading, height and, when both are timed, a
+/// time one stride earlier (untimed when that is before 0). `None`
 /// otherwise.
 pub(crate) fn footprint(
     f: &[Footprint],
