@@ -4,10 +4,14 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)] // test code
 
+mod common;
+
+use common::stepwise;
+
 use mocap_io::{FootJoints, Side};
 use std::ffi::OsStr;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 use step_db::contact::{ContactDetector, SoleTracks, VelocityHeightDetector};
 use step_db::footprint::{Footprint, FootprintFile};
 use step_db::manifest::DataManifest;
@@ -15,17 +19,6 @@ use step_db::mirror::MirrorMap;
 
 fn mocap() -> PathBuf {
     mocap_io::data::mocap_dir(None).unwrap_or_else(|e| panic!("{e}"))
-}
-
-fn stepwise<I, S>(args: I) -> Output
-where
-    I: IntoIterator<Item = S>,
-    S: AsRef<OsStr>,
-{
-    Command::new(env!("CARGO_BIN_EXE_stepwise"))
-        .args(args)
-        .output()
-        .expect("run stepwise")
 }
 
 fn stderr(o: &Output) -> String {

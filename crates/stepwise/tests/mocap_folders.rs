@@ -7,24 +7,24 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)] // test code
 
+mod common;
+
+use common::{stepwise_command, text};
+
 use std::ffi::OsStr;
 use std::path::PathBuf;
-use std::process::{Command, Output};
+use std::process::Output;
 
+/// The program with the default capture folders (`STEPWISE_MOCAP` unset).
 fn stepwise<I, S>(args: I) -> Output
 where
     I: IntoIterator<Item = S>,
     S: AsRef<OsStr>,
 {
-    Command::new(env!("CARGO_BIN_EXE_stepwise"))
-        .args(args)
+    stepwise_command(args)
         .env_remove(mocap_io::data::ENV_VAR)
         .output()
         .expect("run stepwise")
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
 }
 
 /// The two default folders, or `None` with a notice.

@@ -10,15 +10,35 @@
 mod composer_common;
 
 pub use composer_common::*;
+use std::ffi::OsStr;
 use std::path::Path;
-use std::process::Command;
+use std::process::{Command, Output};
+
+/// A command that runs the `stepwise` binary with `args`.
+pub fn stepwise_command<I, S>(args: I) -> Command
+where
+    I: IntoIterator<Item = S>,
+    S: AsRef<OsStr>,
+{
+    let mut c = Command::new(env!("CARGO_BIN_EXE_stepwise"));
+    c.args(args);
+    c
+}
+
+/// Runs the `stepwise` binary with `args` and returns what it did.
+pub fn stepwise<I, S>(args: I) -> Output
+where
+    I: IntoIterator<Item = S>,
+    S: AsRef<OsStr>,
+{
+    stepwise_command(args).output().expect("run stepwise")
+}
 
 /// Runs the `stepwise` binary with `args` in `cwd` (where its
 /// database cache, `out/cache/`, goes); panics with its stderr unless it
 /// succeeds; returns its stderr.
-pub fn stepwise_in(args: &[&std::ffi::OsStr], cwd: &Path) -> String {
-    let out = Command::new(env!("CARGO_BIN_EXE_stepwise"))
-        .args(args)
+pub fn stepwise_in(args: &[&OsStr], cwd: &Path) -> String {
+    let out = stepwise_command(args)
         .current_dir(cwd)
         .output()
         .expect("run stepwise");
