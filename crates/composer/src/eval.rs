@@ -213,14 +213,9 @@ pub fn swing_penetration(soles: &SoleTracks, plants: &[PlantSpan]) -> f64 {
     let mut deepest: f64 = 0.0;
     for side in [mocap_io::Side::Left, mocap_io::Side::Right] {
         let heights = lowest(soles, side);
-        let mut grounds: Vec<Option<f64>> = vec![None; heights.len()];
-        for &(_, first, last, ground) in plants.iter().filter(|p| p.0 == side) {
-            for g in grounds.iter_mut().take(last + 1).skip(first) {
-                *g = Some(ground);
-            }
-        }
         // (The cleanup's rule for the nearer plant.)
-        let nearest = footskate_ik::metrics::nearest_plant(&grounds);
+        let nearest =
+            footskate_ik::metrics::nearest_plant(&planted_grounds(plants, side, heights.len()));
         for (h, near) in heights.iter().zip(nearest) {
             if let Some((d, ground)) = near
                 && d > 0
@@ -230,6 +225,18 @@ pub fn swing_penetration(soles: &SoleTracks, plants: &[PlantSpan]) -> f64 {
         }
     }
     deepest
+}
+
+/// Per frame of `frames`, the ground of `side`'s plant in `plants` that
+/// holds that frame, `None` between plants.
+fn planted_grounds(plants: &[PlantSpan], side: Side, frames: usize) -> Vec<Option<f64>> {
+    let mut grounds = vec![None; frames];
+    for &(_, first, last, ground) in plants.iter().filter(|p| p.0 == side) {
+        for g in grounds.iter_mut().take(last + 1).skip(first) {
+            *g = Some(ground);
+        }
+    }
+    grounds
 }
 
 /// Per-frame joint accelerations `|p(f+1) − 2p(f) + p(f−1)|` of every
@@ -486,28 +493,35 @@ pub fn held_out_with(
     let accuracy = Accuracy::of(r);
     let positions = ClipPositions::compute(&c.clip);
     let real_positions = ClipPositions::compute(&real);
-    let whole = (0, c.clip.frame_count().saturating_sub(1));
-    let accel = Smoothness::over(&positions, c.clip.frame_time(), whole);
+    let accel = Smoothness::of_clip(&c.clip, &positions);
     let accel_no_cleanup = if options.cleanup.enabled {
         let mut raw = options.clone();
         raw.cleanup.enabled = false;
         let raw = compose(&raw)?.clip;
-        Smoothness::over(
-            &ClipPositions::compute(&raw),
-            raw.frame_time(),
-            (0, raw.frame_count().saturating_sub(1)),
-        )
+        Smoothness::of_clip(&raw, &ClipPositions::compute(&raw))
     } else {
         accel
     };
     let real_span = described_span(&plants, real.frame_count());
     let accel_real = Smoothness::over(&real_positions, real.frame_time(), real_span);
+    let ours: Vec<PlantSpan> = r
+        .footprints
+        .iter()
+        .filter_map(|f| {
+            let [a, b] = f.planted_frames?;
+            Some((f.foot, a, b, f.position[1]))
+        })
+        .collect();
+    let theirs: Vec<PlantSpan> = plants
+        .iter()
+        .map(|p| (p.foot, p.frames.start, p.frames.end, p.position.y))
+        .collect();
     let skating = HeldOutSkating::of(
         &c,
         &positions,
         &real,
         &real_positions,
-        &plants,
+        (&ours, &theirs),
         feet,
         real_span,
     )?;
@@ -531,18 +545,6 @@ pub fn held_out_with(
         let j = (t / real.frame_time()).round() as usize;
         real_join_accel = real_join_accel.max(largest_acceleration_near(&real_positions, j).0);
     }
-    let ours: Vec<PlantSpan> = r
-        .footprints
-        .iter()
-        .filter_map(|f| {
-            let [a, b] = f.planted_frames?;
-            Some((f.foot, a, b, f.position[1]))
-        })
-        .collect();
-    let theirs: Vec<PlantSpan> = plants
-        .iter()
-        .map(|p| (p.foot, p.frames.start, p.frames.end, p.position.y))
-        .collect();
     let soles = SoleTracks::from_positions(&c.clip, &feet, &positions);
     let real_soles = SoleTracks::from_positions(&real, &feet, &real_positions);
     let mut labels: Vec<&str> = r.steps.iter().map(|s| s.behaviour.as_str()).collect();
@@ -601,6 +603,12 @@ pub struct Smoothness {
 }
 
 impl Smoothness {
+    /// Over every frame of `clip` (`positions` its forward kinematics).
+    pub fn of_clip(clip: &Clip, positions: &ClipPositions) -> Smoothness {
+        let last = clip.frame_count().saturating_sub(1);
+        Smoothness::over(positions, clip.frame_time(), (0, last))
+    }
+
     /// Over the frames `first..=last` of `p` that have both neighbours
     /// (`frame_time` seconds apart).
     pub fn over(p: &ClipPositions, frame_time: f64, (first, last): (usize, usize)) -> Smoothness {
@@ -703,11 +711,10 @@ impl HeldOutSkating {
         positions: &ClipPositions,
         real: &Clip,
         real_positions: &ClipPositions,
-        plants: &[Plant],
+        (our_plants, real_plants): (&[PlantSpan], &[PlantSpan]),
         feet: mocap_io::FootJoints,
         (first, last): (usize, usize),
     ) -> Result<HeldOutSkating, String> {
-        let r = &c.report;
         let settings = SkatingSettings::default();
         let tracks = FootTracks::from_positions(positions, &feet, c.clip.frame_time())
             .map_err(|e| e.to_string())?;
@@ -717,38 +724,29 @@ impl HeldOutSkating {
             .map_err(|e| e.to_string())?;
         let real_pairs = skating_pairs(&real_tracks, &settings);
         let place_window = |dt: f64| (SKATING_PLACE_WINDOW_S / dt).round().max(1.0) as usize;
-        let our_plants: Vec<(Side, usize, usize, f64)> = r
-            .footprints
-            .iter()
-            .filter_map(|f| f.planted_frames.map(|[a, b]| (f.foot, a, b, f.position[1])))
-            .collect();
-        let real_plants: Vec<(Side, usize, usize, f64)> = plants
-            .iter()
-            .map(|p| (p.foot, p.frames.start, p.frames.end, p.position.y))
-            .collect();
-        let spans = |p: &[(Side, usize, usize, f64)]| -> Vec<(Side, usize, usize)> {
+        let spans = |p: &[PlantSpan]| -> Vec<(Side, usize, usize)> {
             p.iter().map(|&(s, a, b, _)| (s, a, b)).collect()
         };
         let places = skating_places(
             &pairs,
-            &spans(&our_plants),
+            &spans(our_plants),
             place_window(c.clip.frame_time()),
         );
         let places_real = skating_places(
             &real_pairs,
-            &spans(&real_plants),
+            &spans(real_plants),
             place_window(real.frame_time()),
         );
         let floor_ours = floor_skating(
             &tracks,
-            &floors(&our_plants, c.clip.frame_count()),
+            &floors(our_plants, c.clip.frame_count()),
             &settings,
         )
         .map_err(|e| e.to_string())?
         .ratio;
         // (A span of one frame has no frame pair: its ratios are 0.)
         let real_window = window(&real_tracks, first, last);
-        let real_floor = floors(&real_plants, real.frame_count()).map(|f| f[first..=last].to_vec());
+        let real_floor = floors(real_plants, real.frame_count()).map(|f| f[first..=last].to_vec());
         Ok(HeldOutSkating {
             ours,
             real: foot_skating(&real_window, &settings).ratio,
@@ -766,17 +764,11 @@ impl HeldOutSkating {
 /// height of that foot's nearest plant in time (`plants`: foot, first and
 /// last frame, height), the earlier on a tie; the lowest plant of either
 /// foot for a foot without one (0 without any).
-fn floors(plants: &[(Side, usize, usize, f64)], frames: usize) -> [Vec<f64>; 2] {
+fn floors(plants: &[PlantSpan], frames: usize) -> [Vec<f64>; 2] {
     let lowest = plants.iter().map(|p| p.3).fold(f64::INFINITY, f64::min);
     let lowest = if lowest.is_finite() { lowest } else { 0.0 };
     [Side::Left, Side::Right].map(|side| {
-        let mut planted: Vec<Option<f64>> = vec![None; frames];
-        for &(_, a, b, y) in plants.iter().filter(|p| p.0 == side) {
-            for g in planted.iter_mut().take(b + 1).skip(a) {
-                *g = Some(y);
-            }
-        }
-        footskate_ik::metrics::nearest_plant(&planted)
+        footskate_ik::metrics::nearest_plant(&planted_grounds(plants, side, frames))
             .into_iter()
             .map(|n| n.map_or(lowest, |(_, y)| y))
             .collect()
