@@ -39,7 +39,6 @@ use footskate_ik::metrics::{
 use mocap_io::data::MocapRoots;
 use mocap_io::fk::ClipPositions;
 use mocap_io::{Clip, Side};
-use step_db::contact::SoleTracks;
 use step_db::db::StepDatabase;
 use step_db::footprint::Footprint;
 use step_db::steps::{Plant, detect_plants};
@@ -174,29 +173,51 @@ fn window(tracks: &FootTracks, first: usize, last: usize) -> FootTracks {
 /// and last planted frame, ground height (m).
 pub type PlantSpan = (mocap_io::Side, usize, usize, f64);
 
-/// Each frame's lowest sole point of one foot (ankle, toe, End Sites below
-/// the ankle: the points the cleanup puts on the ground), metres.
-fn lowest(soles: &SoleTracks, side: mocap_io::Side) -> Vec<f64> {
-    let track = soles.foot(side);
-    (0..soles.frames)
-        .map(|f| {
-            track
-                .points
+/// Each frame's lowest sole point of each foot (m): ankle, heel, toe and
+/// End Sites below the ankle, the points the cleanup puts on the ground
+/// ([`footskate_ik::LegChain::sole_height`], heels estimated from the
+/// plants' frames as the cleanup does: [`footskate_ik::Legs::estimate_heels`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SoleHeights {
+    /// Per side (left, right), per frame.
+    heights: [Vec<f64>; 2],
+}
+
+impl SoleHeights {
+    /// The sole heights of `clip`'s `feet`, its heels estimated from the
+    /// frames of `plants`.
+    pub fn of(
+        clip: &Clip,
+        feet: &mocap_io::FootJoints,
+        plants: &[PlantSpan],
+    ) -> Result<SoleHeights, String> {
+        let (mut legs, poses) =
+            footskate_ik::Legs::with_leg_poses(clip, feet).map_err(|e| e.to_string())?;
+        legs.estimate_heels(&poses, |side, f| {
+            plants
                 .iter()
-                .map(|(_, p)| p[f].y)
-                .fold(f64::INFINITY, f64::min)
-        })
-        .collect()
+                .any(|p| p.0 == side && (p.1..=p.2).contains(&f))
+        });
+        let heights = [Side::Left, Side::Right].map(|side| {
+            let leg = legs.side(side);
+            (0..clip.frame_count())
+                .map(|f| leg.sole_height(&poses, f))
+                .collect()
+        });
+        Ok(SoleHeights { heights })
+    }
+
+    fn side(&self, side: Side) -> &[f64] {
+        &self.heights[usize::from(side == Side::Right)]
+    }
 }
 
 /// Mean height (m) of a foot's lowest sole point above the ground of its
 /// plant, over the planted frames of `plants`; 0 without planted frames.
-pub fn plant_height(soles: &SoleTracks, plants: &[PlantSpan]) -> f64 {
-    let heights = [mocap_io::Side::Left, mocap_io::Side::Right].map(|s| lowest(soles, s));
+pub fn plant_height(soles: &SoleHeights, plants: &[PlantSpan]) -> f64 {
     let (mut sum, mut count) = (0.0, 0usize);
     for &(side, first, last, ground) in plants {
-        let h = &heights[usize::from(side == mocap_io::Side::Right)];
-        for y in h.iter().take(last + 1).skip(first) {
+        for y in soles.side(side).iter().take(last + 1).skip(first) {
             sum += y - ground;
             count += 1;
         }
@@ -209,10 +230,10 @@ pub fn plant_height(soles: &SoleTracks, plants: &[PlantSpan]) -> f64 {
 /// ground of the plant of that foot nearest in time (the earlier on a tie,
 /// `footskate_ik::metrics::nearest_plant`); 0 when it never goes
 /// below.
-pub fn swing_penetration(soles: &SoleTracks, plants: &[PlantSpan]) -> f64 {
+pub fn swing_penetration(soles: &SoleHeights, plants: &[PlantSpan]) -> f64 {
     let mut deepest: f64 = 0.0;
     for side in [mocap_io::Side::Left, mocap_io::Side::Right] {
-        let heights = lowest(soles, side);
+        let heights = soles.side(side);
         // (The cleanup's rule for the nearer plant.)
         let nearest =
             footskate_ik::metrics::nearest_plant(&planted_grounds(plants, side, heights.len()));
@@ -545,8 +566,8 @@ pub fn held_out_with(
         let j = (t / real.frame_time()).round() as usize;
         real_join_accel = real_join_accel.max(largest_acceleration_near(&real_positions, j).0);
     }
-    let soles = SoleTracks::from_positions(&c.clip, &feet, &positions);
-    let real_soles = SoleTracks::from_positions(&real, &feet, &real_positions);
+    let soles = SoleHeights::of(&c.clip, &feet, &ours)?;
+    let real_soles = SoleHeights::of(&real, &feet, &theirs)?;
     let mut labels: Vec<&str> = r.steps.iter().map(|s| s.behaviour.as_str()).collect();
     labels.dedup();
     Ok(HeldOut {

@@ -307,11 +307,13 @@ fn stairs_are_adapted_and_the_character_stands_on_the_upper_level() {
     assert!(top >= 0.5, "stair-rise.json rises {top} m");
     let stand = standing_ankle_height(&s.composer);
     let p = ClipPositions::compute(&c.clip);
-    let soles = step_db::contact::SoleTracks::from_positions(
-        &c.clip,
-        &s.composer.candidates().rig().feet,
-        &p,
-    );
+    let plants: Vec<composer::eval::PlantSpan> = f
+        .iter()
+        .filter_map(|x| x.planted_frames.map(|[a, b]| (x.foot, a, b, x.position[1])))
+        .collect();
+    let soles =
+        composer::eval::SoleHeights::of(&c.clip, &s.composer.candidates().rig().feet, &plants)
+            .unwrap();
     let mut worst = 0.0_f64;
     let mut count = 0;
     for fr in f.iter().filter(|x| (x.position[1] - top).abs() < 1e-9) {

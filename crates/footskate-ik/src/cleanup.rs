@@ -17,7 +17,11 @@
 //!    high and sinking; [`PlantHeight::OnGround`] adds a per-frame settling
 //!    `ground_source − sole_y(f) ≤ 0` that puts the lowest sole point on the
 //!    ground at every planted frame, so the foot rolls about its heel and toe and no longer
-//!    slides vertically. The settling comes in over the plant's first
+//!    slides vertically. Its sole points include a heel
+//!    ([`crate::Legs::estimate_heels`]: straight below the ankle, as deep as
+//!    the toe in the plants' flat stance), so a foot pitched up at its heel
+//!    strike lands on its heel, not with its ankle on the ground (why:
+//!    `docs/decisions/footskate-ik-heel.md`). The settling comes in over the plant's first
 //!    `settle_s` (a landing settles onto the ground instead of being pulled
 //!    down before it touches; a plant at the clip's first frame has no
 //!    landing) and, at a lift-off, fades out over the plant's last
@@ -900,6 +904,16 @@ impl FootskateCleaner for KovarCleaner {
         }
         let poses = WorldPoses::compute_for(clip, &legs.joints_used(), &legs.sites_used());
         legs.estimate_hinges(&poses)?;
+        // (Settling onto the ground counts the heel of a foot pitched up at
+        // its heel strike; kept source motion measures as constraints are
+        // built, from the ankle and toe.)
+        if self.options.plant_height == PlantHeight::OnGround {
+            legs.estimate_heels(&poses, |side, f| {
+                constraints
+                    .iter()
+                    .any(|c| c.foot == side && (c.first_frame..=c.last_frame).contains(&f))
+            });
+        }
         if self.options.max_length_change > 0.0 {
             for leg in [&legs.left, &legs.right] {
                 for j in [leg.knee, leg.ankle] {

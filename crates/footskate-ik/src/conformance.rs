@@ -20,10 +20,10 @@
 //!   plants in mid-swing put "below the ground".
 //! - [`is_idempotent`]: cleaning the cleaned clip again with the same
 //!   constraints changes nothing (within a bound the caller gives). A
-//!   cleaner that settles a landing onto the ground from the source's own
-//!   height ([`crate::PlantHeight::OnGround`] with `settle_s` > 0) corrects
-//!   its own output again, so its tests hold it to 10 cm (no blow-up)
-//!   instead of 1 µm. Why: `docs/decisions/footskate-ik-idempotence-bound.md`.
+//!   cleaner that settles onto the ground ([`crate::PlantHeight::OnGround`]:
+//!   landings from the source's own height, heels estimated from the
+//!   source's stance) corrects its own output again, so its tests hold it
+//!   to 10 cm (no blow-up) instead of 1 µm. Why: `docs/decisions/footskate-ik-idempotence-bound.md`.
 //! - [`adds_no_acceleration`]: the cleaned clip's largest per-frame joint
 //!   acceleration ([`largest_acceleration`]) is at most the input's own
 //!   largest plus a tolerance the caller gives: a correction that lets go

@@ -77,6 +77,14 @@ pub struct LegChain {
     /// The knee's hinge axis in the knee's local space (unit): the direction
     /// of (hip → knee) × (knee → ankle) when the knee bends.
     pub hinge_axis: DVec3,
+    /// The heel, a sole point in the ankle's local space: straight below
+    /// the ankle, at the height of the foot's other sole points, where the
+    /// foot stands flat ([`Legs::estimate_heels`], what the cleanup does
+    /// when it settles feet onto the ground). Without it, a foot with no
+    /// heel joint, pitched up at its heel strike, has its ankle as its
+    /// lowest sole point. `None` until estimated, or when the ankle is not
+    /// above the other sole points.
+    pub heel: Option<DVec3>,
 }
 
 /// Both legs.
@@ -202,13 +210,21 @@ impl LegChain {
             .collect()
     }
 
-    /// Height of the lowest sole point (ankle, toe, joints and End Sites
-    /// below the ankle) at `frame`.
+    /// Height of the lowest sole point (ankle, heel, toe, joints and End
+    /// Sites below the ankle) at `frame`.
     pub fn sole_height(&self, poses: &WorldPoses, frame: usize) -> f64 {
-        let mut h = poses
-            .position(frame, self.ankle)
-            .y
-            .min(self.toe_position(poses, frame).y);
+        let ankle = poses.position(frame, self.ankle);
+        let mut h = ankle.y.min(self.toe_height(poses, frame));
+        if let Some(heel) = self.heel {
+            h = h.min((ankle + poses.rotation(frame, self.ankle) * heel).y);
+        }
+        h
+    }
+
+    /// Height of the lowest sole point below the ankle other than the
+    /// heel: the toe, joints and End Sites below the ankle.
+    fn toe_height(&self, poses: &WorldPoses, frame: usize) -> f64 {
+        let mut h = self.toe_position(poses, frame).y;
         for &j in &self.sole_joints {
             h = h.min(poses.position(frame, j).y);
         }
@@ -281,7 +297,48 @@ fn chain_of(s: &Skeleton, side: Side, ankle: usize, toe: ToePoint) -> Result<Leg
         sole_joints,
         sole_sites,
         hinge_axis: DVec3::ZERO,
+        heel: None,
     })
+}
+
+/// How close to its lowest in a plant the toe counts as on the ground (m).
+const TOE_GROUNDED_M: f64 = 0.005;
+
+/// The heel of `leg` ([`LegChain::heel`]) from its `planted` frames
+/// (ascending). In each plant (a run of consecutive frames), the frames
+/// whose toe is on the ground (within [`TOE_GROUNDED_M`] of its lowest in
+/// that plant) hold the foot flat or its heel up, so the ankle is lowest
+/// above the toe where the heel is down too: that depth, the smallest over
+/// the plants (a heel set too deep would sink a flat foot), set off
+/// straight down at that frame and expressed in the ankle's frame.
+fn heel_from_stance(
+    leg: &LegChain,
+    poses: &WorldPoses,
+    planted: impl Iterator<Item = usize>,
+) -> Option<DVec3> {
+    let mut plants: Vec<Vec<usize>> = Vec::new();
+    for f in planted {
+        match plants.last_mut() {
+            Some(p) if p.last().is_some_and(|&l| l + 1 == f) => p.push(f),
+            _ => plants.push(vec![f]),
+        }
+    }
+    let mut best: Option<(f64, usize)> = None;
+    for plant in &plants {
+        let ground = plant
+            .iter()
+            .map(|&f| leg.toe_height(poses, f))
+            .fold(f64::INFINITY, f64::min);
+        for &f in plant {
+            let toe = leg.toe_height(poses, f);
+            let depth = poses.position(f, leg.ankle).y - toe;
+            if toe <= ground + TOE_GROUNDED_M && best.is_none_or(|(d, _)| depth < d) {
+                best = Some((depth, f));
+            }
+        }
+    }
+    let (depth, f) = best?;
+    (depth > 1e-4).then(|| poses.rotation(f, leg.ankle).inverse() * DVec3::new(0.0, -depth, 0.0))
 }
 
 /// The knee's hinge axis (knee-local) from the clip: the bend normal
@@ -397,6 +454,17 @@ impl Legs {
             };
         }
         Ok(())
+    }
+
+    /// Estimates both heels ([`LegChain::heel`]) from the frames
+    /// `planted(side, frame)` holds a foot planted (the cleanup, with
+    /// [`crate::PlantHeight::OnGround`]: its constraints' frames).
+    pub fn estimate_heels(&mut self, poses: &WorldPoses, planted: impl Fn(Side, usize) -> bool) {
+        for leg in [&mut self.left, &mut self.right] {
+            let side = leg.side;
+            let frames = (0..poses.frames()).filter(|&f| planted(side, f));
+            leg.heel = heel_from_stance(leg, poses, frames);
+        }
     }
 
     /// The leg of one side.

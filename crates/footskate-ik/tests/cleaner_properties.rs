@@ -22,11 +22,10 @@ use proptest::prelude::*;
 struct Expect {
     tolerance: Tolerance,
     /// `conformance::is_idempotent`'s bound (m): 1 µm, or 10 cm for a
-    /// cleaner that settles a landing onto the ground from the source's own
-    /// height, or lets a lift-off rise from it (`PlantHeight::OnGround` with
-    /// `settle_s` or `unsettle_s` > 0), which corrects
-    /// its own output again (up to 5.9 cm, 7.2 cm with 0.5 s fades, on 400
-    /// of these problems).
+    /// cleaner that settles onto the ground (`PlantHeight::OnGround`),
+    /// which corrects its own output again (over 1500 of these problems,
+    /// `print_measured_bounds`: 4.0 cm settling at once, 6.3 cm over
+    /// `settle_s` and `unsettle_s`, 8.3 cm with the composer's 0.5 s fades).
     idempotent_m: f64,
     /// `conformance::keeps_a_clip_whose_constraints_hold`: not for a
     /// cleaner that also keeps a swinging foot above the ground of the
@@ -36,12 +35,13 @@ struct Expect {
     /// `conformance::adds_no_acceleration`'s tolerance (m/s²) on plants
     /// where the clip's feet are grounded and nearly still
     /// (`still_feet_problem`), set about 15 % above the most each
-    /// configuration added over 300 random problems: 17.8 m/s² keeping the
-    /// source's vertical motion (the clips' own largest are 6–14 m/s²);
-    /// 39 settling onto the ground over `settle_s` (up to 2 cm in its 0.07
-    /// s); 56 at once. A cleaner that lets go of each plant at once (no
-    /// fades) added a median 24 and up to 58 with the source's vertical
-    /// motion, 47 and 85 on the ground.
+    /// configuration added over 1500 random problems
+    /// (`print_measured_bounds`): 24.6 m/s² keeping the source's vertical
+    /// motion (the clips' own largest are 6–14 m/s²); 41 settling onto the
+    /// ground over `settle_s` (up to 2 cm in its 0.07 s); 57 at once. A
+    /// cleaner that lets go of each plant at once (no fades) added a median
+    /// 24 and up to 58 with the source's vertical motion (over 300), 47 and
+    /// 85 on the ground.
     added_accel_m_s2: f64,
 }
 
@@ -129,10 +129,14 @@ const ALL: Expect = Expect {
     tolerance: EXACT,
     idempotent_m: 1e-6,
     keeps_holding: true,
-    added_accel_m_s2: 20.0,
+    added_accel_m_s2: 28.0,
 };
-/// `PlantHeight::OnGround`.
+/// `PlantHeight::OnGround`. Its heels are estimated from the input's
+/// stance, which the cleaning changes (which frames have the toe on the
+/// ground), so it corrects its own output again: up to 4.0 cm over 1500 of
+/// these problems.
 const ON_GROUND: Expect = Expect {
+    idempotent_m: 0.1,
     keeps_holding: false,
     added_accel_m_s2: 65.0,
     ..ALL
@@ -361,4 +365,85 @@ fn a_cleaner_that_snaps_the_correction_off_adds_acceleration() {
         e.starts_with("cleaning raised the largest joint acceleration"),
         "{e}"
     );
+}
+
+/// Prints the bounds above: the most each configuration adds to the
+/// largest joint acceleration and moves a joint when cleaning twice, over
+/// 1500 problems of each kind from a fixed seed.
+/// `cargo test --release -p footskate-ik --test cleaner_properties print_measured_bounds -- --ignored --nocapture`
+#[test]
+#[ignore]
+fn print_measured_bounds() {
+    use proptest::strategy::ValueTree;
+    use proptest::test_runner::TestRunner;
+    let configs: Vec<(&str, KovarCleaner)> = vec![
+        ("default", KovarCleaner::default()),
+        (
+            "at_once",
+            KovarCleaner::new(CleanupOptions {
+                plant_height: PlantHeight::OnGround,
+                settle_s: 0.0,
+                unsettle_s: 0.0,
+                ..CleanupOptions::default()
+            }),
+        ),
+        (
+            "on_ground",
+            KovarCleaner::new(CleanupOptions {
+                plant_height: PlantHeight::OnGround,
+                ..CleanupOptions::default()
+            }),
+        ),
+        (
+            "composed",
+            KovarCleaner::new(CleanupOptions {
+                blend_s: 0.5,
+                plant_height: PlantHeight::OnGround,
+                extension_slack: Some(0.0),
+                ..CleanupOptions::default()
+            }),
+        ),
+    ];
+    let mut runner = TestRunner::deterministic();
+    let n = 1500;
+    for (name, c) in &configs {
+        let (mut acc, mut idem) = (0.0f64, 0.0f64);
+        for _ in 0..n {
+            let m = motion()
+                .prop_map(|m| Motion { frames: 90, ..m })
+                .new_tree(&mut runner)
+                .unwrap()
+                .current();
+            let shift = (-0.01f64..0.01, -0.01f64..0.01)
+                .new_tree(&mut runner)
+                .unwrap()
+                .current();
+            let (clip, feet, cs) = still_feet_problem(&m, 0.4, shift);
+            if !cs.is_empty() {
+                let out = c.clean(&clip, &feet, &cs).unwrap();
+                acc = acc.max(
+                    conformance::largest_acceleration(&out.clip).0
+                        - conformance::largest_acceleration(&clip).0,
+                );
+            }
+            let m = motion().new_tree(&mut runner).unwrap().current();
+            let v = (
+                (0.0f64..0.4, 0.5f64..0.8),
+                (0.1f64..0.3, 0.05f64..0.2),
+                (-0.04f64..0.04, -0.04f64..0.04),
+                -10.0f64..10.0,
+            )
+                .new_tree(&mut runner)
+                .unwrap()
+                .current();
+            let (clip, feet, cs) = problem(&m, v.0, v.1, v.2, v.3);
+            let out = c.clean(&clip, &feet, &cs).unwrap();
+            let again = c.clean(&out.clip, &feet, &cs).unwrap();
+            idem = idem.max(conformance::max_position_difference(&out.clip, &again.clip));
+        }
+        println!(
+            "{name}: over {n}: added accel max {acc:.1} m/s2, idempotence max {:.2} cm",
+            idem * 100.0
+        );
+    }
 }
