@@ -42,7 +42,8 @@
 //! those settings (`blend::MousasSolver`, swapped in through
 //! `compose::Stages`; the others as its defaults);
 //! `HELDOUT_NO_LEAD_IN=1` turns off the lead-in of a path that begins in
-//! motion (`StitchOptions::lead_in`);
+//! motion (`StitchOptions::lead_in`); `HELDOUT_NO_LEAD_OUT=1` the lead-out
+//! of one that ends in motion (`StitchOptions::lead_out`);
 //! `HELDOUT_NO_CLEARANCE=1` turns off swing clearance
 //! (`BlendingOptions::swing_clearance`);
 //! `HELDOUT_CLIPS=A,B` evaluates only the clips whose path contains `A` or `B`
@@ -146,6 +147,9 @@ fn settings(no_cleanup: bool) -> (ComposeOptions, MousasSolver, bool) {
     }
     if std::env::var_os("HELDOUT_NO_LEAD_IN").is_some() {
         options.stitch.lead_in = false;
+    }
+    if std::env::var_os("HELDOUT_NO_LEAD_OUT").is_some() {
+        options.stitch.lead_out = false;
     }
     if std::env::var_os("HELDOUT_NO_CLEARANCE").is_some() {
         options.blending.swing_clearance = false;

@@ -1986,6 +1986,57 @@ fn a_path_that_begins_mid_run_begins_with_its_first_footprint_stood_on() {
     }
 }
 
+/// A path that ends mid-stride (the footprints of real clips, held out of
+/// the database) ends with a lead-out step to a footprint the composer
+/// inserts a stride past the second-to-last one: the output ends halfway
+/// through the last footprint's plant, that foot on it for frames, not on
+/// its touch-down frame alone as without the lead-out.
+#[test]
+fn a_path_that_ends_mid_stride_ends_halfway_through_its_last_plant() {
+    let Some(s) = shared() else { return };
+    let steps = &s.composer.database().steps;
+    for clip in ["cmu-deepmimic/127_10.bvh", "cmu-deepmimic/02_02.bvh"] {
+        let h =
+            composer::eval::held_out(&s.mocap, steps, clip, &ComposeOptions::default()).unwrap();
+        let r = &h.report;
+        assert_eq!(r.end, "in motion", "{clip}");
+        let n = r.footprints.len();
+        // The lead-out: an inserted footprint of the second-to-last
+        // footprint's foot, never stood on, and a step to it.
+        let lead = &r.footprints[n - 1];
+        assert_eq!(lead.original_index, None, "{clip}");
+        assert_eq!(lead.planted_frames, None, "{clip}");
+        assert_eq!(lead.foot, r.footprints[n - 3].foot, "{clip}");
+        assert_eq!(r.steps.last().map(|s| s.footprint), Some(n - 1), "{clip}");
+        assert!(
+            r.notes.iter().any(|n| n.contains("lead-out")),
+            "{clip}: {:?}",
+            r.notes
+        );
+        // The input's last footprint is stood on to the last frame, from
+        // a touch-down frames earlier (half a run's short plant: two).
+        let last = &r.footprints[n - 2];
+        assert!(last.original_index.is_some(), "{clip}");
+        let [a, b] = last.planted_frames.expect("planted");
+        assert_eq!(b + 1, r.frames, "{clip}");
+        assert!(b > a, "{clip}: planted {a}–{b}");
+        assert!(last.placement_error_m.is_some_and(|e| e < 1e-3), "{clip}");
+        assert_eq!(h.never_stood_on, 0, "{clip}");
+        // Without it, the output ends on that footprint's touch-down.
+        let mut options = ComposeOptions::default();
+        options.stitch.lead_out = false;
+        let without = composer::eval::held_out(&s.mocap, steps, clip, &options).unwrap();
+        let w = &without.report;
+        let last = w.footprints.last().expect("footprints");
+        assert!(last.original_index.is_some(), "{clip}");
+        assert_eq!(
+            last.planted_frames,
+            Some([w.frames - 1, w.frames - 1]),
+            "{clip}"
+        );
+    }
+}
+
 /// Every blended step names the captured steps it blended: database ids
 /// whose records match the clip, frames and mirroring reported, of the
 /// family of the behaviour the step was blended as, heaviest first, with weights summing

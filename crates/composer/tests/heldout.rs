@@ -44,7 +44,7 @@ const CLIPS: &[&str] = &[
 const MEASURED_WITHIN: usize = 16;
 const MEASURED_NO_WORSE: usize = 21;
 const MEASURED_SKATING: usize = 24;
-const MEASURED_JOINS: usize = 21;
+const MEASURED_JOINS: usize = 20;
 
 #[test]
 fn held_out_clips_land_on_their_footprints() {
@@ -170,10 +170,11 @@ fn held_out_clips_land_on_their_footprints() {
     // lead-in, which leaves 6 of these clips' first footprints unstood),
     // and the others within 1.1× of their own composition without cleanup
     // on 21 of 25; skating ≤ the real clip's over those frames on 24.
-    // Joins ≤ 1.2× the set's p99 (the older yardstick): 21 of 25 (22
-    // without the lead-in, which puts a join in front of a first run; 23
-    // of 25 on `../shared/mocap` alone, where runs are blended from fewer
-    // subjects).
+    // Joins ≤ 1.2× the set's p99 (the older yardstick): 20 of 25 (21
+    // without the lead-out, which puts the last touch-down's join inside
+    // the output, 22 without the lead-in too, which puts a join in front
+    // of a first run; 23 of 25 on `../shared/mocap` alone before both,
+    // where runs are blended from fewer subjects).
     eprintln!(
         "whole output within 1.2× real on {smooth_whole}, or ≤ 1.1× without cleanup on {no_worse}; joins ≤ 1.2× p99 on {smooth} of {joined}; skating ≤ real (same span) on {skating_ok}"
     );

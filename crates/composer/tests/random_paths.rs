@@ -283,8 +283,9 @@ proptest! {
                 for fp in &c.report.footprints {
                     let d = fp.max_placement_error_m.unwrap_or(0.0);
                     prop_assert!(d <= tol, "strict mode left footprint {} {d} m off", fp.index);
+                    // (But an inserted lead-in start or lead-out end.)
                     prop_assert!(
-                        fp.planted_frames.is_some(),
+                        fp.planted_frames.is_some() || c.report.may_be_unplanted(fp.index),
                         "strict mode never stands on footprint {}",
                         fp.index
                     );

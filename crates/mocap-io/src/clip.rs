@@ -260,6 +260,23 @@ impl Clip {
         &self.poses().rotations[self.range(frame)]
     }
 
+    /// The frames `range` of this clip, as a clip of their own (same
+    /// skeleton and frame time); `range` is clamped to the clip's frames.
+    /// Fails as [`Clip::from_poses`] does for what it builds.
+    pub fn frames_in(&self, range: std::ops::Range<usize>) -> Result<Clip, ClipError> {
+        let end = range.end.min(self.frame_count());
+        let start = range.start.min(end);
+        let n = self.skeleton().joint_count();
+        let poses = self.poses();
+        Clip::from_poses(
+            self.skeleton().clone(),
+            self.frame_time(),
+            end - start,
+            poses.translations[start * n..end * n].to_vec(),
+            poses.rotations[start * n..end * n].to_vec(),
+        )
+    }
+
     /// Local translation of the root at `frame`.
     pub fn root_translation(&self, frame: usize) -> DVec3 {
         self.poses().translations[self.range(frame).start]
@@ -445,7 +462,27 @@ pub(crate) fn local_from_channels(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::skeleton::Joint;
     use proptest::prelude::*;
+
+    #[test]
+    fn frames_in_keeps_those_frames_and_clamps_the_range() {
+        let joint = |name: &str, parent| Joint {
+            name: name.into(),
+            parent,
+            offset: DVec3::X,
+            channels: vec![Channel::Xrotation],
+        };
+        let s = Skeleton::new(vec![joint("a", None), joint("b", Some(0))], vec![]).unwrap();
+        let t: Vec<DVec3> = (0..10).map(|i| DVec3::splat(i as f64)).collect();
+        let r = vec![DQuat::IDENTITY; 10];
+        let clip = Clip::from_poses(s, 0.1, 5, t, r).unwrap();
+        let mid = clip.frames_in(1..3).unwrap();
+        assert_eq!(mid.frame_count(), 2);
+        assert_eq!(mid.frame_translations(0), clip.frame_translations(1));
+        assert_eq!(mid.frame_translations(1), clip.frame_translations(2));
+        assert_eq!(clip.frames_in(3..99).unwrap().frame_count(), 2);
+    }
 
     proptest! {
         #[test]

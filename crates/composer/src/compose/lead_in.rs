@@ -109,22 +109,7 @@ pub(crate) fn trim(
     if t0 == 0 || t0 >= n {
         return Ok(clip.clone());
     }
-    let frames = t0..n;
-    let translations = frames
-        .clone()
-        .flat_map(|f| clip.frame_translations(f).iter().copied())
-        .collect();
-    let rotations = frames
-        .flat_map(|f| clip.frame_rotations(f).iter().copied())
-        .collect();
-    let out = Clip::from_poses(
-        clip.skeleton().clone(),
-        clip.frame_time(),
-        n - t0,
-        translations,
-        rotations,
-    )
-    .map_err(|e| e.to_string())?;
+    let out = clip.frames_in(t0..n).map_err(|e| e.to_string())?;
     let shift = |c: &mut footskate_ik::PlantConstraint| -> bool {
         if c.last_frame < t0 {
             return false;

@@ -21,7 +21,10 @@
 //!    step in front, from a footprint inserted a stride behind the second
 //!    one (`lead_in`; [`StitchOptions::lead_in`]), so that its first
 //!    footprint is stood on; the output is played from halfway through
-//!    that footprint's plant (after the cleanup).
+//!    that footprint's plant (after the cleanup). A path that ends in
+//!    motion gets a lead-out step, to a footprint inserted a stride past
+//!    the second-to-last one (`lead_out`; [`StitchOptions::lead_out`]),
+//!    played to halfway through the last footprint's plant.
 //! 3. **Speeds** (`speeds`, `transitions::speed_profile`, Section 4.2;
 //!    [`SpeedOptions`]): a target root speed per step.
 //! 4. **Blending** (`blending`, Sections 3.2–3.3; [`BlendingOptions`]):
@@ -79,6 +82,7 @@ pub mod clearance;
 mod composer;
 mod error;
 mod lead_in;
+mod lead_out;
 mod options;
 mod plan;
 mod plants;
@@ -109,6 +113,7 @@ use plan::{PlannedStep, plan_steps};
 use plants::Plants;
 pub use report::{FootprintReport, Report, SourceStep, StepReport};
 use reporting::Reporter;
+use rules::ends_standing;
 use segments::Stitcher;
 use speeds::SpeedPlan;
 use std::time::Instant;
@@ -173,9 +178,25 @@ impl ComposeJob<'_> {
     /// A path that begins in motion and whose first step (not a run) leaves
     /// its first footprint unstood is composed a second time, with a
     /// lead-in step ([`StitchOptions::lead_in`]); the timings are the
-    /// second composition's.
+    /// second composition's. A path whose lead-out step
+    /// ([`StitchOptions::lead_out`]) cannot be composed is composed without
+    /// it, with a note.
     pub fn run(&self) -> Result<Composition, ComposeError> {
-        let c = self.compose(false)?;
+        let lead_out = self.options.stitch.lead_out;
+        let (c, lead_out) = match self.compose(false, lead_out) {
+            Ok(c) => (c, lead_out),
+            // The inserted lead-out step must not be why a path fails.
+            Err(e) if lead_out => match self.compose(false, false) {
+                Ok(mut c) => {
+                    c.report.notes.push(format!(
+                        "the lead-out step could not be composed ({e}); the output ends on the last footprint's touch-down"
+                    ));
+                    (c, false)
+                }
+                Err(e) => return Err(e),
+            },
+            Err(e) => return Err(e),
+        };
         // A moving start whose first step left the first footprint at
         // once gets a lead-in step too.
         let first_unstood = c.report.start == "in motion"
@@ -189,15 +210,20 @@ impl ComposeJob<'_> {
             .first()
             .is_some_and(|fp| fp.original_index.is_none());
         if first_unstood && !led && self.options.stitch.lead_in {
-            self.compose(true)
+            self.compose(true, lead_out)
         } else {
             Ok(c)
         }
     }
 
     /// [`ComposeJob::run`]'s composition, with a lead-in for every moving
-    /// start with `force_lead_in`.
-    fn compose(&self, force_lead_in: bool) -> Result<Composition, ComposeError> {
+    /// start with `force_lead_in`, and a lead-out for a moving end with
+    /// `with_lead_out`.
+    fn compose(
+        &self,
+        force_lead_in: bool,
+        with_lead_out: bool,
+    ) -> Result<Composition, ComposeError> {
         let total = Instant::now();
         self.validate()?;
         let (comp, options) = (self.composer, &self.options);
@@ -218,6 +244,20 @@ impl ComposeJob<'_> {
             Some(lead) => {
                 let with = lead_in::with(&corrected, lead.clone());
                 let labels = lead_in::labels(&recognition.labels);
+                let steps = plan_steps(&with.footprints, &labels)?;
+                recognition = Recognition { labels, steps };
+                with
+            }
+            None => corrected,
+        };
+        // A path that ends in motion gets a lead-out step.
+        let stands_end = ends_standing(&corrected.footprints, !recognition.steps.is_empty());
+        let lead_out = lead_out::footprint(&corrected.footprints)
+            .filter(|_| with_lead_out && !recognition.steps.is_empty());
+        let corrected = match &lead_out {
+            Some(lead) => {
+                let with = lead_out::with(&corrected, lead.clone());
+                let labels = lead_out::labels(&recognition.labels);
                 let steps = plan_steps(&with.footprints, &labels)?;
                 recognition = Recognition { labels, steps };
                 with
@@ -245,6 +285,7 @@ impl ComposeJob<'_> {
             options: &options.stitch,
             landing_stance_s: options.plants.landing_stance_s,
             swing_clearance: options.blending.swing_clearance,
+            stands_end,
         }
         .run()?;
         path.annotate(&mut blended.reports);
@@ -281,6 +322,31 @@ impl ComposeJob<'_> {
         } else {
             clip
         };
+        // The lead-out is played to halfway through the last footprint's
+        // plant.
+        let clip = match lead_out
+            .as_ref()
+            .and_then(|_| lead_out::end_frame(&plants, f.len() - 2))
+        {
+            Some(t1) => {
+                lead_note = Some(
+                    lead_note.map_or(String::new(), |n| n + "; ")
+                        + &format!(
+                            "the path ends in motion: footprint {} is inserted a stride past footprint {} for a lead-out step, and the output ends halfway through footprint {}'s plant",
+                            f.len() - 1,
+                            f.len() - 3,
+                            f.len() - 2
+                        ),
+                );
+                lead_out::trim(&clip, t1, &mut plants, &mut blended.reports).map_err(|m| {
+                    ComposeError::Stage {
+                        stage: "lead-out",
+                        message: m,
+                    }
+                })?
+            }
+            None => clip,
+        };
         timings.push(("cleanup", ms(t)));
 
         let t = Instant::now();
@@ -290,6 +356,7 @@ impl ComposeJob<'_> {
             labels: &recognition.labels,
             steps: &blended.reports,
             stands_start: path.stands_start,
+            stands_end: path.stands_end,
             correction: options.correction,
             cleanup: &options.cleanup,
         }

@@ -140,6 +140,12 @@ pub struct StitchOptions {
     /// refused in strict mode). Default on.
     /// Why: docs/decisions/compose-lead-in.md.
     pub lead_in: bool,
+    /// A path that ends in motion ends with a lead-out step to an inserted
+    /// footprint a stride past the second-to-last one, played to halfway
+    /// through the last footprint's plant, so that the last footprint is
+    /// stood on as in a stride. Off: it ends on the last footprint's
+    /// touch-down frame. Default on. Why: docs/decisions/compose-lead-out.md.
+    pub lead_out: bool,
 }
 
 impl Default for StitchOptions {
@@ -148,6 +154,7 @@ impl Default for StitchOptions {
             step_half_life_s: 0.1,
             stand_half_life_s: 0.15,
             lead_in: true,
+            lead_out: true,
         }
     }
 }

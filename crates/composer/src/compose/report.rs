@@ -251,22 +251,32 @@ pub struct Report {
 /// Whether footprint `index` may have no planted frame: an inserted one
 /// (no input index) that is the first of its foot on a path that does not
 /// begin standing, the lead-in's start, where that foot lifted off before
-/// the output begins. Every footprint of the input is stood on.
+/// the output begins, or the last of its foot on a path that does not end
+/// standing, the lead-out's end, which that foot reaches after the output
+/// ends. Every footprint of the input is stood on.
 pub fn may_be_unplanted(
     footprints: &[FootprintReport],
     index: usize,
     starts_standing: bool,
+    ends_standing: bool,
 ) -> bool {
-    !starts_standing
-        && footprints.get(index).is_some_and(|f| {
-            f.original_index.is_none() && !footprints[..index].iter().any(|g| g.foot == f.foot)
-        })
+    footprints.get(index).is_some_and(|f| {
+        let same_foot = |g: &FootprintReport| g.foot == f.foot;
+        f.original_index.is_none()
+            && ((!starts_standing && !footprints[..index].iter().any(same_foot))
+                || (!ends_standing && !footprints[index + 1..].iter().any(same_foot)))
+    })
 }
 
 impl Report {
     /// [`may_be_unplanted`] of this report's footprint `index`.
     pub fn may_be_unplanted(&self, index: usize) -> bool {
-        may_be_unplanted(&self.footprints, index, self.start == "standing")
+        may_be_unplanted(
+            &self.footprints,
+            index,
+            self.start == "standing",
+            self.end == "standing",
+        )
     }
 
     /// A short per-step table: behaviour, corrections, placement error.

@@ -32,6 +32,8 @@ pub(crate) struct Reporter<'a> {
     pub steps: &'a [StepReport],
     /// The path begins standing.
     pub stands_start: bool,
+    /// The path ends standing.
+    pub stands_end: bool,
     pub correction: CorrectionMode,
     pub cleanup: &'a CleanupOptions,
 }
@@ -87,7 +89,13 @@ impl Reporter<'_> {
             let distance_m = match fp.max_placement_error_m {
                 Some(d) if d > tolerance_m => Some(d),
                 Some(_) => continue,
-                None if report::may_be_unplanted(footprints, fp.index, self.stands_start) => {
+                None if report::may_be_unplanted(
+                    footprints,
+                    fp.index,
+                    self.stands_start,
+                    self.stands_end,
+                ) =>
+                {
                     continue;
                 }
                 None => None,

@@ -45,6 +45,20 @@ pub(crate) fn starts_standing(f: &[Footprint], has_steps: bool) -> bool {
     }
 }
 
+/// Whether a path over footprints `f` ends standing: its last footprint of
+/// each foot side by side ([`is_stance`]), or no step at all (`has_steps`
+/// false). One that ends mid-stride ends in motion.
+pub(crate) fn ends_standing(f: &[Footprint], has_steps: bool) -> bool {
+    let last_of = |side| f.iter().rev().find(|x| x.foot == side);
+    match (
+        last_of(mocap_io::Side::Left),
+        last_of(mocap_io::Side::Right),
+    ) {
+        (Some(l), Some(r)) => !has_steps || is_stance(l, r),
+        _ => !has_steps,
+    }
+}
+
 /// Horizontal distance.
 pub(crate) fn horizontal(v: DVec3) -> f64 {
     v.x.hypot(v.z)

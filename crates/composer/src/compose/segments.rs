@@ -23,7 +23,7 @@ use super::error::ComposeError;
 use super::options::StitchOptions;
 use super::plan::PlannedStep;
 use super::report::StepReport;
-use super::rules::{begins_at_liftoff, horizontal, is_stance, starts_standing};
+use super::rules::{begins_at_liftoff, horizontal, starts_standing};
 use super::standing::mean_heading;
 use super::stitch::{Segment, Stitched, Timed, side_index, stitch};
 use mocap_io::{Clip, Side};
@@ -68,6 +68,9 @@ pub(crate) struct Stitcher<'a> {
     pub landing_stance_s: f64,
     /// `BlendingOptions::swing_clearance`.
     pub swing_clearance: bool,
+    /// The path ends standing ([`super::rules::ends_standing`] of the
+    /// footprints without a lead-out's).
+    pub stands_end: bool,
 }
 
 /// Where the feet of one step are while it plays ([`Stitcher::feet_of`]).
@@ -115,7 +118,7 @@ impl Stitcher<'_> {
         // first step (a run: from its lift-off) and ends with its last
         // step's landing.
         let stands_start = starts_standing(f, !steps.is_empty());
-        let stands_end = steps.is_empty() || is_stance(&f[l1], &f[r1]);
+        let stands_end = self.stands_end;
         let mut segments = Vec::with_capacity(self.blended.timed.len() + 2);
         if stands_start {
             let start = self.stand_at(l0, r0)?;
