@@ -77,14 +77,19 @@ fn workspace_crates_depend_one_way() {
         "blend",
         "footskate-ik",
     ];
-    let app: Vec<&str> = STAGES.iter().copied().chain(["composer"]).collect();
-    let allowed: [(&str, &[&str]); 8] = [
+    let app: Vec<&str> = STAGES
+        .iter()
+        .copied()
+        .chain(["composer", "retarget"])
+        .collect();
+    let allowed: [(&str, &[&str]); 9] = [
         ("mocap-io", &[]),
         ("step-db", &STAGES[..1]),
         ("patterns", &STAGES[..2]),
         ("transitions", &STAGES[..2]),
         ("blend", &STAGES[..2]),
         ("footskate-ik", &STAGES[..1]),
+        ("retarget", &STAGES[..1]),
         ("composer", &STAGES),
         ("stepwise", &app),
     ];

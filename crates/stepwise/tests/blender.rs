@@ -255,3 +255,61 @@ fn check_in_blender(bvh: &Path, glb: &Path, clip: &Clip, what: &str) {
         worst_glb
     );
 }
+
+/// A clip retargeted onto another skeleton (`stepwise retarget`: the
+/// humanoid3d walk `02_02` onto cmu `01_01`'s 31 joints), as BVH and
+/// exported to GLB, opens in Blender with the target's joint names and the
+/// same motion.
+#[test]
+fn a_retargeted_clip_opens_in_blender_with_the_targets_joints() {
+    if !blender_available() {
+        return;
+    }
+    let roots = match mocap_io::data::mocap_roots(&[]) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("skipped: {e}");
+            return;
+        }
+    };
+    let (Ok(input), Ok(character)) = (
+        roots.resolve("cmu-deepmimic/02_02.bvh"),
+        roots.resolve("cmu-hahne/01_01.bvh"),
+    ) else {
+        eprintln!("skipped: no cmu-deepmimic/02_02.bvh or cmu-hahne/01_01.bvh");
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let (bvh, glb) = (
+        dir.path().join("onto-cmu.bvh"),
+        dir.path().join("onto-cmu.glb"),
+    );
+    stepwise(
+        &[
+            "retarget".as_ref(),
+            input.as_os_str(),
+            "--character".as_ref(),
+            character.as_os_str(),
+            "--out".as_ref(),
+            bvh.as_os_str(),
+        ],
+        dir.path(),
+    );
+    stepwise(
+        &[
+            "export".as_ref(),
+            bvh.as_os_str(),
+            "--out".as_ref(),
+            glb.as_os_str(),
+        ],
+        dir.path(),
+    );
+    let clip = mocap_io::bvh::read_file(&bvh).unwrap().clip;
+    let target = mocap_io::bvh::read_file(&character).unwrap().clip;
+    assert_eq!(
+        joint_names(clip.skeleton()),
+        joint_names(target.skeleton()),
+        "the retargeted clip's joints"
+    );
+    check_in_blender(&bvh, &glb, &clip, "02_02 onto cmu 01_01");
+}

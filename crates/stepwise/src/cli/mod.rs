@@ -9,6 +9,7 @@ mod export;
 mod graphs;
 mod inspect;
 mod patterns;
+mod retarget;
 mod serve;
 mod view;
 
@@ -55,10 +56,12 @@ enum Command {
     View(view::Args),
     /// The local web editor: place footprints on a grid, see their behaviours, compose and play.
     Serve(serve::Args),
+    /// Play a clip on another skeleton (a BVH file's hierarchy and rest pose): bone directions aligned, root scaled by leg length.
+    Retarget(retarget::Args),
 }
 
 /// Options that say how to read a clip's skeleton when detection is not enough.
-#[derive(Debug, Clone, clap::Args)]
+#[derive(Debug, Clone, Default, clap::Args)]
 pub struct SkeletonArgs {
     /// Length unit of the file (m, cm, mm, in, cmu, or metres per unit)
     /// instead of detecting it from the leg length.
@@ -116,6 +119,7 @@ pub fn run(cli: Cli) -> CliResult {
         Command::Demo(a) => compose::demo(a),
         Command::View(a) => view::run(a),
         Command::Serve(a) => serve::run(a),
+        Command::Retarget(a) => retarget::run(a),
     }
 }
 

@@ -1,0 +1,219 @@
+//! [`BoneDirections`]: the target's bones pointed where the source's point.
+
+use crate::roles::{Point, Role, Roles};
+use crate::{RetargetError, Retargeter};
+use glam::{DQuat, DVec3};
+use mocap_io::fk::{ClipPositions, Pose, compute_local};
+use mocap_io::{Clip, Side, Skeleton};
+
+/// Retargets by bone directions, never by copying local rotations, so two
+/// skeletons with different rest poses (T-pose, A-pose, a DeepMimic
+/// humanoid's arms down, Bandai's bones all along one axis) and bone axes
+/// still move alike. Per frame, in the target's joint order (parents
+/// first), each joint's world rotation is:
+///
+/// - the pelvis and the chest: the rotation that takes the target's rest
+///   frame of two directions to the source's (pelvis: to the chest and from
+///   the right upper leg to the left; chest: to the neck and from the right
+///   upper arm to the left);
+/// - a limb joint (shoulder, upper and lower arm, upper and lower leg,
+///   foot) and the neck: its parent's, turned by the shortest arc that
+///   points the bone to the next role down the limb ([`Role::aim`]) where
+///   the source's does; the twist about the bone is the parent's;
+/// - every other joint (hands, toes, fingers, the head, spine joints
+///   between the pelvis and the chest, and the target's joints the source
+///   has no role for): its parent's (the rest pose relative to it). A role
+///   the source lacks (a clavicle, a toe joint) is such a joint; joints the
+///   target lacks are folded into the bones that span them (the target's
+///   chest points where the source's neck is, whatever lies between).
+///
+/// The root translation puts the pelvis where the source's is, scaled by
+/// the ratio of leg lengths (target ÷ source, thigh plus shank); every
+/// other joint keeps its rest offset, so the target's bone lengths are
+/// kept exactly.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct BoneDirections;
+
+impl Retargeter for BoneDirections {
+    fn name(&self) -> &str {
+        "bone-directions"
+    }
+
+    fn retarget(
+        &self,
+        source: &Clip,
+        source_roles: &Roles,
+        target: &Skeleton,
+        target_roles: &Roles,
+    ) -> Result<Clip, RetargetError> {
+        let needed = [
+            Role::Pelvis,
+            Role::Chest,
+            Role::UpperLeg(Side::Left),
+            Role::UpperLeg(Side::Right),
+            Role::LowerLeg(Side::Left),
+            Role::LowerLeg(Side::Right),
+            Role::Foot(Side::Left),
+            Role::Foot(Side::Right),
+        ];
+        source_roles
+            .require(&needed)
+            .map_err(|e| RetargetError::Source(e.to_string()))?;
+        target_roles
+            .require(&needed)
+            .map_err(|e| RetargetError::Target(e.to_string()))?;
+        let scale = leg_length(target, target_roles) / leg_length(source.skeleton(), source_roles);
+        if !(scale.is_finite() && scale > 0.0) {
+            return Err(RetargetError::Target(format!(
+                "leg lengths give a scale of {scale}"
+            )));
+        }
+        let rest = rest_pose(target);
+        let at_rest = |p: Point| point_of(&rest.positions, &rest.end_sites, p);
+        let positions = ClipPositions::compute(source);
+        let n = target.joint_count();
+        let frames = source.frame_count();
+        let mut translations = Vec::with_capacity(frames * n);
+        let mut rotations = Vec::with_capacity(frames * n);
+        let pelvis_t = target_roles.get(Role::Pelvis).and_then(Point::joint);
+        let mut world = vec![DQuat::IDENTITY; n];
+        let mut local = vec![DQuat::IDENTITY; n];
+        let mut pose = Pose::for_skeleton(target);
+        let target_role: Vec<Option<Role>> = (0..n).map(|j| target_roles.role_of(j)).collect();
+        for f in 0..frames {
+            let src = |r: Role| -> Option<DVec3> {
+                let p = source_roles.get(r)?;
+                Some(match p {
+                    Point::Joint(j) => positions.joint(f, j),
+                    Point::EndSite(e) => positions.end_site(f, e),
+                })
+            };
+            let tgt = |r: Role| target_roles.get(r).map(at_rest);
+            for (j, joint) in target.joints().iter().enumerate() {
+                let parent = joint.parent.map_or(DQuat::IDENTITY, |p| world[p]);
+                let w = match target_role[j] {
+                    Some(Role::Pelvis) => two_directions(
+                        &tgt,
+                        &src,
+                        (Role::Pelvis, Role::Chest),
+                        (Role::UpperLeg(Side::Right), Role::UpperLeg(Side::Left)),
+                    ),
+                    Some(Role::Chest) => two_directions(
+                        &tgt,
+                        &src,
+                        (Role::Chest, Role::Neck),
+                        (Role::UpperArm(Side::Right), Role::UpperArm(Side::Left)),
+                    ),
+                    Some(r) => r.aim().and_then(|a| {
+                        let (from, to) = (tgt(r)?, tgt(a)?);
+                        let (s0, s1) = (src(r)?, src(a)?);
+                        let now = parent * (to - from);
+                        Some(arc(now, s1 - s0) * parent)
+                    }),
+                    None => None,
+                }
+                .unwrap_or(parent);
+                world[j] = w.normalize();
+                local[j] = (parent.inverse() * world[j]).normalize();
+            }
+            // Root translation: the pelvis where the source's is, scaled.
+            let mut t: Vec<DVec3> = target.joints().iter().map(|j| j.offset).collect();
+            t[0] = DVec3::ZERO;
+            compute_local(target, &t, &local, &mut pose);
+            let want = src(Role::Pelvis).unwrap_or(DVec3::ZERO) * scale;
+            let have = pelvis_t.map_or(DVec3::ZERO, |p| pose.positions[p]);
+            t[0] = want - have;
+            translations.extend_from_slice(&t);
+            rotations.extend_from_slice(&local);
+        }
+        Clip::from_poses(
+            target.clone(),
+            source.frame_time(),
+            frames,
+            translations,
+            rotations,
+        )
+        .map_err(|e| RetargetError::Target(e.to_string()))
+    }
+}
+
+/// Thigh plus shank of `s` (rest offsets), the mean of both legs.
+pub fn leg_length(s: &Skeleton, roles: &Roles) -> f64 {
+    let rest = rest_pose(s);
+    let at = |r: Role| {
+        roles
+            .get(r)
+            .map(|p| point_of(&rest.positions, &rest.end_sites, p))
+    };
+    let one = |side: Side| -> f64 {
+        match (
+            at(Role::UpperLeg(side)),
+            at(Role::LowerLeg(side)),
+            at(Role::Foot(side)),
+        ) {
+            (Some(h), Some(k), Some(a)) => (k - h).length() + (a - k).length(),
+            _ => f64::NAN,
+        }
+    };
+    (one(Side::Left) + one(Side::Right)) / 2.0
+}
+
+/// World positions of `s` at rest: every rotation the identity, the root
+/// at the origin, every other joint at its offset.
+pub fn rest_pose(s: &Skeleton) -> Pose {
+    let mut t: Vec<DVec3> = s.joints().iter().map(|j| j.offset).collect();
+    if let Some(root) = t.first_mut() {
+        *root = DVec3::ZERO;
+    }
+    let q = vec![DQuat::IDENTITY; s.joint_count()];
+    let mut pose = Pose::for_skeleton(s);
+    compute_local(s, &t, &q, &mut pose);
+    pose
+}
+
+fn point_of(joints: &[DVec3], sites: &[DVec3], p: Point) -> DVec3 {
+    match p {
+        Point::Joint(j) => joints[j],
+        Point::EndSite(e) => sites[e],
+    }
+}
+
+/// The shortest rotation that turns direction `from` to `to` (identity
+/// when either is zero; half a turn about a perpendicular when opposite).
+pub fn arc(from: DVec3, to: DVec3) -> DQuat {
+    match (from.try_normalize(), to.try_normalize()) {
+        (Some(a), Some(b)) => {
+            if a.dot(b) < -1.0 + 1e-12 {
+                DQuat::from_axis_angle(a.any_orthonormal_vector(), std::f64::consts::PI)
+            } else {
+                DQuat::from_rotation_arc(a, b)
+            }
+        }
+        _ => DQuat::IDENTITY,
+    }
+}
+
+/// The rotation that takes the target's rest frame of (`main` bone, `side`
+/// line) to the source's: the main bone exactly, the side line as near as
+/// it can be kept perpendicular to it. `None` when a role is missing;
+/// the main bone's arc alone when the side line is along the main bone.
+fn two_directions(
+    tgt: &dyn Fn(Role) -> Option<DVec3>,
+    src: &dyn Fn(Role) -> Option<DVec3>,
+    main: (Role, Role),
+    side: (Role, Role),
+) -> Option<DQuat> {
+    let a0 = tgt(main.1)? - tgt(main.0)?;
+    let a1 = src(main.1)? - src(main.0)?;
+    let frame = |a: DVec3, b: Option<DVec3>| -> Option<glam::DMat3> {
+        let x = a.try_normalize()?;
+        let z = x.cross(b?).try_normalize()?;
+        Some(glam::DMat3::from_cols(x, z.cross(x), z))
+    };
+    let b0 = tgt(side.1).zip(tgt(side.0)).map(|(l, r)| l - r);
+    let b1 = src(side.1).zip(src(side.0)).map(|(l, r)| l - r);
+    match (frame(a0, b0), frame(a1, b1)) {
+        (Some(f0), Some(f1)) => Some(DQuat::from_mat3(&(f1 * f0.transpose())).normalize()),
+        _ => Some(arc(a0, a1)),
+    }
+}

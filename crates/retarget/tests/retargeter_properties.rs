@@ -1,0 +1,260 @@
+//! The checks of `retarget::conformance`, run against every retargeter of
+//! this crate through one macro (a new one gets them by adding a line),
+//! on synthetic humanoids: a source whose rest pose has the arms down and
+//! the feet pointing forward, retargeted onto a target of other
+//! proportions in a T-pose with other joint names (and a clavicle and toe
+//! joints the source lacks), over random poses. A retargeter that copies
+//! local rotations fails them (`copying_local_rotations_fails`).
+
+#![allow(clippy::unwrap_used, clippy::expect_used)] // test code
+
+use glam::{DQuat, DVec3};
+use mocap_io::skeleton::Joint;
+use mocap_io::{Channel, Clip, EndSite, Skeleton};
+use proptest::prelude::*;
+use retarget::conformance::{follows_bones, keeps_bone_lengths, scales_the_pelvis};
+use retarget::{BoneDirections, RetargetError, Retargeter, Roles};
+
+fn joint(name: &str, parent: Option<usize>, offset: DVec3) -> Joint {
+    let mut channels = vec![Channel::Zrotation, Channel::Xrotation, Channel::Yrotation];
+    if parent.is_none() {
+        channels.splice(
+            0..0,
+            [Channel::Xposition, Channel::Yposition, Channel::Zposition],
+        );
+    }
+    Joint {
+        name: name.into(),
+        parent,
+        offset,
+        channels,
+    }
+}
+
+/// A DeepMimic-like source: no clavicles, no toe joints (End Sites), arms
+/// hanging down at rest.
+fn source() -> Skeleton {
+    let v = DVec3::new;
+    let mut j = vec![
+        joint("root", None, v(0.0, 0.0, 0.0)),
+        joint("chest", Some(0), v(0.0, 0.25, 0.0)),
+        joint("neck", Some(1), v(0.0, 0.22, 0.0)),
+    ];
+    let mut sites = vec![EndSite {
+        parent: 2,
+        offset: v(0.0, 0.2, 0.0),
+    }];
+    for (side, x) in [("right", -1.0), ("left", 1.0)] {
+        let s = j.len();
+        j.push(joint(
+            &format!("{side}_shoulder"),
+            Some(1),
+            v(0.18 * x, 0.2, 0.0),
+        ));
+        j.push(joint(&format!("{side}_elbow"), Some(s), v(0.0, -0.27, 0.0)));
+        sites.push(EndSite {
+            parent: s + 1,
+            offset: v(0.0, -0.26, 0.0),
+        });
+    }
+    for (side, x) in [("right", -1.0), ("left", 1.0)] {
+        let h = j.len();
+        j.push(joint(
+            &format!("{side}_hip"),
+            Some(0),
+            v(0.085 * x, 0.0, 0.0),
+        ));
+        j.push(joint(&format!("{side}_knee"), Some(h), v(0.0, -0.42, 0.0)));
+        j.push(joint(
+            &format!("{side}_ankle"),
+            Some(h + 1),
+            v(0.0, -0.41, 0.0),
+        ));
+        sites.push(EndSite {
+            parent: h + 2,
+            offset: v(0.0, -0.05, 0.13),
+        });
+    }
+    Skeleton::new(j, sites).unwrap()
+}
+
+/// A Mixamo-like target: clavicles and toe joints, a T-pose, longer legs.
+fn target() -> Skeleton {
+    let v = DVec3::new;
+    let mut j = vec![
+        joint("mixamorig:Hips", None, v(0.0, 0.0, 0.0)),
+        joint("mixamorig:Spine", Some(0), v(0.0, 0.1, 0.0)),
+        joint("mixamorig:Spine1", Some(1), v(0.0, 0.12, 0.0)),
+        joint("mixamorig:Spine2", Some(2), v(0.0, 0.12, 0.0)),
+        joint("mixamorig:Neck", Some(3), v(0.0, 0.2, 0.0)),
+        joint("mixamorig:Head", Some(4), v(0.0, 0.1, 0.0)),
+    ];
+    let mut sites = vec![EndSite {
+        parent: 5,
+        offset: v(0.0, 0.18, 0.0),
+    }];
+    for (side, x) in [("Left", 1.0), ("Right", -1.0)] {
+        let s = j.len();
+        j.push(joint(
+            &format!("mixamorig:{side}Shoulder"),
+            Some(3),
+            v(0.06 * x, 0.17, 0.0),
+        ));
+        j.push(joint(
+            &format!("mixamorig:{side}Arm"),
+            Some(s),
+            v(0.12 * x, 0.0, 0.0),
+        ));
+        j.push(joint(
+            &format!("mixamorig:{side}ForeArm"),
+            Some(s + 1),
+            v(0.3 * x, 0.0, 0.0),
+        ));
+        j.push(joint(
+            &format!("mixamorig:{side}Hand"),
+            Some(s + 2),
+            v(0.28 * x, 0.0, 0.0),
+        ));
+        sites.push(EndSite {
+            parent: s + 3,
+            offset: v(0.1 * x, 0.0, 0.0),
+        });
+    }
+    for (side, x) in [("Left", 1.0), ("Right", -1.0)] {
+        let h = j.len();
+        j.push(joint(
+            &format!("mixamorig:{side}UpLeg"),
+            Some(0),
+            v(0.1 * x, -0.05, 0.0),
+        ));
+        j.push(joint(
+            &format!("mixamorig:{side}Leg"),
+            Some(h),
+            v(0.0, -0.46, 0.0),
+        ));
+        j.push(joint(
+            &format!("mixamorig:{side}Foot"),
+            Some(h + 1),
+            v(0.0, -0.45, 0.0),
+        ));
+        j.push(joint(
+            &format!("mixamorig:{side}ToeBase"),
+            Some(h + 2),
+            v(0.0, -0.07, 0.12),
+        ));
+        sites.push(EndSite {
+            parent: h + 3,
+            offset: v(0.0, 0.0, 0.07),
+        });
+    }
+    Skeleton::new(j, sites).unwrap()
+}
+
+/// `frames` random poses of the source: every joint turned up to `turn`
+/// radians about a random axis, the root moving.
+fn clip(s: &Skeleton, seeds: &[(f64, f64, f64)], turn: f64) -> Clip {
+    let (mut t, mut q) = (Vec::new(), Vec::new());
+    for (f, &(a, b, c)) in seeds.iter().enumerate() {
+        for (i, jt) in s.joints().iter().enumerate() {
+            let k = (i as f64 + 1.0) * 1.37;
+            let axis = DVec3::new((a * k).sin(), (b * k).cos(), (c * k).sin() + 0.1).normalize();
+            q.push(DQuat::from_axis_angle(axis, turn * (a + b * k).sin()));
+            t.push(if i == 0 {
+                DVec3::new(0.1 * f as f64, 0.9 + 0.05 * c, 0.2 * b)
+            } else {
+                jt.offset
+            });
+        }
+    }
+    Clip::from_poses(s.clone(), 1.0 / 30.0, seeds.len(), t, q).unwrap()
+}
+
+/// Copies local rotations joint by joint (by role), as a naive retargeter
+/// does: right only when both rest poses agree.
+struct CopiesLocalRotations;
+
+impl Retargeter for CopiesLocalRotations {
+    fn name(&self) -> &str {
+        "copies-local-rotations"
+    }
+    fn retarget(
+        &self,
+        source: &Clip,
+        source_roles: &Roles,
+        target: &Skeleton,
+        target_roles: &Roles,
+    ) -> Result<Clip, RetargetError> {
+        let (mut t, mut q) = (Vec::new(), Vec::new());
+        for f in 0..source.frame_count() {
+            for (j, jt) in target.joints().iter().enumerate() {
+                let from = target_roles
+                    .role_of(j)
+                    .and_then(|r| source_roles.get(r))
+                    .and_then(retarget::Point::joint);
+                q.push(from.map_or(DQuat::IDENTITY, |s| source.frame_rotations(f)[s]));
+                t.push(if j == 0 {
+                    source.frame_translations(f)[0]
+                } else {
+                    jt.offset
+                });
+            }
+        }
+        Clip::from_poses(
+            target.clone(),
+            source.frame_time(),
+            source.frame_count(),
+            t,
+            q,
+        )
+        .map_err(|e| RetargetError::Target(e.to_string()))
+    }
+}
+
+fn check(r: &dyn Retargeter, seeds: &[(f64, f64, f64)]) -> Result<(), String> {
+    let (s, t) = (source(), target());
+    let (sr, tr) = (Roles::guess(&s).unwrap(), Roles::guess(&t).unwrap());
+    let src = clip(&s, seeds, 0.6);
+    let out = r.retarget(&src, &sr, &t, &tr).map_err(|e| e.to_string())?;
+    keeps_bone_lengths(&out, 1e-9)?;
+    follows_bones(&src, &sr, &out, &tr, 1e-3)?;
+    let scale = retarget::bones::leg_length(&t, &tr) / retarget::bones::leg_length(&s, &sr);
+    scales_the_pelvis(&src, &sr, &out, &tr, scale, 1e-9)
+}
+
+macro_rules! retargeter_properties {
+    ($($name:ident => $r:expr;)+) => {$(
+        mod $name {
+            use super::*;
+            proptest! {
+                #![proptest_config(ProptestConfig::with_cases(64))]
+                #[test]
+                fn conforms(seeds in proptest::collection::vec((-3.0f64..3.0, -3.0f64..3.0, -3.0f64..3.0), 1..6)) {
+                    check(&$r, &seeds).map_err(TestCaseError::fail)?;
+                }
+            }
+        }
+    )+};
+}
+
+retargeter_properties! {
+    bone_directions => BoneDirections;
+}
+
+#[test]
+fn the_synthetic_skeletons_get_every_role() {
+    for (s, n) in [(source(), 18), (target(), 20)] {
+        let roles = Roles::guess(&s).unwrap();
+        assert_eq!(
+            roles.iter().count(),
+            n,
+            "{:?}",
+            roles.iter().map(|(r, _)| r.name()).collect::<Vec<_>>()
+        );
+    }
+}
+
+#[test]
+fn copying_local_rotations_fails() {
+    let e = check(&CopiesLocalRotations, &[(0.3, -1.0, 2.0), (1.0, 0.5, -0.5)]).unwrap_err();
+    assert!(e.contains("bone is"), "{e}");
+}

@@ -1,0 +1,150 @@
+//! The retargeting pairs of issue 30 on the shared skeletons: from
+//! `cmu-deepmimic` onto the 31-joint CMU skeleton of `cmu-hahne/01_01.bvh`
+//! and onto the 22-joint `bandai-namco` one, and from `bandai-namco` onto
+//! `cmu-deepmimic`'s. Skipped (with a message) without the shared data.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)] // test code
+
+use mocap_io::units::{LengthUnit, leg_length};
+use mocap_io::{Clip, FootJoints};
+use retarget::conformance::{follows_bones, keeps_bone_lengths, scales_the_pelvis};
+use retarget::{BoneDirections, Retargeter, Role, Roles};
+use std::path::PathBuf;
+
+fn shared(rel: &str) -> Option<PathBuf> {
+    let roots = mocap_io::data::mocap_roots(&[]).ok()?;
+    roots.resolve(rel).ok()
+}
+
+/// A clip in metres.
+fn load(rel: &str) -> Option<Clip> {
+    let Some(path) = shared(rel) else {
+        eprintln!("skipped: no {rel} (set STEPWISE_MOCAP)");
+        return None;
+    };
+    let mut clip = mocap_io::bvh::read_file(&path).unwrap().clip;
+    let feet = FootJoints::detect(clip.skeleton()).unwrap();
+    let unit = LengthUnit::from_leg_length(leg_length(clip.skeleton(), &feet).unwrap()).unwrap();
+    clip.scale_lengths(unit.metres_per_unit()).unwrap();
+    Some(clip)
+}
+
+fn names(c: &Clip, r: &Roles) -> String {
+    r.iter()
+        .map(|(role, p)| {
+            let n = match p {
+                retarget::Point::Joint(j) => c.skeleton().joints()[j].name.clone(),
+                retarget::Point::EndSite(e) => format!(
+                    "{} (End Site)",
+                    c.skeleton().joints()[c.skeleton().end_sites()[e].parent].name
+                ),
+            };
+            format!("{}={n}", role.name())
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+#[test]
+fn the_three_pairs_keep_bone_lengths_and_follow_the_source() {
+    let pairs = [
+        ("cmu-deepmimic/02_02.bvh", "cmu-hahne/01_01.bvh"),
+        (
+            "cmu-deepmimic/02_02.bvh",
+            "bandai-namco/dataset-2_walk_normal_001.bvh",
+        ),
+        (
+            "bandai-namco/dataset-2_walk_normal_001.bvh",
+            "cmu-deepmimic/02_02.bvh",
+        ),
+    ];
+    for (from, onto) in pairs {
+        let (Some(source), Some(target)) = (load(from), load(onto)) else {
+            return;
+        };
+        let sr = Roles::guess(source.skeleton()).unwrap();
+        let tr = Roles::guess(target.skeleton()).unwrap();
+        eprintln!("{from}: {}", names(&source, &sr));
+        eprintln!("{onto}: {}", names(&target, &tr));
+        let out = BoneDirections
+            .retarget(&source, &sr, target.skeleton(), &tr)
+            .unwrap();
+        assert_eq!(out.frame_count(), source.frame_count());
+        keeps_bone_lengths(&out, 1e-6).unwrap();
+        let worst = follows_bones(&source, &sr, &out, &tr, 1e-3).unwrap();
+        let scale = retarget::bones::leg_length(target.skeleton(), &tr)
+            / retarget::bones::leg_length(source.skeleton(), &sr);
+        scales_the_pelvis(&source, &sr, &out, &tr, scale, 1e-9).unwrap();
+        eprintln!("{from} → {onto}: legs × {scale:.3}, worst bone {worst:.2e}°");
+        for role in [Role::Pelvis, Role::Chest, Role::Foot(mocap_io::Side::Left)] {
+            assert!(tr.get(role).is_some(), "{onto}: no {}", role.name());
+        }
+    }
+}
+
+/// A → B → A: the largest joint distance (m) between a clip and its round
+/// trip through another skeleton, over every frame and every joint of the
+/// body (the pelvis and below it: a root above the pelvis, as Bandai's
+/// `joint_Root`, is a ground marker the two clips may keep apart).
+fn round_trip(from: &str, via: &str) -> Option<(f64, String)> {
+    let (a, b) = (load(from)?, load(via)?);
+    let (ra, rb) = (
+        Roles::guess(a.skeleton()).unwrap(),
+        Roles::guess(b.skeleton()).unwrap(),
+    );
+    let there = BoneDirections.retarget(&a, &ra, b.skeleton(), &rb).unwrap();
+    let back = BoneDirections
+        .retarget(&there, &rb, a.skeleton(), &ra)
+        .unwrap();
+    let (p, q) = (
+        mocap_io::fk::ClipPositions::compute(&a),
+        mocap_io::fk::ClipPositions::compute(&back),
+    );
+    let pelvis = ra
+        .get(Role::Pelvis)
+        .and_then(retarget::Point::joint)
+        .unwrap();
+    let mut worst = (0.0, String::new());
+    for f in 0..a.frame_count() {
+        for (j, joint) in a.skeleton().joints().iter().enumerate() {
+            if !a.skeleton().is_ancestor(pelvis, j) {
+                continue;
+            }
+            let d = (p.joint(f, j) - q.joint(f, j)).length();
+            if d > worst.0 {
+                worst = (d, format!("{} at frame {f}", joint.name));
+            }
+        }
+    }
+    Some(worst)
+}
+
+/// Measured: 76 mm through a skeleton without clavicles and back (cmu
+/// 01_01's shoulders, Bandai's: the humanoid3d has none, so the clavicle
+/// stays at its rest pose on the chest and the arm below it is offset),
+/// 0.0 mm from the humanoid3d through Bandai and back.
+#[test]
+fn a_round_trip_keeps_the_joints_within_a_measured_bound() {
+    for (from, via, bound_m) in [
+        ("cmu-deepmimic/02_02.bvh", "cmu-hahne/01_01.bvh", 0.1),
+        (
+            "cmu-deepmimic/02_02.bvh",
+            "bandai-namco/dataset-2_walk_normal_001.bvh",
+            0.001,
+        ),
+        (
+            "bandai-namco/dataset-2_walk_normal_001.bvh",
+            "cmu-deepmimic/02_02.bvh",
+            0.1,
+        ),
+    ] {
+        let Some((d, at)) = round_trip(from, via) else {
+            return;
+        };
+        eprintln!(
+            "{from} → {via} → back: largest joint distance {:.1} mm ({at})",
+            d * 1e3
+        );
+        assert!(d <= bound_m, "{from} via {via}: {d} m ({at})");
+    }
+}
