@@ -77,11 +77,8 @@ fn workspace_crates_depend_one_way() {
         "blend",
         "footskate-ik",
     ];
-    let app: Vec<&str> = STAGES
-        .iter()
-        .copied()
-        .chain(["composer", "retarget"])
-        .collect();
+    let composer: Vec<&str> = STAGES.iter().copied().chain(["retarget"]).collect();
+    let app: Vec<&str> = composer.iter().copied().chain(["composer"]).collect();
     let allowed: [(&str, &[&str]); 9] = [
         ("mocap-io", &[]),
         ("step-db", &STAGES[..1]),
@@ -90,7 +87,7 @@ fn workspace_crates_depend_one_way() {
         ("blend", &STAGES[..2]),
         ("footskate-ik", &STAGES[..1]),
         ("retarget", &STAGES[..1]),
-        ("composer", &STAGES),
+        ("composer", &composer),
         ("stepwise", &app),
     ];
     let ours: BTreeSet<&str> = allowed.iter().map(|(c, _)| *c).collect();

@@ -495,9 +495,26 @@ pub fn held_out_with(
     options: &ComposeOptions,
     stages: Stages<'_>,
 ) -> Result<HeldOut, String> {
+    held_out_onto(mocap_dir, db, clip_rel, options, stages, None)
+}
+
+/// [`held_out_with`] composed onto `character` (`ComposeJob::character`):
+/// the footprints are the real clip's, for the character; placement,
+/// heading, drift, accelerations, skating, plant height and swing depth are
+/// the character's output's (the real clip's own figures stay the real
+/// clip's, on its skeleton).
+pub fn held_out_onto(
+    mocap_dir: impl Into<MocapRoots>,
+    db: &StepDatabase,
+    clip_rel: &str,
+    options: &ComposeOptions,
+    stages: Stages<'_>,
+    character: Option<&crate::character::Character>,
+) -> Result<HeldOut, String> {
     let mocap_dir = mocap_dir.into();
     let real = read_metres_at(&resolve(&mocap_dir, clip_rel)?, db.build.fps)?;
     let feet = db.feet;
+    let our_feet = character.map_or(feet, |c| c.feet);
     let plants = detect_plants(&real, feet);
     let footprints = to_footprints(&plants, real.frame_time());
     let rest = held_out_database(&mocap_dir, db, clip_rel)?;
@@ -507,6 +524,7 @@ pub fn held_out_with(
         let mut job = ComposeJob::new(&footprints, &composer);
         job.options = options.clone();
         job.stages = stages;
+        job.character = character;
         job.run().map_err(|e| format!("{clip_rel}: {e}"))
     };
     let c = compose(options)?;
@@ -543,7 +561,7 @@ pub fn held_out_with(
         &real,
         &real_positions,
         (&ours, &theirs),
-        feet,
+        (our_feet, feet),
         real_span,
     )?;
     let (join_accel, join_where) = match largest_join_acceleration(&positions, r) {
@@ -566,7 +584,7 @@ pub fn held_out_with(
         let j = (t / real.frame_time()).round() as usize;
         real_join_accel = real_join_accel.max(largest_acceleration_near(&real_positions, j).0);
     }
-    let soles = SoleHeights::of(&c.clip, &feet, &ours)?;
+    let soles = SoleHeights::of(&c.clip, &our_feet, &ours)?;
     let real_soles = SoleHeights::of(&real, &feet, &theirs)?;
     let mut labels: Vec<&str> = r.steps.iter().map(|s| s.behaviour.as_str()).collect();
     labels.dedup();
@@ -733,11 +751,11 @@ impl HeldOutSkating {
         real: &Clip,
         real_positions: &ClipPositions,
         (our_plants, real_plants): (&[PlantSpan], &[PlantSpan]),
-        feet: mocap_io::FootJoints,
+        (our_feet, feet): (mocap_io::FootJoints, mocap_io::FootJoints),
         (first, last): (usize, usize),
     ) -> Result<HeldOutSkating, String> {
         let settings = SkatingSettings::default();
-        let tracks = FootTracks::from_positions(positions, &feet, c.clip.frame_time())
+        let tracks = FootTracks::from_positions(positions, &our_feet, c.clip.frame_time())
             .map_err(|e| e.to_string())?;
         let pairs = skating_pairs(&tracks, &settings);
         let ours = Skating::of_pairs(&pairs).ratio;

@@ -13,6 +13,8 @@
 //!   asserts it); the footprints of a real clip.
 //! - [`joins`]: which captured steps are rough where steps are joined (left
 //!   out of blending).
+//! - [`character`]: composing onto a skeleton of the user's (retargeted,
+//!   then cleaned on it).
 //! - [`classify`]: the dry run of recognition as rows (what
 //!   `stepwise classify` prints and the web editor shows).
 //!
@@ -22,6 +24,7 @@
 
 #![warn(missing_docs)]
 
+pub mod character;
 pub mod classify;
 pub mod compose;
 pub mod database;

@@ -16,8 +16,11 @@ use mocap_io::{Clip, Side, Skeleton};
 ///   frame of two directions to the source's (pelvis: to the chest and from
 ///   the right upper leg to the left; chest: to the neck and from the right
 ///   upper arm to the left);
-/// - a limb joint (shoulder, upper and lower arm, upper and lower leg,
-///   foot) and the neck: its parent's, turned by the shortest arc that
+/// - an upper leg: its bone where the source's points, turned about it so
+///   that the leg bends about the target's rest lateral axis (the knee is
+///   then a hinge in its own frame; see `limb_root`);
+/// - the other limb joints (shoulder, upper and lower arm, lower leg,
+///   foot) and the neck: the parent's, turned by the shortest arc that
 ///   points the bone to the next role down the limb ([`Role::aim`]) where
 ///   the source's does; the twist about the bone is the parent's;
 /// - every other joint (hands, toes, fingers, the head, spine joints
@@ -80,6 +83,8 @@ impl Retargeter for BoneDirections {
         let mut local = vec![DQuat::IDENTITY; n];
         let mut pose = Pose::for_skeleton(target);
         let target_role: Vec<Option<Role>> = (0..n).map(|j| target_roles.role_of(j)).collect();
+        // Per leg, the previous frame's bend normal (see `limb_root`).
+        let mut bends: [Option<DVec3>; 2] = [None, None];
         for f in 0..frames {
             let src = |r: Role| -> Option<DVec3> {
                 let p = source_roles.get(r)?;
@@ -104,12 +109,17 @@ impl Retargeter for BoneDirections {
                         (Role::Chest, Role::Neck),
                         (Role::UpperArm(Side::Right), Role::UpperArm(Side::Left)),
                     ),
-                    Some(r) => r.aim().and_then(|a| {
-                        let (from, to) = (tgt(r)?, tgt(a)?);
-                        let (s0, s1) = (src(r)?, src(a)?);
-                        let now = parent * (to - from);
-                        Some(arc(now, s1 - s0) * parent)
-                    }),
+                    Some(r @ Role::UpperLeg(side)) => {
+                        let previous = &mut bends[usize::from(side == Side::Right)];
+                        match limb_root(&tgt, &src, r, side, *previous) {
+                            Some((w, bend)) => {
+                                *previous = Some(bend);
+                                Some(w)
+                            }
+                            None => aim_arc(&tgt, &src, r, parent),
+                        }
+                    }
+                    Some(r) => aim_arc(&tgt, &src, r, parent),
                     None => None,
                 }
                 .unwrap_or(parent);
@@ -136,6 +146,81 @@ impl Retargeter for BoneDirections {
         .map_err(|e| RetargetError::Target(e.to_string()))
     }
 }
+
+/// `parent` turned by the shortest arc that points the bone from `role` to
+/// the role it aims at where the source's points; `None` without the
+/// points.
+fn aim_arc(
+    tgt: &dyn Fn(Role) -> Option<DVec3>,
+    src: &dyn Fn(Role) -> Option<DVec3>,
+    role: Role,
+    parent: DQuat,
+) -> Option<DQuat> {
+    let a = role.aim()?;
+    let now = parent * (tgt(a)? - tgt(role)?);
+    Some(arc(now, src(a)? - src(role)?) * parent)
+}
+
+/// The world rotation of an upper leg: its bone (to the knee) where the
+/// source's points, turned about it so that the leg bends about the
+/// target's rest lateral axis (the line between the two upper legs): the
+/// knee's local rotation is then a turn about one fixed axis, as a hinge's
+/// is (the footskate cleanup's IK estimates that axis from the clip). The
+/// bend plane's normal comes from the source's hip, knee and ankle, eased
+/// into the source's lateral axis as the leg straightens (a straight leg
+/// has no bend plane), and kept on the side of `previous`, the previous
+/// frame's (else of the lateral axis): a knee that straightens past
+/// straight (a blend's slight hyperextension) turns back about the same
+/// axis instead of turning the thigh half a turn. Returns the rotation
+/// and the bend normal used; `None` without the points, or when the
+/// target's rest leg lies along its lateral axis.
+fn limb_root(
+    tgt: &dyn Fn(Role) -> Option<DVec3>,
+    src: &dyn Fn(Role) -> Option<DVec3>,
+    role: Role,
+    side: Side,
+    previous: Option<DVec3>,
+) -> Option<(DQuat, DVec3)> {
+    let (mid, end, other) = (
+        Role::LowerLeg(side),
+        Role::Foot(side),
+        Role::UpperLeg(side.other()),
+    );
+    let lateral = |at: &dyn Fn(Role) -> Option<DVec3>| -> Option<DVec3> {
+        let (l, r) = match side {
+            Side::Left => (at(role)?, at(other)?),
+            Side::Right => (at(other)?, at(role)?),
+        };
+        (l - r).try_normalize()
+    };
+    let main_rest = tgt(mid)? - tgt(role)?;
+    let side_rest = lateral(tgt)?;
+    let (root, knee, foot) = (src(role)?, src(mid)?, src(end)?);
+    let main = knee - root;
+    let across = lateral(src)?;
+    // A knee bends forward: thigh × shank points to the body's left.
+    let mut bend = main
+        .normalize_or_zero()
+        .cross((foot - knee).normalize_or_zero());
+    if bend.dot(previous.unwrap_or(across)) < 0.0 {
+        bend = -bend;
+    }
+    let side_now = bend + across * LATERAL_EASE;
+    let frame = |a: DVec3, b: DVec3| -> Option<glam::DMat3> {
+        let x = a.try_normalize()?;
+        let z = x.cross(b).try_normalize()?;
+        Some(glam::DMat3::from_cols(x, z.cross(x), z))
+    };
+    let (f0, f1) = (frame(main_rest, side_rest)?, frame(main, side_now)?);
+    Some((
+        DQuat::from_mat3(&(f1 * f0.transpose())).normalize(),
+        side_now,
+    ))
+}
+
+/// How much of the lateral axis is added to a leg's bend normal (the sine
+/// of the bend: the bend rules from about 6° on).
+const LATERAL_EASE: f64 = 0.1;
 
 /// Thigh plus shank of `s` (rest offsets), the mean of both legs.
 pub fn leg_length(s: &Skeleton, roles: &Roles) -> f64 {

@@ -408,3 +408,60 @@ fn demo_writes_the_mixed_path_and_it_opens_in_threejs() {
         assert_eq!(seen, names, "{three}");
     }
 }
+
+/// `compose --character` writes the motion on the character's skeleton
+/// with every footprint stood on exactly (cmu `01_01`'s 31 joints), and a
+/// character file that is not a BVH is an error naming it, with nothing
+/// written.
+#[test]
+fn compose_onto_a_character_and_a_bad_character_file() {
+    let Some(s) = shared() else { return };
+    let Some(character) = mocap_io::data::mocap_roots(&[])
+        .ok()
+        .and_then(|r| r.resolve("cmu-hahne/01_01.bvh").ok())
+    else {
+        eprintln!("skipped: no cmu-hahne/01_01.bvh");
+        return;
+    };
+    let tmp = tempfile::tempdir().unwrap();
+    let (out, report) = (tmp.path().join("onto.bvh"), tmp.path().join("onto.json"));
+    let input = examples_dir().join("straight-walk.json");
+    let run = |character: &std::path::Path| {
+        stepwise(&[
+            os("compose"),
+            os(&input),
+            os("--db"),
+            os(&s.db_file),
+            os("--character"),
+            os(character),
+            os("--out"),
+            os(&out),
+            os("--report"),
+            os(&report),
+        ])
+    };
+    let ok = run(&character);
+    assert!(ok.status.success(), "{}", text(&ok.stderr));
+    let clip = mocap_io::bvh::read_file(&out).unwrap().clip;
+    assert_eq!(clip.skeleton().joint_count(), 31);
+    let r: Value = serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    for fp in r["footprints"].as_array().unwrap() {
+        let e = fp["max_placement_error_m"].as_f64().expect("stood on");
+        assert!(e <= 1e-3, "footprint {} is {e} m off", fp["index"]);
+    }
+    std::fs::remove_file(&out).unwrap();
+    std::fs::remove_file(&report).unwrap();
+    let bad = tmp.path().join("not-a-skeleton.bvh");
+    std::fs::write(&bad, "HIERARCHY\nROOT Hips\n{\n").unwrap();
+    let e = run(&bad);
+    assert!(!e.status.success());
+    assert!(
+        text(&e.stderr).contains("not-a-skeleton.bvh"),
+        "{}",
+        text(&e.stderr)
+    );
+    assert!(
+        !out.exists() && !report.exists(),
+        "a failed compose wrote output"
+    );
+}

@@ -101,6 +101,7 @@ pub use composer::{Composer, lookahead};
 pub use error::ComposeError;
 pub use stages::Stages;
 
+use crate::character::{Character, Onto};
 use blend::{BlendSolver, solver_by_name};
 use blending::{BlendedSteps, StepBlender};
 use mocap_io::Clip;
@@ -130,6 +131,9 @@ pub struct ComposeJob<'a> {
     pub options: ComposeOptions,
     /// Stages of the caller's own in place of the composer's.
     pub stages: Stages<'a>,
+    /// The character to compose onto (`None`: the database's skeleton):
+    /// see [`crate::character`].
+    pub character: Option<&'a Character>,
 }
 
 /// The result: the clip and its report.
@@ -152,6 +156,7 @@ impl ComposeJob<'_> {
             composer,
             options: ComposeOptions::default(),
             stages: Stages::default(),
+            character: None,
         }
     }
 
@@ -229,9 +234,19 @@ impl ComposeJob<'_> {
         let (comp, options) = (self.composer, &self.options);
         let db = &comp.database;
         let mut timings = Vec::new();
+        // Onto a character: the footprints for the database's proportions.
+        let onto = self.character.map(|ch| Onto::new(ch, comp)).transpose()?;
+        let scaled;
+        let input = match &onto {
+            Some(o) => {
+                scaled = o.to_database(self.footprints);
+                &scaled[..]
+            }
+            None => self.footprints,
+        };
 
         let t = Instant::now();
-        let corrected = correct(self.footprints, &db.patterns, options.correction)?;
+        let corrected = correct(input, &db.patterns, options.correction)?;
         timings.push(("correct", ms(t)));
 
         let t = Instant::now();
@@ -295,9 +310,15 @@ impl ComposeJob<'_> {
         let mut plants = Plants::new(&path, &blended.timed, f, &feet, &options.plants)?;
 
         let t = Instant::now();
-        let carrier = comp.candidates.rig().carrier();
+        let (stitched, feet, carrier) = match &onto {
+            Some(o) => {
+                plants.scale(o.scale);
+                (o.retarget(&path.stitched.clip)?, o.character.feet, 0)
+            }
+            None => (path.stitched.clip, feet, comp.candidates.rig().carrier()),
+        };
         let clip = cleanup::clean(
-            path.stitched.clip,
+            stitched,
             &plants,
             &feet,
             carrier,
@@ -350,8 +371,8 @@ impl ComposeJob<'_> {
         timings.push(("cleanup", ms(t)));
 
         let t = Instant::now();
-        let placement = Reporter {
-            input: self.footprints,
+        let mut placement = Reporter {
+            input,
             corrected: &corrected,
             labels: &recognition.labels,
             steps: &blended.reports,
@@ -361,6 +382,10 @@ impl ComposeJob<'_> {
             cleanup: &options.cleanup,
         }
         .place(&clip, &feet, &plants)?;
+        if let Some(o) = &onto {
+            o.to_character(&mut placement.footprints);
+            lead_note = Some(lead_note.map_or_else(|| o.note(), |n| n + "; " + &o.note()));
+        }
         timings.push(("report", ms(t)));
         timings.push(("total", ms(total)));
 

@@ -30,6 +30,13 @@ pub(crate) struct Plants {
 }
 
 impl Plants {
+    /// Every constraint's position times `scale` (about the origin).
+    pub fn scale(&mut self, scale: f64) {
+        for c in (self.on_footprints.iter_mut().map(|(_, c)| c)).chain(&mut self.free) {
+            c.position *= scale;
+        }
+    }
+
     /// The constraints of `path` (stitched from `timed`, the steps, on the
     /// corrected footprints `f`), trimmed.
     pub fn new(

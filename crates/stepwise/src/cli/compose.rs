@@ -16,6 +16,7 @@
 //! failure leaves no partial output and earlier outputs intact.
 
 use super::CliResult;
+use composer::character::Character;
 use composer::compose::{ComposeJob, ComposeOptions, Composer, Composition};
 use composer::database::{Database, cached};
 use patterns::correct::CorrectionMode;
@@ -59,6 +60,15 @@ pub struct Args {
     /// Blend solver: mousas2014 (the paper's, default), mousas2014-as-printed, step-space-idw or step-space-shepard.
     #[arg(long, default_value = "mousas2014")]
     solver: String,
+    /// Compose onto this character: a BVH file's skeleton (its motion is
+    /// ignored). The footprints are the character's; the motion is
+    /// retargeted onto it and its feet held on them.
+    #[arg(long, value_name = "BVH")]
+    character: Option<PathBuf>,
+    /// RON map naming the character's joints for roles the guess misses
+    /// (`{"Chest": "Spine2"}`).
+    #[arg(long, value_name = "RON", requires = "character")]
+    character_map: Option<PathBuf>,
 }
 
 #[derive(Debug, clap::Args)]
@@ -141,8 +151,19 @@ fn compose(
     composer: &Composer,
     options: ComposeOptions,
 ) -> Result<Composition, String> {
+    compose_onto(file, shown, composer, options, None)
+}
+
+fn compose_onto(
+    file: &FootprintFile,
+    shown: &str,
+    composer: &Composer,
+    options: ComposeOptions,
+    character: Option<&Character>,
+) -> Result<Composition, String> {
     let mut job = ComposeJob::new(&file.footprints, composer);
     job.options = options;
+    job.character = character;
     job.run().map_err(|e| format!("{shown}: {e}"))
 }
 
@@ -235,6 +256,10 @@ pub fn run(args: Args) -> CliResult {
     check_out(&args.out, &["bvh", "gltf", "glb"])?;
     let shown = args.footprints.display().to_string();
     let file = FootprintFile::read(&args.footprints).map_err(|e| e.to_string())?;
+    let character = match &args.character {
+        Some(path) => Some(Character::from_file(path, args.character_map.as_deref())?),
+        None => None,
+    };
     let db = args.database.load()?;
     let composer = Composer::new(db).map_err(|e| e.to_string())?;
     let mut options = ComposeOptions {
@@ -248,7 +273,7 @@ pub fn run(args: Args) -> CliResult {
     options.cleanup.enabled = !args.no_cleanup;
     options.blending.swing_clearance = !args.no_swing_clearance;
     options.blending.solver = args.solver.clone();
-    let c = compose(&file, &shown, &composer, options)?;
+    let c = compose_onto(&file, &shown, &composer, options, character.as_ref())?;
     let html = match &args.html {
         Some(_) => Some(html_of(&c, &file.footprints)?),
         None => None,

@@ -1,0 +1,168 @@
+//! Composing onto a character of the user's: a skeleton other than the
+//! database's (issue 30).
+//!
+//! [`Character`] is the target skeleton (in metres, Y up) with the roles of
+//! its joints (`retarget::Roles`). With [`crate::compose::ComposeJob`]'s
+//! `character` set, the job composes on the database as always, with the
+//! footprints scaled by the ratio of leg lengths (database ÷ character: a
+//! shorter character's footprints are a longer one's for the database),
+//! then retargets the stitched motion onto the character
+//! (`retarget::BoneDirections`, which scales the root back), and runs the
+//! footskate cleanup on the character's skeleton with every plant's
+//! footprint at the user's position. The report is measured on the
+//! character: placement, heading and drift are the character's feet on the
+//! user's footprints. Why: docs/decisions/compose-character.md.
+
+use mocap_io::units::{LengthUnit, leg_length};
+use mocap_io::{Clip, FootJoints, Skeleton};
+use retarget::Roles;
+use std::path::Path;
+
+/// A character to compose onto.
+#[derive(Debug, Clone)]
+pub struct Character {
+    /// Where it came from (a file name), for messages and the report.
+    pub name: String,
+    /// Its skeleton, in metres (offsets only: the rest pose).
+    pub skeleton: Skeleton,
+    /// Which joint plays which part of the body.
+    pub roles: Roles,
+    /// Its feet (for the cleanup).
+    pub feet: FootJoints,
+}
+
+impl Character {
+    /// The skeleton of `clip` (its motion is ignored), in the clip's unit,
+    /// scaled to metres by the unit its leg length gives; its roles guessed
+    /// and overridden by `map` (RON, `retarget::Roles::with_overrides`).
+    pub fn from_clip(name: &str, clip: &Clip, map: Option<&str>) -> Result<Character, String> {
+        let mut clip = clip.frames_in(0..1).map_err(|e| format!("{name}: {e}"))?;
+        let feet = FootJoints::detect(clip.skeleton()).map_err(|e| format!("{name}: {e}"))?;
+        let unit = leg_length(clip.skeleton(), &feet)
+            .and_then(LengthUnit::from_leg_length)
+            .ok_or_else(|| format!("{name}: cannot tell the length unit from the leg length"))?;
+        clip.scale_lengths(unit.metres_per_unit())
+            .map_err(|e| format!("{name}: {e}"))?;
+        let skeleton = clip.skeleton().clone();
+        let mut roles = Roles::guess(&skeleton).map_err(|e| format!("{name}: {e}"))?;
+        if let Some(map) = map {
+            roles = roles
+                .with_overrides(&skeleton, map)
+                .map_err(|e| format!("{name}: {e}"))?;
+        }
+        Ok(Character {
+            name: name.to_owned(),
+            skeleton,
+            roles,
+            feet,
+        })
+    }
+
+    /// [`Character::from_clip`] of a BVH file (and a RON map file).
+    pub fn from_file(path: &Path, map: Option<&Path>) -> Result<Character, String> {
+        let clip = mocap_io::bvh::read_file(path)
+            .map_err(|e| e.to_string())?
+            .clip;
+        let map = match map {
+            Some(m) => {
+                Some(std::fs::read_to_string(m).map_err(|e| format!("{}: {e}", m.display()))?)
+            }
+            None => None,
+        };
+        Character::from_clip(&path.display().to_string(), &clip, map.as_deref())
+    }
+
+    /// Thigh plus shank (m), the mean of both legs.
+    pub fn leg_length_m(&self) -> f64 {
+        retarget::bones::leg_length(&self.skeleton, &self.roles)
+    }
+}
+
+/// A composition's way onto a character: the scale of its footprints and
+/// the retargeting.
+pub(crate) struct Onto<'a> {
+    pub character: &'a Character,
+    /// Character ÷ database leg length.
+    pub scale: f64,
+    source_roles: Roles,
+    database: &'a Skeleton,
+}
+
+impl<'a> Onto<'a> {
+    pub fn new(
+        character: &'a Character,
+        composer: &'a crate::compose::Composer,
+    ) -> Result<Onto<'a>, crate::compose::ComposeError> {
+        let stage = |message: String| crate::compose::ComposeError::Stage {
+            stage: "character",
+            message,
+        };
+        let database = &composer.candidates().rig().skeleton;
+        let source_roles =
+            Roles::guess(database).map_err(|e| stage(format!("the database's skeleton: {e}")))?;
+        let scale = character.leg_length_m() / retarget::bones::leg_length(database, &source_roles);
+        if !(scale.is_finite() && scale > 0.0) {
+            return Err(stage(format!(
+                "{}: leg lengths give a scale of {scale}",
+                character.name
+            )));
+        }
+        Ok(Onto {
+            character,
+            scale,
+            source_roles,
+            database,
+        })
+    }
+
+    /// `footprints` (the character's) for the database's proportions.
+    pub fn to_database(
+        &self,
+        footprints: &[step_db::footprint::Footprint],
+    ) -> Vec<step_db::footprint::Footprint> {
+        footprints
+            .iter()
+            .map(|f| step_db::footprint::Footprint {
+                position: f.position.map(|x| x / self.scale),
+                ..f.clone()
+            })
+            .collect()
+    }
+
+    /// The database-skeleton `clip` played by the character.
+    pub fn retarget(&self, clip: &Clip) -> Result<Clip, crate::compose::ComposeError> {
+        use retarget::Retargeter;
+        debug_assert_eq!(clip.skeleton().joint_count(), self.database.joint_count());
+        retarget::BoneDirections
+            .retarget(
+                clip,
+                &self.source_roles,
+                &self.character.skeleton,
+                &self.character.roles,
+            )
+            .map_err(|e| crate::compose::ComposeError::Stage {
+                stage: "character",
+                message: format!("{}: {e}", self.character.name),
+            })
+    }
+
+    /// The report's footprints back at the character's positions.
+    pub fn to_character(&self, footprints: &mut [crate::compose::FootprintReport]) {
+        for f in footprints {
+            f.position = f.position.map(|x| x * self.scale);
+            if let Some(c) = &mut f.corrected_from {
+                *c = c.map(|x| x * self.scale);
+            }
+        }
+    }
+
+    /// The report's note.
+    pub fn note(&self) -> String {
+        format!(
+            "composed on the database's skeleton with the footprints scaled by {:.3} (its legs ÷ the character's) and played by {} ({} joints): placement, heading and drift are the character's; the steps' blend errors are in the database's proportions",
+            1.0 / self.scale,
+            self.character.name,
+            self.character.skeleton.joint_count()
+        )
+    }
+}

@@ -1,0 +1,129 @@
+#![allow(clippy::unwrap_used, clippy::expect_used)] // test code: a failed unwrap is a failed test
+//! Composing onto a character (`ComposeJob::character`, issue 30): the
+//! bundled mixed path onto the 31-joint CMU skeleton of `cmu-hahne/01_01`
+//! stands on every footprint exactly, with the character's joint names and
+//! bone lengths; and a character of other proportions (the database's own
+//! skeleton scaled by 0.8 to 1.25) with its footprints scaled alike gets
+//! the same behaviours and the same exact placement.
+
+mod common;
+
+use common::shared::{example, shared};
+use composer::character::Character;
+use composer::compose::{ComposeJob, Composition};
+use mocap_io::fk::ClipPositions;
+use step_db::footprint::Footprint;
+
+fn onto(f: &[Footprint], s: &common::shared::Shared, ch: &Character) -> Composition {
+    let mut job = ComposeJob::new(f, &s.composer);
+    job.character = Some(ch);
+    job.run().unwrap()
+}
+
+/// Every footprint of the input stood on within 1 mm, its heading within
+/// 2° and its drift under 1 mm per frame; every bone its rest length.
+fn exact(c: &Composition, what: &str) {
+    for fp in c
+        .report
+        .footprints
+        .iter()
+        .filter(|f| f.original_index.is_some())
+    {
+        assert!(
+            fp.planted_frames.is_some(),
+            "{what}: footprint {} never stood on",
+            fp.index
+        );
+        let e = fp.max_placement_error_m.unwrap();
+        assert!(e <= 1e-3, "{what}: footprint {} {e} m off", fp.index);
+        assert!(
+            fp.heading_error_deg.unwrap() <= 2.0,
+            "{what}: footprint {}",
+            fp.index
+        );
+        assert!(
+            fp.drift_mm_per_frame.unwrap().max <= 1.0,
+            "{what}: footprint {}",
+            fp.index
+        );
+    }
+    let p = ClipPositions::compute(&c.clip);
+    for f in 0..c.clip.frame_count() {
+        for (j, joint) in c.clip.skeleton().joints().iter().enumerate() {
+            if let Some(parent) = joint.parent {
+                let d = (p.joint(f, j) - p.joint(f, parent)).length();
+                assert!(
+                    (d - joint.offset.length()).abs() < 1e-6,
+                    "{what}: {} at {f}",
+                    joint.name
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn the_mixed_path_onto_the_cmu_skeleton_stands_on_every_footprint() {
+    let Some(s) = shared() else { return };
+    let path = mocap_io::data::mocap_roots(&[])
+        .ok()
+        .and_then(|r| r.resolve("cmu-hahne/01_01.bvh").ok());
+    let Some(path) = path else {
+        eprintln!("skipped: no cmu-hahne/01_01.bvh");
+        return;
+    };
+    let ch = Character::from_file(&path, None).unwrap();
+    let file = example("mixed.json");
+    let c = onto(&file.footprints, s, &ch);
+    assert_eq!(c.clip.skeleton().joint_count(), 31);
+    assert!(c.clip.skeleton().find("LeftToeBase").is_some());
+    assert!(
+        c.report.notes.iter().any(|n| n.contains("played by")),
+        "{:?}",
+        c.report.notes
+    );
+    exact(&c, "onto cmu 01_01");
+}
+
+#[test]
+fn a_character_of_other_proportions_gets_the_same_behaviours() {
+    let Some(s) = shared() else { return };
+    let file = example("mixed.json");
+    let base = ComposeJob::new(&file.footprints, &s.composer)
+        .run()
+        .unwrap();
+    let labels = |c: &Composition| -> Vec<String> {
+        c.report
+            .footprints
+            .iter()
+            .map(|f| f.behaviour.clone())
+            .collect()
+    };
+    let rig = &s.composer.candidates().rig().skeleton;
+    for k in [0.8, 0.9, 1.1, 1.25] {
+        // The database's skeleton, k times as large, as a one-frame clip.
+        let n = rig.joint_count();
+        let mut clip = mocap_io::Clip::from_poses(
+            rig.clone(),
+            1.0 / 30.0,
+            1,
+            rig.joints().iter().map(|j| j.offset).collect(),
+            vec![glam::DQuat::IDENTITY; n],
+        )
+        .unwrap();
+        clip.scale_lengths(k).unwrap();
+        let ch = Character::from_clip(&format!("×{k}"), &clip, None).unwrap();
+        assert!((ch.leg_length_m() / retarget::bones::leg_length(rig, &ch.roles) - k).abs() < 1e-9);
+        let scaled: Vec<Footprint> = file
+            .footprints
+            .iter()
+            .map(|f| Footprint {
+                position: f.position.map(|x| x * k),
+                ..f.clone()
+            })
+            .collect();
+        let c = onto(&scaled, s, &ch);
+        assert_eq!(labels(&c), labels(&base), "×{k}");
+        exact(&c, &format!("×{k}"));
+    }
+}
