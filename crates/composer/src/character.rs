@@ -72,6 +72,38 @@ impl Character {
         Character::from_clip(&path.display().to_string(), &clip, map.as_deref())
     }
 
+    /// `skeleton` (in metres) scaled to legs (thigh plus shank) of
+    /// `leg_length_m`: a character of the database's build, of another
+    /// height.
+    pub fn scaled(skeleton: &Skeleton, leg_length_m: f64) -> Result<Character, String> {
+        let name = format!("the database's skeleton with legs of {leg_length_m} m");
+        if !(leg_length_m.is_finite() && leg_length_m > 0.0) {
+            return Err(format!("a leg length of {leg_length_m} m: must be above 0"));
+        }
+        let roles = Roles::guess(skeleton).map_err(|e| format!("{name}: {e}"))?;
+        let now = retarget::bones::leg_length(skeleton, &roles);
+        let n = skeleton.joint_count();
+        let mut clip = Clip::from_poses(
+            skeleton.clone(),
+            1.0 / 30.0,
+            1,
+            skeleton.joints().iter().map(|j| j.offset).collect(),
+            vec![glam::DQuat::IDENTITY; n],
+        )
+        .map_err(|e| format!("{name}: {e}"))?;
+        clip.scale_lengths(leg_length_m / now)
+            .map_err(|e| format!("{name}: {e}"))?;
+        let feet = FootJoints::detect(clip.skeleton()).map_err(|e| format!("{name}: {e}"))?;
+        let skeleton = clip.skeleton().clone();
+        let roles = Roles::guess(&skeleton).map_err(|e| format!("{name}: {e}"))?;
+        Ok(Character {
+            name,
+            skeleton,
+            roles,
+            feet,
+        })
+    }
+
     /// Thigh plus shank (m), the mean of both legs.
     pub fn leg_length_m(&self) -> f64 {
         retarget::bones::leg_length(&self.skeleton, &self.roles)

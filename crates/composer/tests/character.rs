@@ -2,9 +2,11 @@
 //! Composing onto a character (`ComposeJob::character`, issue 30): the
 //! bundled mixed path onto the 31-joint CMU skeleton of `cmu-hahne/01_01`
 //! stands on every footprint exactly, with the character's joint names and
-//! bone lengths; and a character of other proportions (the database's own
-//! skeleton scaled by 0.8 to 1.25) with its footprints scaled alike gets
-//! the same behaviours and the same exact placement.
+//! bone lengths; and a character of another height (the database's own
+//! skeleton scaled by 0.8 to 1.25, `Character::scaled`, what `stepwise
+//! compose --leg-length` composes for) with its footprints scaled alike
+//! gets the same behaviours and the same exact placement; a leg length of
+//! 0 is an error.
 
 mod common;
 
@@ -100,20 +102,11 @@ fn a_character_of_other_proportions_gets_the_same_behaviours() {
             .collect()
     };
     let rig = &s.composer.candidates().rig().skeleton;
+    let legs = retarget::bones::leg_length(rig, &retarget::Roles::guess(rig).unwrap());
     for k in [0.8, 0.9, 1.1, 1.25] {
-        // The database's skeleton, k times as large, as a one-frame clip.
-        let n = rig.joint_count();
-        let mut clip = mocap_io::Clip::from_poses(
-            rig.clone(),
-            1.0 / 30.0,
-            1,
-            rig.joints().iter().map(|j| j.offset).collect(),
-            vec![glam::DQuat::IDENTITY; n],
-        )
-        .unwrap();
-        clip.scale_lengths(k).unwrap();
-        let ch = Character::from_clip(&format!("×{k}"), &clip, None).unwrap();
-        assert!((ch.leg_length_m() / retarget::bones::leg_length(rig, &ch.roles) - k).abs() < 1e-9);
+        // The database's skeleton, k times as large.
+        let ch = Character::scaled(rig, k * legs).unwrap();
+        assert!((ch.leg_length_m() - k * legs).abs() < 1e-9);
         let scaled: Vec<Footprint> = file
             .footprints
             .iter()
@@ -126,4 +119,6 @@ fn a_character_of_other_proportions_gets_the_same_behaviours() {
         assert_eq!(labels(&c), labels(&base), "×{k}");
         exact(&c, &format!("×{k}"));
     }
+    let e = Character::scaled(rig, 0.0).unwrap_err();
+    assert!(e.contains("leg length"), "{e}");
 }

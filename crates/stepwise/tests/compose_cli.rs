@@ -464,4 +464,28 @@ fn compose_onto_a_character_and_a_bad_character_file() {
         !out.exists() && !report.exists(),
         "a failed compose wrote output"
     );
+    // A character of the database's build, shorter; and no legs at all.
+    let leg = |m: &str| {
+        stepwise(&[
+            os("compose"),
+            os(&input),
+            os("--db"),
+            os(&s.db_file),
+            os("--leg-length"),
+            os(m),
+            os("--out"),
+            os(&out),
+        ])
+    };
+    let short = leg("0.7");
+    assert!(short.status.success(), "{}", text(&short.stderr));
+    std::fs::remove_file(&out).unwrap();
+    let none = leg("0");
+    assert!(!none.status.success());
+    assert!(
+        text(&none.stderr).contains("leg length"),
+        "{}",
+        text(&none.stderr)
+    );
+    assert!(!out.exists());
 }

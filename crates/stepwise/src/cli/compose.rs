@@ -69,6 +69,11 @@ pub struct Args {
     /// (`{"Chest": "Spine2"}`).
     #[arg(long, value_name = "RON", requires = "character")]
     character_map: Option<PathBuf>,
+    /// Compose for a character of the database's build with legs (thigh
+    /// plus shank) this long, in metres: the footprints are its; the
+    /// output is the database's skeleton scaled to it.
+    #[arg(long, value_name = "M", conflicts_with = "character")]
+    leg_length: Option<f64>,
 }
 
 #[derive(Debug, clap::Args)]
@@ -262,6 +267,10 @@ pub fn run(args: Args) -> CliResult {
     };
     let db = args.database.load()?;
     let composer = Composer::new(db).map_err(|e| e.to_string())?;
+    let character = match args.leg_length {
+        Some(m) => Some(Character::scaled(&composer.candidates().rig().skeleton, m)?),
+        None => character,
+    };
     let mut options = ComposeOptions {
         correction: if args.strict {
             CorrectionMode::Strict
