@@ -265,18 +265,9 @@ fn a_retargeted_clip_opens_in_blender_with_the_targets_joints() {
     if !blender_available() {
         return;
     }
-    let roots = match mocap_io::data::mocap_roots(&[]) {
-        Ok(r) => r,
-        Err(e) => {
-            eprintln!("skipped: {e}");
-            return;
-        }
-    };
-    let (Ok(input), Ok(character)) = (
-        roots.resolve("cmu-deepmimic/02_02.bvh"),
-        roots.resolve("cmu-hahne/01_01.bvh"),
-    ) else {
-        eprintln!("skipped: no cmu-deepmimic/02_02.bvh or cmu-hahne/01_01.bvh");
+    let Some([input, character]) =
+        common::shared_clips(["cmu-deepmimic/02_02.bvh", "cmu-hahne/01_01.bvh"])
+    else {
         return;
     };
     let dir = tempfile::tempdir().unwrap();

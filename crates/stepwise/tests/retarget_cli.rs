@@ -185,3 +185,56 @@ fn a_clip_onto_another_skeleton_and_bad_input_is_an_error_naming_the_file() {
         "a failed retarget wrote its output"
     );
 }
+
+/// `--footprints`: the humanoid3d walk `02_02` onto cmu `01_01` with its own
+/// footprints (`stepwise footprints`) holds every foot on them; footprints
+/// that match no plant of the retargeted clip are an error naming the file
+/// and the footprint, with nothing written.
+#[test]
+fn retargeted_feet_are_held_on_footprints() {
+    let Some([input, character]) =
+        common::shared_clips(["cmu-deepmimic/02_02.bvh", "cmu-hahne/01_01.bvh"])
+    else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let (fp, out) = (dir.path().join("fp.json"), dir.path().join("out.bvh"));
+    let made = stepwise([
+        "footprints".as_ref(),
+        input.as_os_str(),
+        "--out".as_ref(),
+        fp.as_os_str(),
+    ]);
+    assert!(made.status.success(), "{}", text(&made.stderr));
+    let run = || {
+        stepwise([
+            "retarget".as_ref(),
+            input.as_os_str(),
+            "--character".as_ref(),
+            character.as_os_str(),
+            "--footprints".as_ref(),
+            fp.as_os_str(),
+            "--out".as_ref(),
+            out.as_os_str(),
+        ])
+    };
+    let ok = run();
+    let said = text(&ok.stderr);
+    assert!(ok.status.success(), "{said}");
+    assert!(said.contains("largest horizontal miss 0.00 mm"), "{said}");
+    std::fs::remove_file(&out).unwrap();
+    // Move the last footprint's time far past any plant.
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&fp).unwrap()).unwrap();
+    let last = v["footprints"].as_array().unwrap().len() - 1;
+    v["footprints"][last]["time"] = serde_json::json!(100.0);
+    std::fs::write(&fp, v.to_string()).unwrap();
+    let e = run();
+    assert!(!e.status.success());
+    let msg = text(&e.stderr);
+    assert!(
+        msg.contains("fp.json") && msg.contains(&format!("footprint {last}")),
+        "{msg}"
+    );
+    assert!(!out.exists(), "a failed retarget wrote its output");
+}

@@ -236,6 +236,45 @@ fn in_input_units(input: &Clip, metres: &Clip, cleaned: &Clip, m: f64) -> Result
     .map_err(|e| e.to_string())
 }
 
+/// `clip` (metres, Y up) with its feet held on `footprints` (read from
+/// `path`), each matched to a detected plant as `stepwise cleanup
+/// --footprints` does, by the default cleaner (pivots followed beyond
+/// 60°); returns the cleaned clip and the largest distance of a planted
+/// ankle from its footprint (m).
+pub(super) fn hold_on_footprints(
+    clip: &Clip,
+    feet: FootJoints,
+    footprints: &[Footprint],
+    path: &Path,
+) -> Result<(Clip, f64), String> {
+    let plants = detect_plants(clip, feet);
+    let matched = match_footprints(footprints, &plants, clip.frame_time(), path)?;
+    let constraints: Vec<PlantConstraint> = matched
+        .iter()
+        .zip(footprints)
+        .map(|(&p, fp)| PlantConstraint {
+            foot: fp.foot,
+            first_frame: plants[p].frames.start,
+            last_frame: plants[p].frames.end,
+            position: fp.position(),
+            heading_deg: fp.heading_deg,
+        })
+        .collect();
+    let options = CleanupOptions {
+        pivot_tolerance_deg: Some(PIVOT_TOLERANCE_DEG),
+        ..CleanupOptions::default()
+    };
+    let cleaned = KovarCleaner::new(options)
+        .clean(clip, &feet, &constraints)
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    let worst = cleaned
+        .residuals
+        .iter()
+        .map(|r| r.max_horizontal_error_m)
+        .fold(0.0, f64::max);
+    Ok((cleaned.clip, worst))
+}
+
 pub fn run(args: Args) -> CliResult {
     let shown = args.input.display().to_string();
     let input = load(&args.input)?;

@@ -6,8 +6,10 @@
 //! is ignored), joints matched by their roles ([`Roles::guess`], or named
 //! in a RON map: `{"Chest": "Spine2"}`), bone directions aligned, the root
 //! scaled by the ratio of leg lengths. Both files are read in their own
-//! units and the output is written in metres. The feet are not held on
-//! footprints: `stepwise cleanup OUT.bvh --footprints F.json` does that.
+//! units and the output is written in metres. With `--footprints F.json`
+//! the retargeted feet are then held on those footprints (each matched to
+//! a plant of the retargeted clip as `stepwise cleanup --footprints`
+//! matches them): positions are where the character's feet go.
 
 use super::{CliResult, SkeletonArgs, load};
 use retarget::{BoneDirections, Retargeter, Roles};
@@ -29,6 +31,11 @@ pub struct Args {
     /// RON map naming the character's joints for roles the guess misses.
     #[arg(long, value_name = "RON")]
     character_map: Option<PathBuf>,
+    /// Footprints (`.json` or `.ron`) to hold the retargeted feet on, each
+    /// matched to the retargeted clip's plant of that foot nearest in time
+    /// (or, untimed, in position).
+    #[arg(long, value_name = "FILE")]
+    footprints: Option<PathBuf>,
     #[command(flatten)]
     skeleton: SkeletonArgs,
 }
@@ -67,6 +74,23 @@ pub fn run(args: Args) -> CliResult {
                 args.character.display()
             )
         })?;
+    let out = match &args.footprints {
+        Some(path) => {
+            let file = step_db::footprint::FootprintFile::read(path).map_err(|e| e.to_string())?;
+            let feet = mocap_io::FootJoints::detect(out.skeleton())
+                .map_err(|e| format!("{}: {e}", args.character.display()))?;
+            let (held, worst) =
+                super::cleanup::hold_on_footprints(&out, feet, &file.footprints, path)?;
+            eprintln!(
+                "held the feet on {} footprints of {} (largest horizontal miss {:.2} mm)",
+                file.footprints.len(),
+                path.display(),
+                worst * 1000.0
+            );
+            held
+        }
+        None => out,
+    };
     mocap_io::bvh::write_file(&out, &args.out).map_err(|e| e.to_string())?;
     let scale = retarget::bones::leg_length(character.skeleton(), &target_roles)
         / retarget::bones::leg_length(source.skeleton(), &source_roles);
