@@ -580,3 +580,51 @@ fn the_program_prints_its_url_and_serves() {
         .unwrap();
     assert!(!out.status.success());
 }
+
+/// A server given a character (`ServeOptions::characters`, `stepwise serve
+/// --character`) lists it in the summary, composes onto it when a request
+/// names it (the motion has its joints, every footprint stood on), and a
+/// request naming another is a 422 saying which characters there are.
+#[test]
+fn a_composition_onto_one_of_the_servers_characters() {
+    let Some(s) = shared() else { return };
+    let Some(path) = mocap_io::data::mocap_roots(&[])
+        .ok()
+        .and_then(|r| r.resolve("cmu-hahne/01_01.bvh").ok())
+    else {
+        eprintln!("skipped: no cmu-hahne/01_01.bvh");
+        return;
+    };
+    let mut character = composer::character::Character::from_file(&path, None).unwrap();
+    character.name = "cmu".into();
+    let options = ServeOptions {
+        characters: vec![character],
+        ..ServeOptions::default()
+    };
+    let db = s.composer.database().clone();
+    let server = start(
+        Composer::new(db).unwrap(),
+        "127.0.0.1:0".parse().unwrap(),
+        &options,
+    )
+    .unwrap();
+    let addr = server.addr;
+    let summary = request(addr, "GET", "/api/summary", b"").json();
+    assert_eq!(summary["characters"], json!(["cmu"]));
+    let mut body = example("straight-walk.json");
+    body["options"] = json!({"character": "cmu"});
+    let a = post(addr, "/api/compose", &body);
+    assert_eq!(a.status, 200, "{}", common::text(&a.body));
+    let v = a.json();
+    assert_eq!(v["motion"]["joints"].as_array().unwrap().len(), 31);
+    for fp in v["report"]["footprints"].as_array().unwrap() {
+        assert!(
+            fp["max_placement_error_m"].as_f64().unwrap() <= 1e-3,
+            "{fp}"
+        );
+    }
+    body["options"] = json!({"character": "mixamo"});
+    let e = post(addr, "/api/compose", &body);
+    assert_error(&e, 422, None, "an unknown character");
+    assert!(e.json()["error"].as_str().unwrap().contains("`cmu`"));
+}

@@ -8,6 +8,7 @@ use axum::extract::{DefaultBodyLimit, Path, State as Shared};
 use axum::http::{StatusCode, header};
 use axum::response::{IntoResponse, Response};
 use axum::routing::{get, post};
+use composer::character::Character;
 use composer::compose::{ComposeError, ComposeJob, ComposeOptions, Composer, Report};
 use mocap_io::Clip;
 use mocap_io::fk::ClipPositions;
@@ -78,7 +79,7 @@ async fn page() -> Response {
 // ---------------------------------------------------------------- summary
 
 /// `GET /api/summary`, computed once at start.
-pub(super) fn summary(composer: &Composer) -> String {
+pub(super) fn summary(composer: &Composer, characters: &[Character]) -> String {
     let db = composer.database();
     let steps = &db.steps;
     let counts: serde_json::Map<String, Value> = steps
@@ -120,6 +121,7 @@ pub(super) fn summary(composer: &Composer) -> String {
             "run_jump_overlap": g.run_jump_overlap,
         },
         "colours": colours,
+        "characters": characters.iter().map(|c| c.name.as_str()).collect::<Vec<_>>(),
         "limits": {
             "max_body_bytes": MAX_BODY_BYTES,
             "max_footprints": MAX_FOOTPRINTS,
@@ -143,6 +145,10 @@ struct RequestOptions {
     strict: bool,
     #[serde(default = "yes")]
     cleanup: bool,
+    /// The name of one of the server's characters (`summary.characters`)
+    /// to compose onto; none: the database's skeleton.
+    #[serde(default)]
+    character: Option<String>,
 }
 
 fn yes() -> bool {
@@ -194,6 +200,7 @@ fn parse(body: Result<Bytes, BytesRejection>) -> Result<Request, ApiError> {
         None | Some(Value::Null) => RequestOptions {
             strict: false,
             cleanup: true,
+            character: None,
         },
         Some(v) => RequestOptions::deserialize(v).map_err(|e| bad(format!("options: {e}")))?,
     };
@@ -383,8 +390,18 @@ async fn compose_handler(
             ..ComposeOptions::default()
         };
         options.cleanup.enabled = request.options.cleanup;
+        let character = match &request.options.character {
+            None => None,
+            Some(name) => Some(state.character(name).ok_or_else(|| {
+                unprocessable(format!(
+                    "no character `{name}`: the server has {}",
+                    state.character_names()
+                ))
+            })?),
+        };
         let mut job = ComposeJob::new(&request.footprints, &state.composer);
         job.options = options;
+        job.character = character;
         let c = job.run().map_err(|e| compose_error(&e))?;
         let motion = Motion::of(&c.clip);
         let id = state.keep(c.clip);

@@ -32,6 +32,7 @@
 
 mod api;
 
+use composer::character::Character;
 use composer::compose::Composer;
 use mocap_io::Clip;
 use std::collections::VecDeque;
@@ -57,6 +58,9 @@ pub const MAX_TIME_S: f64 = 1.0e6;
 pub struct ServeOptions {
     /// Compositions running at once (default: the number of cores).
     pub max_compositions: usize,
+    /// Characters a composition may be played by (`options.character`
+    /// names one), by their `name`s; default none.
+    pub characters: Vec<Character>,
 }
 
 impl Default for ServeOptions {
@@ -65,6 +69,7 @@ impl Default for ServeOptions {
             max_compositions: std::thread::available_parallelism()
                 .map(|n| n.get())
                 .unwrap_or(2),
+            characters: Vec::new(),
         }
     }
 }
@@ -72,6 +77,7 @@ impl Default for ServeOptions {
 /// What the handlers share.
 pub struct State {
     pub composer: Composer,
+    characters: Vec<Character>,
     summary: String,
     permits: Semaphore,
     results: Mutex<Results>,
@@ -85,9 +91,10 @@ struct Results {
 
 impl State {
     pub fn new(composer: Composer, options: &ServeOptions) -> State {
-        let summary = api::summary(&composer);
+        let summary = api::summary(&composer, &options.characters);
         State {
             composer,
+            characters: options.characters.clone(),
             summary,
             permits: Semaphore::new(options.max_compositions.max(1)),
             results: Mutex::new(Results {
@@ -95,6 +102,24 @@ impl State {
                 kept: VecDeque::new(),
             }),
         }
+    }
+
+    /// The character named `name`.
+    fn character(&self, name: &str) -> Option<&Character> {
+        self.characters.iter().find(|c| c.name == name)
+    }
+
+    /// The characters' names, for a message.
+    fn character_names(&self) -> String {
+        if self.characters.is_empty() {
+            return "none".into();
+        }
+        let names: Vec<String> = self
+            .characters
+            .iter()
+            .map(|c| format!("`{}`", c.name))
+            .collect();
+        names.join(", ")
     }
 
     fn keep(&self, clip: Clip) -> u64 {
