@@ -104,6 +104,22 @@ impl Character {
         })
     }
 
+    /// Character ÷ database leg length (thigh plus shank) for `composer`'s
+    /// database: how much larger its footprints are than the database's.
+    pub fn scale_for(&self, composer: &crate::compose::Composer) -> Result<f64, String> {
+        let database = &composer.candidates().rig().skeleton;
+        let roles = Roles::guess(database).map_err(|e| format!("the database's skeleton: {e}"))?;
+        let scale = self.leg_length_m() / retarget::bones::leg_length(database, &roles);
+        if scale.is_finite() && scale > 0.0 {
+            Ok(scale)
+        } else {
+            Err(format!(
+                "{}: leg lengths give a scale of {scale}",
+                self.name
+            ))
+        }
+    }
+
     /// Thigh plus shank (m), the mean of both legs.
     pub fn leg_length_m(&self) -> f64 {
         retarget::bones::leg_length(&self.skeleton, &self.roles)
@@ -132,13 +148,7 @@ impl<'a> Onto<'a> {
         let database = &composer.candidates().rig().skeleton;
         let source_roles =
             Roles::guess(database).map_err(|e| stage(format!("the database's skeleton: {e}")))?;
-        let scale = character.leg_length_m() / retarget::bones::leg_length(database, &source_roles);
-        if !(scale.is_finite() && scale > 0.0) {
-            return Err(stage(format!(
-                "{}: leg lengths give a scale of {scale}",
-                character.name
-            )));
-        }
+        let scale = character.scale_for(composer).map_err(stage)?;
         Ok(Onto {
             character,
             scale,
@@ -188,6 +198,15 @@ impl<'a> Onto<'a> {
         }
     }
 
+    /// `corrections` (of the scaled footprints) at the character's
+    /// positions.
+    pub fn corrections_to_character(
+        &self,
+        corrections: &[patterns::correct::Correction],
+    ) -> Vec<patterns::correct::Correction> {
+        scale_corrections(corrections, self.scale)
+    }
+
     /// The report's note.
     pub fn note(&self) -> String {
         format!(
@@ -197,4 +216,19 @@ impl<'a> Onto<'a> {
             self.character.skeleton.joint_count()
         )
     }
+}
+
+/// `corrections` with every position times `scale`.
+pub(crate) fn scale_corrections(
+    corrections: &[patterns::correct::Correction],
+    scale: f64,
+) -> Vec<patterns::correct::Correction> {
+    corrections
+        .iter()
+        .map(|c| patterns::correct::Correction {
+            from: c.from.map(|p| p.map(|x| x * scale)),
+            to: c.to.map(|x| x * scale),
+            ..c.clone()
+        })
+        .collect()
 }

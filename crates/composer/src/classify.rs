@@ -126,6 +126,34 @@ pub fn classify(
     })
 }
 
+/// [`classify`] of the footprints of a character whose legs are `scale`
+/// times the database's ([`crate::character::Character::scale_for`]): the
+/// footprints are classified at the database's proportions (divided by
+/// `scale`), as `ComposeJob::character` composes them, and every position
+/// of the answer is the character's again.
+pub fn classify_scaled(
+    footprints: &[Footprint],
+    patterns: &Patterns,
+    mode: CorrectionMode,
+    lookahead: usize,
+    scale: f64,
+) -> Result<Classified, Failure> {
+    let scaled: Vec<Footprint> = footprints
+        .iter()
+        .map(|f| Footprint {
+            position: f.position.map(|x| x / scale),
+            ..f.clone()
+        })
+        .collect();
+    let mut c = classify(&scaled, patterns, mode, lookahead)?;
+    for f in &mut c.corrected.footprints {
+        f.position = f.position.map(|x| x * scale);
+    }
+    c.corrected.corrections = crate::character::scale_corrections(&c.corrected.corrections, scale);
+    c.report = report(footprints, &c.corrected, &c.labels);
+    Ok(c)
+}
+
 /// The rows of a corrected, classified sequence.
 pub(crate) fn report(
     input: &[Footprint],

@@ -597,17 +597,7 @@ fn a_composition_onto_one_of_the_servers_characters() {
     };
     let mut character = composer::character::Character::from_file(&path, None).unwrap();
     character.name = "cmu".into();
-    let options = ServeOptions {
-        characters: vec![character],
-        ..ServeOptions::default()
-    };
-    let db = s.composer.database().clone();
-    let server = start(
-        Composer::new(db).unwrap(),
-        "127.0.0.1:0".parse().unwrap(),
-        &options,
-    )
-    .unwrap();
+    let server = serving(s, character);
     let addr = server.addr;
     let summary = request(addr, "GET", "/api/summary", b"").json();
     assert_eq!(summary["characters"], json!(["cmu"]));
@@ -627,4 +617,69 @@ fn a_composition_onto_one_of_the_servers_characters() {
     let e = post(addr, "/api/compose", &body);
     assert_error(&e, 422, None, "an unknown character");
     assert!(e.json()["error"].as_str().unwrap().contains("`cmu`"));
+}
+
+/// Classifying for a character (`options.character`) classifies at its
+/// proportions, as composing onto it does: a walk, run and walk scaled by
+/// 0.8 is the same walk, run and walk for a character 0.8 times the
+/// database's (all walking for the database's own), and the answer's
+/// positions are the character's.
+#[test]
+fn classifying_for_a_character_scales_by_its_legs() {
+    let Some(s) = shared() else { return };
+    let rig = &s.composer.candidates().rig().skeleton;
+    let legs = retarget::bones::leg_length(rig, &retarget::Roles::guess(rig).unwrap());
+    let mut small = composer::character::Character::scaled(rig, 0.8 * legs).unwrap();
+    small.name = "small".into();
+    let server = serving(s, small);
+    let labels = |v: &Value| -> Vec<String> {
+        v["footprints"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|f| f["behaviour"].as_str().unwrap().to_owned())
+            .collect()
+    };
+    let body = example("walk-run-walk.json");
+    let full = post(server.addr, "/api/classify", &body).json();
+    let mut scaled = body.clone();
+    for f in scaled["footprints"].as_array_mut().unwrap() {
+        for x in f["position"].as_array_mut().unwrap() {
+            *x = json!(x.as_f64().unwrap() * 0.8);
+        }
+    }
+    let database = post(server.addr, "/api/classify", &scaled).json();
+    scaled["options"] = json!({"character": "small"});
+    let a = post(server.addr, "/api/classify", &scaled);
+    assert_eq!(a.status, 200, "{}", common::text(&a.body));
+    let for_small = a.json();
+    assert_eq!(labels(&for_small), labels(&full));
+    assert_ne!(
+        labels(&database),
+        labels(&full),
+        "0.8× footprints on the database's legs"
+    );
+    let p = &for_small["footprints"][3]["position"];
+    let q = &scaled["footprints"][3]["position"];
+    for k in 0..3 {
+        assert!(
+            (p[k].as_f64().unwrap() - q[k].as_f64().unwrap()).abs() < 1e-9,
+            "{p} vs {q}"
+        );
+    }
+}
+
+/// A server of the shared database with `character` to compose onto.
+fn serving(s: &Shared, character: composer::character::Character) -> Server {
+    let options = ServeOptions {
+        characters: vec![character],
+        ..ServeOptions::default()
+    };
+    let db = s.composer.database().clone();
+    start(
+        Composer::new(db).unwrap(),
+        "127.0.0.1:0".parse().unwrap(),
+        &options,
+    )
+    .unwrap()
 }

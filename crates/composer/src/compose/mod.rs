@@ -403,7 +403,10 @@ impl ComposeJob<'_> {
             start: standing(path.stands_start),
             end: standing(path.stands_end),
             footprints: placement.footprints,
-            corrections: corrected.corrections.clone(),
+            corrections: match &onto {
+                Some(o) => o.corrections_to_character(&corrected.corrections),
+                None => corrected.corrections.clone(),
+            },
             steps: blended.reports,
             notes: (lead_note.into_iter())
                 .chain(speeds.note)

@@ -288,11 +288,26 @@ async fn classify_handler(
     blocking(move || {
         let patterns = &state.composer.database().patterns;
         let mode = request.mode();
-        let c = composer::classify::classify(
+        // For a character, at its proportions (as composing onto it does).
+        let scale = match &request.options.character {
+            None => 1.0,
+            Some(name) => state
+                .character(name)
+                .ok_or_else(|| {
+                    unprocessable(format!(
+                        "no character `{name}`: the server has {}",
+                        state.character_names()
+                    ))
+                })?
+                .scale_for(&state.composer)
+                .map_err(unprocessable)?,
+        };
+        let c = composer::classify::classify_scaled(
             &request.footprints,
             patterns,
             mode,
             state.composer.lookahead(),
+            scale,
         )
         .map_err(|e| unprocessable(e.to_string()).at(e.footprint))?;
         let answer = ClassifyAnswer {
