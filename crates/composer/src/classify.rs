@@ -146,8 +146,15 @@ pub fn classify_scaled(
         })
         .collect();
     let mut c = classify(&scaled, patterns, mode, lookahead)?;
-    for f in &mut c.corrected.footprints {
-        f.position = f.position.map(|x| x * scale);
+    for (f, origin) in c.corrected.footprints.iter_mut().zip(&c.corrected.origin) {
+        // A footprint the correction left where it was gets its input
+        // position back exactly (× scale ÷ scale may differ in the last bit).
+        f.position = match origin {
+            Some(o) if scaled.get(*o).is_some_and(|s| s.position == f.position) => {
+                footprints[*o].position
+            }
+            _ => f.position.map(|x| x * scale),
+        };
     }
     c.corrected.corrections = crate::character::scale_corrections(&c.corrected.corrections, scale);
     c.report = report(footprints, &c.corrected, &c.labels);

@@ -659,13 +659,19 @@ fn classifying_for_a_character_scales_by_its_legs() {
         labels(&full),
         "0.8× footprints on the database's legs"
     );
-    let p = &for_small["footprints"][3]["position"];
-    let q = &scaled["footprints"][3]["position"];
-    for k in 0..3 {
-        assert!(
-            (p[k].as_f64().unwrap() - q[k].as_f64().unwrap()).abs() < 1e-9,
-            "{p} vs {q}"
-        );
+    // Nothing was corrected: every position is the input's (JSON's decimal
+    // numbers may be parsed a bit off), none marked as corrected.
+    for (row, input) in for_small["footprints"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(scaled["footprints"].as_array().unwrap())
+    {
+        for k in 0..3 {
+            let (a, b) = (row["position"][k].as_f64(), input["position"][k].as_f64());
+            assert!((a.unwrap() - b.unwrap()).abs() < 1e-12, "{row} vs {input}");
+        }
+        assert!(row["corrected_from"].is_null(), "{row}");
     }
 }
 
