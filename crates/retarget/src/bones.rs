@@ -61,9 +61,11 @@ impl Retargeter for BoneDirections {
         ];
         source_roles
             .require(&needed)
+            .and_then(|()| source_roles.fit(source.skeleton()))
             .map_err(|e| RetargetError::Source(e.to_string()))?;
         target_roles
             .require(&needed)
+            .and_then(|()| target_roles.fit(target))
             .map_err(|e| RetargetError::Target(e.to_string()))?;
         let scale = leg_length(target, target_roles) / leg_length(source.skeleton(), source_roles);
         if !(scale.is_finite() && scale > 0.0) {

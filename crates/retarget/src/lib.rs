@@ -40,7 +40,8 @@ pub trait Retargeter {
 
     /// `source` on `target` (its rest offsets and hierarchy), matching
     /// joints by their roles; the result has the target's skeleton, the
-    /// source's frame count and frame time.
+    /// source's frame count and frame time. Fails (never panics) when a
+    /// role it needs is missing, or a role's point is not in its skeleton.
     fn retarget(
         &self,
         source: &Clip,

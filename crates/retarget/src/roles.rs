@@ -310,6 +310,26 @@ impl Roles {
         Ok(self)
     }
 
+    /// Fails naming the first role whose point is not a joint or End Site
+    /// of `s` (roles of another skeleton).
+    pub fn fit(&self, s: &Skeleton) -> Result<(), RolesError> {
+        for (role, p) in self.iter() {
+            let ok = match p {
+                Point::Joint(j) => j < s.joint_count(),
+                Point::EndSite(e) => e < s.end_sites().len(),
+            };
+            if !ok {
+                return Err(RolesError::Unknown(format!(
+                    "the {}'s {p:?} is not in this skeleton ({} joints, {} End Sites)",
+                    role.name(),
+                    s.joint_count(),
+                    s.end_sites().len()
+                )));
+            }
+        }
+        Ok(())
+    }
+
     /// Fails naming the first of `roles` that has no point.
     pub fn require(&self, roles: &[Role]) -> Result<(), RolesError> {
         match roles.iter().find(|r| self.get(**r).is_none()) {

@@ -258,3 +258,17 @@ fn copying_local_rotations_fails() {
     let e = check(&CopiesLocalRotations, &[(0.3, -1.0, 2.0), (1.0, 0.5, -0.5)]).unwrap_err();
     assert!(e.contains("bone is"), "{e}");
 }
+
+#[test]
+fn roles_of_another_skeleton_are_an_error_not_a_panic() {
+    let (s, t) = (source(), target());
+    let (sr, tr) = (Roles::guess(&s).unwrap(), Roles::guess(&t).unwrap());
+    let src = clip(&s, &[(0.1, 0.2, 0.3)], 0.3);
+    // The target's roles (20 joints) for the 13-joint source, and back.
+    let e = BoneDirections.retarget(&src, &tr, &t, &tr).unwrap_err();
+    assert!(matches!(e, RetargetError::Source(_)), "{e}");
+    assert!(e.to_string().contains("not in this skeleton"), "{e}");
+    let small = Skeleton::new(s.joints()[..1].to_vec(), Vec::new()).unwrap();
+    let e = BoneDirections.retarget(&src, &sr, &small, &tr).unwrap_err();
+    assert!(matches!(e, RetargetError::Target(_)), "{e}");
+}
