@@ -109,7 +109,13 @@ impl Character {
     pub fn scale_for(&self, composer: &crate::compose::Composer) -> Result<f64, String> {
         let database = &composer.candidates().rig().skeleton;
         let roles = Roles::guess(database).map_err(|e| format!("the database's skeleton: {e}"))?;
-        let scale = self.leg_length_m() / retarget::bones::leg_length(database, &roles);
+        self.scale_against(database, &roles)
+    }
+
+    /// [`Character::scale_for`] of the database skeleton `database` with
+    /// its `roles`.
+    fn scale_against(&self, database: &Skeleton, roles: &Roles) -> Result<f64, String> {
+        let scale = self.leg_length_m() / retarget::bones::leg_length(database, roles);
         if scale.is_finite() && scale > 0.0 {
             Ok(scale)
         } else {
@@ -148,7 +154,9 @@ impl<'a> Onto<'a> {
         let database = &composer.candidates().rig().skeleton;
         let source_roles =
             Roles::guess(database).map_err(|e| stage(format!("the database's skeleton: {e}")))?;
-        let scale = character.scale_for(composer).map_err(stage)?;
+        let scale = character
+            .scale_against(database, &source_roles)
+            .map_err(stage)?;
         Ok(Onto {
             character,
             scale,

@@ -10,7 +10,7 @@
 
 mod common;
 
-use common::shared::{example, shared};
+use common::shared::{example, shared, shared_clips};
 use composer::character::Character;
 use composer::compose::{ComposeJob, Composition};
 use mocap_io::fk::ClipPositions;
@@ -67,11 +67,7 @@ fn exact(c: &Composition, what: &str) {
 #[test]
 fn the_mixed_path_onto_the_cmu_skeleton_stands_on_every_footprint() {
     let Some(s) = shared() else { return };
-    let path = mocap_io::data::mocap_roots(&[])
-        .ok()
-        .and_then(|r| r.resolve("cmu-hahne/01_01.bvh").ok());
-    let Some(path) = path else {
-        eprintln!("skipped: no cmu-hahne/01_01.bvh");
+    let Some([path]) = shared_clips(["cmu-hahne/01_01.bvh"]) else {
         return;
     };
     let ch = Character::from_file(&path, None).unwrap();

@@ -208,16 +208,20 @@ fn limb_root(
         bend = -bend;
     }
     let side_now = bend + across * LATERAL_EASE;
-    let frame = |a: DVec3, b: DVec3| -> Option<glam::DMat3> {
-        let x = a.try_normalize()?;
-        let z = x.cross(b).try_normalize()?;
-        Some(glam::DMat3::from_cols(x, z.cross(x), z))
-    };
     let (f0, f1) = (frame(main_rest, side_rest)?, frame(main, side_now)?);
     Some((
         DQuat::from_mat3(&(f1 * f0.transpose())).normalize(),
         side_now,
     ))
+}
+
+/// The orthonormal frame whose first axis is along `a` and whose second
+/// lies in the plane of `a` and `b`, on `b`'s side; `None` when `a` is
+/// zero or `b` is along it.
+fn frame(a: DVec3, b: DVec3) -> Option<glam::DMat3> {
+    let x = a.try_normalize()?;
+    let z = x.cross(b).try_normalize()?;
+    Some(glam::DMat3::from_cols(x, z.cross(x), z))
 }
 
 /// How much of the lateral axis is added to a leg's bend normal (the sine
@@ -292,14 +296,9 @@ fn two_directions(
 ) -> Option<DQuat> {
     let a0 = tgt(main.1)? - tgt(main.0)?;
     let a1 = src(main.1)? - src(main.0)?;
-    let frame = |a: DVec3, b: Option<DVec3>| -> Option<glam::DMat3> {
-        let x = a.try_normalize()?;
-        let z = x.cross(b?).try_normalize()?;
-        Some(glam::DMat3::from_cols(x, z.cross(x), z))
-    };
     let b0 = tgt(side.1).zip(tgt(side.0)).map(|(l, r)| l - r);
     let b1 = src(side.1).zip(src(side.0)).map(|(l, r)| l - r);
-    match (frame(a0, b0), frame(a1, b1)) {
+    match (b0.and_then(|b| frame(a0, b)), b1.and_then(|b| frame(a1, b))) {
         (Some(f0), Some(f1)) => Some(DQuat::from_mat3(&(f1 * f0.transpose())).normalize()),
         _ => Some(arc(a0, a1)),
     }

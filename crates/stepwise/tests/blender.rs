@@ -266,7 +266,7 @@ fn a_retargeted_clip_opens_in_blender_with_the_targets_joints() {
         return;
     }
     let Some([input, character]) =
-        common::shared_clips(["cmu-deepmimic/02_02.bvh", "cmu-hahne/01_01.bvh"])
+        common::shared::shared_clips(["cmu-deepmimic/02_02.bvh", "cmu-hahne/01_01.bvh"])
     else {
         return;
     };

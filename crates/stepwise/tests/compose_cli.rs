@@ -416,11 +416,7 @@ fn demo_writes_the_mixed_path_and_it_opens_in_threejs() {
 #[test]
 fn compose_onto_a_character_and_a_bad_character_file() {
     let Some(s) = shared() else { return };
-    let Some(character) = mocap_io::data::mocap_roots(&[])
-        .ok()
-        .and_then(|r| r.resolve("cmu-hahne/01_01.bvh").ok())
-    else {
-        eprintln!("skipped: no cmu-hahne/01_01.bvh");
+    let Some([character]) = common::shared::shared_clips(["cmu-hahne/01_01.bvh"]) else {
         return;
     };
     let tmp = tempfile::tempdir().unwrap();

@@ -193,7 +193,7 @@ fn a_clip_onto_another_skeleton_and_bad_input_is_an_error_naming_the_file() {
 #[test]
 fn retargeted_feet_are_held_on_footprints() {
     let Some([input, character]) =
-        common::shared_clips(["cmu-deepmimic/02_02.bvh", "cmu-hahne/01_01.bvh"])
+        common::shared::shared_clips(["cmu-deepmimic/02_02.bvh", "cmu-hahne/01_01.bvh"])
     else {
         return;
     };

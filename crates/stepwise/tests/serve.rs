@@ -588,11 +588,7 @@ fn the_program_prints_its_url_and_serves() {
 #[test]
 fn a_composition_onto_one_of_the_servers_characters() {
     let Some(s) = shared() else { return };
-    let Some(path) = mocap_io::data::mocap_roots(&[])
-        .ok()
-        .and_then(|r| r.resolve("cmu-hahne/01_01.bvh").ok())
-    else {
-        eprintln!("skipped: no cmu-hahne/01_01.bvh");
+    let Some([path]) = common::shared::shared_clips(["cmu-hahne/01_01.bvh"]) else {
         return;
     };
     let mut character = composer::character::Character::from_file(&path, None).unwrap();

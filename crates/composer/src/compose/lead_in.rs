@@ -19,7 +19,6 @@ use super::report::StepReport;
 use super::rules::{begins_at_liftoff, starts_standing};
 use mocap_io::Clip;
 use patterns::Classification;
-use patterns::correct::Corrected;
 use step_db::footprint::Footprint;
 use step_db::steps::StepLabel;
 
@@ -57,20 +56,6 @@ pub(crate) fn footprint(
         behaviour: None,
         time,
     })
-}
-
-/// `corrected` with `lead` inserted in front (an inserted footprint: no
-/// input index).
-pub(crate) fn with(corrected: &Corrected, lead: Footprint) -> Corrected {
-    Corrected {
-        footprints: std::iter::once(lead)
-            .chain(corrected.footprints.iter().cloned())
-            .collect(),
-        origin: std::iter::once(None)
-            .chain(corrected.origin.iter().copied())
-            .collect(),
-        corrections: corrected.corrections.clone(),
-    }
 }
 
 /// The behaviours of the path with the lead-in (`labels` are the input

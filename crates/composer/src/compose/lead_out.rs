@@ -16,7 +16,6 @@ use super::report::StepReport;
 use super::rules::ends_standing;
 use mocap_io::Clip;
 use patterns::Classification;
-use patterns::correct::Corrected;
 use step_db::footprint::Footprint;
 
 /// The footprint to append to `f` (corrected, in walking order) when the
@@ -46,20 +45,6 @@ pub(crate) fn footprint(f: &[Footprint]) -> Option<Footprint> {
         behaviour: None,
         time,
     })
-}
-
-/// `corrected` with `lead` appended (an inserted footprint: no input
-/// index).
-pub(crate) fn with(corrected: &Corrected, lead: Footprint) -> Corrected {
-    Corrected {
-        footprints: (corrected.footprints.iter().cloned())
-            .chain(std::iter::once(lead))
-            .collect(),
-        origin: (corrected.origin.iter().copied())
-            .chain(std::iter::once(None))
-            .collect(),
-        corrections: corrected.corrections.clone(),
-    }
 }
 
 /// The behaviours of the path with the lead-out (`labels` are the path's

@@ -108,7 +108,7 @@ use mocap_io::Clip;
 pub use options::{
     BlendingOptions, CleanupOptions, ComposeOptions, PlantOptions, SpeedOptions, StitchOptions,
 };
-use patterns::correct::correct;
+use patterns::correct::{Corrected, correct};
 use patterns::{BehaviourClassifier, Classification, PaperClassifier};
 use plan::{PlannedStep, plan_steps};
 use plants::Plants;
@@ -250,34 +250,29 @@ impl ComposeJob<'_> {
         timings.push(("correct", ms(t)));
 
         let t = Instant::now();
-        let mut recognition = self.recognise(&corrected.footprints)?;
+        let recognition = self.recognise(&corrected.footprints)?;
         // A path that begins in motion with a run gets a lead-in step.
         let first = recognition.steps.first().map(|s| s.label);
         let lead = lead_in::footprint(&corrected.footprints, first, force_lead_in)
             .filter(|_| options.stitch.lead_in);
-        let corrected = match &lead {
+        let (corrected, recognition) = match &lead {
             Some(lead) => {
-                let with = lead_in::with(&corrected, lead.clone());
                 let labels = lead_in::labels(&recognition.labels);
-                let steps = plan_steps(&with.footprints, &labels)?;
-                recognition = Recognition { labels, steps };
-                with
+                with_inserted(&corrected, 0, lead.clone(), labels)?
             }
-            None => corrected,
+            None => (corrected, recognition),
         };
         // A path that ends in motion gets a lead-out step.
         let stands_end = ends_standing(&corrected.footprints, !recognition.steps.is_empty());
         let lead_out = lead_out::footprint(&corrected.footprints)
             .filter(|_| with_lead_out && !recognition.steps.is_empty());
-        let corrected = match &lead_out {
+        let (corrected, recognition) = match &lead_out {
             Some(lead) => {
-                let with = lead_out::with(&corrected, lead.clone());
                 let labels = lead_out::labels(&recognition.labels);
-                let steps = plan_steps(&with.footprints, &labels)?;
-                recognition = Recognition { labels, steps };
-                with
+                let at = corrected.footprints.len();
+                with_inserted(&corrected, at, lead.clone(), labels)?
             }
-            None => corrected,
+            None => (corrected, recognition),
         };
         let f = &corrected.footprints;
         timings.push(("recognise", ms(t)));
@@ -479,6 +474,22 @@ impl ComposeJob<'_> {
 
 /// What recognition gives: a behaviour per corrected footprint and the
 /// steps planned from them.
+/// `corrected` with `lead` inserted at `at` (an inserted footprint: no
+/// input index), and its steps planned again with `labels` (one per
+/// footprint of the result): a lead-in's or a lead-out's path.
+fn with_inserted(
+    corrected: &Corrected,
+    at: usize,
+    lead: Footprint,
+    labels: Vec<Classification>,
+) -> Result<(Corrected, Recognition), ComposeError> {
+    let mut with = corrected.clone();
+    with.footprints.insert(at, lead);
+    with.origin.insert(at, None);
+    let steps = plan_steps(&with.footprints, &labels)?;
+    Ok((with, Recognition { labels, steps }))
+}
+
 struct Recognition {
     labels: Vec<Classification>,
     steps: Vec<PlannedStep>,

@@ -49,25 +49,3 @@ pub fn stepwise_in(args: &[&OsStr], cwd: &Path) -> String {
     );
     text(&out.stderr)
 }
-
-/// The shared clips `clips` (paths relative to a capture folder), or
-/// `None` after a notice when a folder or a clip is missing.
-#[allow(dead_code)] // (not every test binary uses it)
-pub fn shared_clips<const N: usize>(clips: [&str; N]) -> Option<[std::path::PathBuf; N]> {
-    let roots = match mocap_io::data::mocap_roots(&[]) {
-        Ok(r) => r,
-        Err(e) => {
-            eprintln!("skipped: {e}");
-            return None;
-        }
-    };
-    let found: Vec<std::path::PathBuf> =
-        clips.iter().filter_map(|c| roots.resolve(c).ok()).collect();
-    match found.try_into() {
-        Ok(all) => Some(all),
-        Err(_) => {
-            eprintln!("skipped: not every one of {clips:?} is there");
-            None
-        }
-    }
-}
