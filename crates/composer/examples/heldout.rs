@@ -37,8 +37,9 @@
 //! `HELDOUT_TRIM_SHARE` override `PlantOptions::plant_speed_m_s` and
 //! `plant_trim_max_share`;
 //! `HELDOUT_SOLVER=NAME` blends with another solver (`blend::SOLVER_NAMES`);
-//! `HELDOUT_MIN_WEIGHT=W`, `HELDOUT_EXACT_HEADING=0|1` and
-//! `HELDOUT_HEADING_WEIGHT=M_PER_DEG` blend with the paper's solver with
+//! `HELDOUT_MIN_WEIGHT=W`, `HELDOUT_EXACT_HEADING=0|1`,
+//! `HELDOUT_HEADING_WEIGHT=M_PER_DEG` and `HELDOUT_START_WEIGHT=PER_M`
+//! blend with the paper's solver with
 //! those settings (`blend::MousasSolver`, swapped in through
 //! `compose::Stages`; the others as its defaults);
 //! `HELDOUT_NO_LEAD_IN=1` turns off the lead-in of a path that begins in
@@ -91,27 +92,32 @@ fn settings(no_cleanup: bool) -> (ComposeOptions, MousasSolver, bool) {
                 .unwrap_or_else(|_| panic!("{name} is a number"))
         })
     };
-    let (min_weight, exact, heading) = (
+    let (min_weight, exact, heading, start) = (
         setting("HELDOUT_MIN_WEIGHT"),
         setting("HELDOUT_EXACT_HEADING"),
         setting("HELDOUT_HEADING_WEIGHT"),
+        setting("HELDOUT_START_WEIGHT"),
     );
     let paper = MousasSolver::default();
     let mousas = MousasSolver {
         min_weight: min_weight.unwrap_or(paper.min_weight),
         exact_heading: exact.map_or(paper.exact_heading, |e| e != 0.0),
         heading_weight_m_per_deg: heading.unwrap_or(paper.heading_weight_m_per_deg),
+        start_weight: start.unwrap_or(paper.start_weight),
         ..paper
     };
-    let tuned = min_weight.is_some() || exact.is_some() || heading.is_some();
+    let tuned = min_weight.is_some() || exact.is_some() || heading.is_some() || start.is_some();
     if tuned {
         assert!(
             std::env::var_os("HELDOUT_SOLVER").is_none(),
             "HELDOUT_SOLVER and the mousas2014 settings exclude each other"
         );
         println!(
-            "solver: mousas2014 with min_weight {}, exact_heading {}, heading_weight_m_per_deg {}",
-            mousas.min_weight, mousas.exact_heading, mousas.heading_weight_m_per_deg
+            "solver: mousas2014 with min_weight {}, exact_heading {}, heading_weight_m_per_deg {}, start_weight {}",
+            mousas.min_weight,
+            mousas.exact_heading,
+            mousas.heading_weight_m_per_deg,
+            mousas.start_weight
         );
     }
     if std::env::var_os("HELDOUT_KEEP_SOURCE_HEIGHT").is_some() {

@@ -41,8 +41,8 @@ const CLIPS: &[&str] = &[
 ];
 
 /// The counts `held_out_clips_land_on_their_footprints` guards (see there).
-const MEASURED_WITHIN: usize = 16;
-const MEASURED_NO_WORSE: usize = 21;
+const MEASURED_WITHIN: usize = 17;
+const MEASURED_NO_WORSE: usize = 22;
 const MEASURED_SKATING: usize = 24;
 const MEASURED_JOINS: usize = 20;
 
@@ -163,13 +163,16 @@ fn held_out_clips_land_on_their_footprints() {
     // folders; `cargo run --release -p composer --example heldout` prints
     // every clip and says which miss): the largest and the 99th percentile
     // of each frame's largest joint acceleration within 1.2× the real
-    // clip's over the frames its footprints describe on 16 of 25 (11 with
+    // clip's over the frames its footprints describe on 17 of 25 (16 with
+    // the swing's correction as a Hermite curve and the root's flat-topped
+    // spread, docs/decisions/footskate-ik-calm-swing.md; 11 with
     // the settling held to a plant's last frame,
     // `footskate_ik::CleanupOptions::unsettle_s` 0; 15 with planted legs
     // stretched up to `soften`, `extension_slack` None; 17 without the
     // lead-in, which leaves 6 of these clips' first footprints unstood),
     // and the others within 1.1× of their own composition without cleanup
-    // on 21 of 25; skating ≤ the real clip's over those frames on 24.
+    // on 22 of 25 (21 before the calm swing); skating ≤ the real clip's
+    // over those frames on 24.
     // Joins ≤ 1.2× the set's p99 (the older yardstick): 20 of 25 (21
     // without the lead-out, which puts the last touch-down's join inside
     // the output, 22 without the lead-in too, which puts a join in front

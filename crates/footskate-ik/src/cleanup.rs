@@ -50,9 +50,11 @@
 //!    every planted ankle target within reach of its hip (the intersection of
 //!    one ball per planted foot, radius = the reach below). Offsets are
 //!    spread to neighbouring frames with a raised-cosine kernel of half-width
-//!    `root_smoothing_s`, iterated until every planted frame is feasible
-//!    (then projected exactly), so the root never jumps. A root without
-//!    position channels is not moved.
+//!    `root_smoothing_s`, iterated until every planted frame is feasible,
+//!    smoothed by the same kernel and made feasible again (then projected
+//!    exactly), so the root never jumps and eases in and out of a run of
+//!    plants over up to twice that half-width. A root without position
+//!    channels is not moved.
 //! 4. **Reach.** A leg reaches exactly up to `max(soften · (L1 + L2),
 //!    source hip–ankle distance)` and is softened beyond (see [`crate::ik`]):
 //!    softening never pulls in a leg the source already had more extended.
@@ -65,11 +67,17 @@
 //!    above.
 //! 5. **Blend.** The world offset of the ankle target from the source ankle
 //!    and the foot's rotation are known at planted frames. Across a gap of
-//!    at most `2 · blend_s` between two plants of one foot they are
-//!    interpolated (smoothstep), scaled by the smooth union `a + b − a·b`
-//!    of the two fades below (not the larger of the two, which has a
-//!    corner where they cross; why:
-//!    `docs/decisions/footskate-ik-blend-union.md`); across a longer gap they fade to zero over
+//!    at most `2 · blend_s` between two plants of one foot the offset is
+//!    carried from one plant's value and rate to the next's along the curve
+//!    of least acceleration, weighted to put that acceleration where the
+//!    source ankle's own is small (mid-swing, not at the lift-off and the
+//!    touch-down; why: `docs/decisions/footskate-ik-calm-swing.md`); the
+//!    foot's rotation is interpolated (smoothstep), scaled by the smooth
+//!    union `a + b − a·b` of the two fades below (not the larger of the
+//!    two, which has a corner where they cross; why:
+//!    `docs/decisions/footskate-ik-blend-union.md`), and so is the offset
+//!    next to a one-frame plant or where the source leg folds (a jump's
+//!    tuck). Across a longer gap both fade to zero over
 //!    `blend_s` after a plant and before the next. Where the offset is
 //!    zero the IK keeps the source ankle's world position, so a lowered
 //!    root does not drag a swinging foot into the floor. Frames with no
@@ -123,7 +131,8 @@ pub struct CleanupOptions {
     /// released after a plant: the foot is leaving the ground, and a slow
     /// release would keep its toe skimming it.
     pub lift_release_s: f64,
-    /// Half-width (seconds) of the kernel that spreads root offsets.
+    /// Half-width (seconds) of the kernel that spreads and smooths root
+    /// offsets (a root offset eases in and out over up to twice this).
     pub root_smoothing_s: f64,
     /// Largest relative change of thigh and shank length allowed to reach a
     /// target (0 = lengths never change).
@@ -512,20 +521,36 @@ fn hermite(a: DVec3, da: DVec3, b: DVec3, db: DVec3, u: f64) -> DVec3 {
 }
 
 /// [`blend_out`] for the ankle offsets, continuous in horizontal velocity
-/// too: at a
-/// plant's ends the offset changes at the rate the pinned ankle's source
-/// moves (offset = target − source), so a fade that starts flat would
-/// let the ankle jump from standing still to the source's speed in one
-/// frame (a kink at every toe-off). The fades and gap interpolations are
-/// cubic Hermite curves that leave a plant with the offset's own rate and
-/// reach zero (or the next plant's offset and rate) smoothly.
-fn blend_out_offsets(planted: &[Option<usize>], values: &mut [DVec3], window: usize) {
+/// too: at a plant's ends the offset changes at the rate the pinned
+/// ankle's source moves (offset = target − source), so a fade that starts
+/// flat would let the ankle jump from standing still to the source's speed
+/// in one frame (a kink at every toe-off). A fade to zero after or before
+/// a plant is a cubic Hermite curve that leaves the plant with the
+/// offset's own rate. Across a gap of at most `2 · window` frames the
+/// offset is carried from one plant's value and rate to the next's along
+/// the curve of least weighted acceleration ([`calm_gap`]): its
+/// acceleration is put where the source ankle's (`source`, world
+/// positions per frame of `frame_time` s) is small, mid-swing, not at the
+/// lift-off and the touch-down where the source's own is largest. Next to
+/// a one-frame plant, or where the source leg folds (`extension`, hip–ankle
+/// distance over leg length per frame, below [`FOLDED_EXTENSION`]), the
+/// gap is the cubic Hermite curve pulled toward the source mid-gap by the
+/// smooth union of the two fades ([`either`]). Height rates are not carried
+/// (the rising heel's rate would keep the swinging foot low, skimming the
+/// ground). Why: `docs/decisions/footskate-ik-calm-swing.md`.
+fn blend_out_offsets(
+    planted: &[Option<usize>],
+    values: &mut [DVec3],
+    window: usize,
+    source: &[DVec3],
+    extension: &[f64],
+    frame_time: f64,
+) {
+    debug_assert_eq!(source.len(), values.len());
     let n = values.len();
     let runs = runs(planted);
     // Per-frame rate of the offset at a run's ends (zero for one-frame
-    // runs), horizontal only: the height offset keeps a flat fade, so the
-    // rising heel's rate is not carried on into the swing (which would keep
-    // the swinging foot low, skimming the ground).
+    // runs), horizontal only.
     let rate_end = |values: &[DVec3], (s, e): (usize, usize)| {
         if e > s {
             (values[e] - values[e - 1]).with_y(0.0)
@@ -564,7 +589,15 @@ fn blend_out_offsets(planted: &[Option<usize>], values: &mut [DVec3], window: us
         let (a, b) = (pair[0], pair[1]);
         let (ea, sb) = (a.1, b.0);
         let gap = sb - ea - 1;
-        if gap <= 2 * window {
+        // (A one-frame plant has no rate to carry, and a leg that folds
+        // would swing its knee by the offset times its leg length over the
+        // hip–ankle distance: those gaps keep the smoothstep
+        // interpolation, pulled toward the source mid-gap.)
+        let folded = extension[ea..=sb].iter().any(|&e| e < FOLDED_EXTENSION);
+        if gap <= 2 * window && a.1 > a.0 && b.1 > b.0 && !folded {
+            let (ra, rb) = (rate_end(values, a), rate_start(values, b));
+            calm_gap(values, source, frame_time, (ea, sb), (ra, rb));
+        } else if gap <= 2 * window {
             let len = (sb - ea) as f64;
             let (va, da) = (values[ea], rate_end(values, a) * len);
             let (vb, db) = (values[sb], rate_start(values, b) * len);
@@ -581,6 +614,137 @@ fn blend_out_offsets(planted: &[Option<usize>], values: &mut [DVec3], window: us
     if let Some(&last) = runs.last() {
         fade_after(values, last);
     }
+}
+
+/// A source leg whose hip–ankle distance falls below this share of its
+/// length during a gap (a jump's tuck) has the gap's offset pulled toward
+/// the source mid-gap, not carried: near the fold the knee moves by about
+/// the offset times the leg's length over that distance. Measured:
+/// `docs/decisions/footskate-ik-calm-swing.md`.
+const FOLDED_EXTENSION: f64 = 0.4;
+
+/// The source acceleration (m/s²) at which [`calm_gap`] weighs a frame
+/// twice: about a walking ankle's mid-swing (the largest at a touch-down are
+/// 30–80). Measured: `docs/decisions/footskate-ik-calm-swing.md`.
+const CALM_ACCEL_M_S2: f64 = 18.0;
+
+/// Fills `values` strictly between the plant frames `ea < sb` with the
+/// curve of least weighted acceleration that leaves `values[ea]` at
+/// `rates.0` and reaches `values[sb]` at `rates.1` (per frame): it
+/// minimises `Σ w(f) |Δ²v(f)|²` over `f = ea..=sb` with `w(f) = 1 +
+/// (|Δ²source(f)| / dt² / CALM_ACCEL_M_S2)²`. With a still source this is
+/// the cubic Hermite curve.
+fn calm_gap(
+    values: &mut [DVec3],
+    source: &[DVec3],
+    frame_time: f64,
+    (ea, sb): (usize, usize),
+    rates: (DVec3, DVec3),
+) {
+    // Unknowns u(i) = v(ea + 1 + i), m of them; the frames ea − 1 and
+    // sb + 1 are fixed by the rates.
+    let m = sb - ea - 1;
+    if m == 0 {
+        return;
+    }
+    let last = source.len() - 1;
+    // (Frame indices as isize: ea − 1 is −1 after a plant at frame 0.)
+    let (ea_i, sb_i) = (ea as isize, sb as isize);
+    let known = |f: isize| -> Option<DVec3> {
+        match f {
+            f if f == ea_i - 1 => Some(values[ea] - rates.0),
+            f if f == ea_i => Some(values[ea]),
+            f if f == sb_i => Some(values[sb]),
+            f if f == sb_i + 1 => Some(values[sb] + rates.1),
+            _ => None,
+        }
+    };
+    // The normal equations, a symmetric pentadiagonal system: diagonals
+    // d (0), e (+1), g (+2).
+    let (mut d, mut e, mut g) = (vec![0.0; m], vec![0.0; m], vec![0.0; m]);
+    let mut rhs = vec![DVec3::ZERO; m];
+    let scale = CALM_ACCEL_M_S2 * frame_time * frame_time;
+    for r in ea..=sb {
+        // (At the clip's ends the source's second difference is one-sided.)
+        let (lo, hi) = (r.saturating_sub(1), (r + 1).min(last));
+        let a = (source[hi] - source[r] * 2.0 + source[lo]).length();
+        let w = 1.0 + (a / scale).powi(2);
+        let r = r as isize;
+        let terms = [(r - 1, 1.0), (r, -2.0), (r + 1, 1.0)];
+        let fixed: DVec3 = terms
+            .iter()
+            .filter_map(|&(f, c)| known(f).map(|v| v * c))
+            .sum();
+        let free: Vec<(usize, f64)> = terms
+            .iter()
+            .filter(|&&(f, _)| f > ea_i && f < sb_i)
+            .map(|&(f, c)| ((f - ea_i - 1) as usize, c))
+            .collect();
+        for &(i, ci) in &free {
+            rhs[i] -= fixed * (w * ci);
+            for &(j, cj) in &free {
+                match j.checked_sub(i) {
+                    Some(0) => d[i] += w * ci * cj,
+                    Some(1) => e[i] += w * ci * cj,
+                    Some(2) => g[i] += w * ci * cj,
+                    _ => {}
+                }
+            }
+        }
+    }
+    let u = solve_pentadiagonal(&d, &e, &g, &rhs);
+    for (i, ui) in u.into_iter().enumerate() {
+        values[ea + 1 + i] = ui;
+    }
+}
+
+/// Solves the symmetric positive definite pentadiagonal system with
+/// diagonal `d`, first super-diagonal `e` and second `g` (LDLᵀ).
+fn solve_pentadiagonal(d: &[f64], e: &[f64], g: &[f64], rhs: &[DVec3]) -> Vec<DVec3> {
+    let m = d.len();
+    // L has unit diagonal and sub-diagonals l1 (i, i−1) and l2 (i, i−2).
+    let (mut dd, mut l1, mut l2) = (vec![0.0; m], vec![0.0; m], vec![0.0; m]);
+    for i in 0..m {
+        if i >= 2 {
+            l2[i] = g[i - 2] / dd[i - 2];
+        }
+        if i >= 1 {
+            let mut v = e[i - 1];
+            if i >= 2 {
+                v -= l2[i] * dd[i - 2] * l1[i - 1];
+            }
+            l1[i] = v / dd[i - 1];
+        }
+        let mut v = d[i];
+        if i >= 1 {
+            v -= l1[i] * l1[i] * dd[i - 1];
+        }
+        if i >= 2 {
+            v -= l2[i] * l2[i] * dd[i - 2];
+        }
+        dd[i] = v;
+    }
+    let mut y = rhs.to_vec();
+    for i in 0..m {
+        if i >= 1 {
+            y[i] = y[i] - y[i - 1] * l1[i];
+        }
+        if i >= 2 {
+            y[i] = y[i] - y[i - 2] * l2[i];
+        }
+    }
+    for i in 0..m {
+        y[i] /= dd[i];
+    }
+    for i in (0..m).rev() {
+        if i + 1 < m {
+            y[i] = y[i] - y[i + 1] * l1[i + 1];
+        }
+        if i + 2 < m {
+            y[i] = y[i] - y[i + 2] * l2[i + 2];
+        }
+    }
+    y
 }
 
 /// Keeps a swinging foot (frames between plants) above the ground of the
@@ -712,17 +876,22 @@ fn project(p: DVec3, balls: &[(DVec3, f64)]) -> DVec3 {
     }
 }
 
-/// Root offsets: the smallest per-frame offsets that make every planted
-/// target reachable, spread smoothly over `half` frames either side.
+/// Root offsets that make every planted target reachable, smooth: the
+/// smallest per-frame offsets spread over `half` frames either side (by
+/// passes that add each frame's shortfall with the raised-cosine kernel),
+/// then smoothed by the same kernel normalised, and what is still short
+/// added the same way. The first alone gives a run of planted frames a flat
+/// top that falls off within the kernel's last few frames (a 105 m/s² hip
+/// in a held-out composition, docs/decisions/footskate-ik-calm-swing.md).
 fn solve_root(balls: &[Vec<(DVec3, f64)>], half: usize) -> Vec<DVec3> {
     let n = balls.len();
-    let mut offsets = vec![DVec3::ZERO; n];
-    let mut acc = vec![DVec3::ZERO; n];
-    let mut weight = vec![0.0; n];
-    for _ in 0..64 {
+    let norm = (half + 1) as f64;
+    // One pass: each frame's shortfall spread by the kernel, divided by
+    // the larger of the kernel weights reaching a frame and `floor`.
+    let pass = |offsets: &mut [DVec3], floor: f64| -> f64 {
+        let mut acc = vec![DVec3::ZERO; n];
+        let mut weight = vec![0.0; n];
         let mut worst: f64 = 0.0;
-        acc.iter_mut().for_each(|a| *a = DVec3::ZERO);
-        weight.iter_mut().for_each(|w| *w = 0.0);
         for f in 0..n {
             if balls[f].is_empty() {
                 continue;
@@ -738,13 +907,39 @@ fn solve_root(balls: &[Vec<(DVec3, f64)>], half: usize) -> Vec<DVec3> {
                 weight[g] += k;
             }
         }
-        if worst <= 1e-10 {
+        if worst > 1e-9 {
+            for g in 0..n {
+                if weight[g] > 0.0 {
+                    offsets[g] += acc[g] / weight[g].max(floor);
+                }
+            }
+        }
+        worst
+    };
+    // The smallest offsets, spread: a flat top over a run of planted
+    // frames that falls off within the kernel's last frames.
+    let mut flat = vec![DVec3::ZERO; n];
+    for _ in 0..64 {
+        if pass(&mut flat, 1.0) <= 1e-9 {
             break;
         }
-        for g in 0..n {
-            if weight[g] > 0.0 {
-                offsets[g] += acc[g] / weight[g].max(1.0);
-            }
+    }
+    // Smoothed by the normalised kernel, then what is still short added
+    // the same way (an isolated frame converges by half / (half + 1) a
+    // pass).
+    let mut offsets: Vec<DVec3> = (0..n)
+        .map(|g| {
+            let lo = g.saturating_sub(half);
+            let hi = (g + half).min(n - 1);
+            (lo..=hi)
+                .map(|f| flat[f] * kernel(f.abs_diff(g), half))
+                .sum::<DVec3>()
+                / norm
+        })
+        .collect();
+    for _ in 0..64 * (half + 1) {
+        if pass(&mut offsets, norm) <= 1e-9 {
+            break;
         }
     }
     for f in 0..n {
@@ -981,7 +1176,18 @@ impl FootskateCleaner for KovarCleaner {
                         - DVec3::new(0.0, plan.lift[f] + plan.settle[f], 0.0);
                 }
             }
-            blend_out_offsets(&plan.planted, &mut plan.offset, window);
+            let source: Vec<DVec3> = (0..n).map(|f| poses.position(f, leg.ankle)).collect();
+            let extension: Vec<f64> = (0..n)
+                .map(|f| (source[f] - poses.position(f, leg.hip)).length() / plan.chain[f])
+                .collect();
+            blend_out_offsets(
+                &plan.planted,
+                &mut plan.offset,
+                window,
+                &source,
+                &extension,
+                clip.frame_time(),
+            );
             blend_out(
                 &plan.planted,
                 &mut plan.settle,
@@ -1210,32 +1416,38 @@ mod tests {
     }
 
     /// Across a gap of more than `window` frames between two plants with
-    /// the same offset, the filled offset dips toward zero in the middle
-    /// and comes back without a corner: its per-frame rate changes
-    /// gradually. The larger of the two fades (the old weight) turned
-    /// from falling to rising in one frame there, a jump in the rate of
-    /// about twice the fade's slope (an ankle kick in mid-swing: cmu
+    /// the same offset, the smoothstep fill of [`blend_out`] dips toward
+    /// zero in the middle and comes back without a corner: its per-frame
+    /// rate changes gradually. The larger of the two fades (the old weight)
+    /// turned from falling to rising in one frame there, a jump in the rate
+    /// of about twice the fade's slope (an ankle kick in mid-swing: cmu
     /// 127_25's join was 1.22× the real clips' p99 with it, 0.97× without).
+    /// The ankle offsets are carried across such a gap instead, as smoothly.
     #[test]
     fn long_gap_interpolation_has_no_corner() {
         let (window, gap) = (15, 19);
-        let n = gap + 2;
+        let n = gap + 4;
         let mut planted = vec![None; n];
-        planted[0] = Some(0);
-        planted[n - 1] = Some(1);
+        planted[..2].fill(Some(0));
+        planted[n - 2..].fill(Some(1));
+        let still = vec![DVec3::ZERO; n];
         for offsets in [false, true] {
             let mut v = vec![DVec3::ZERO; n];
-            v[0] = DVec3::X;
-            v[n - 1] = DVec3::X;
+            v[..2].fill(DVec3::X);
+            v[n - 2..].fill(DVec3::X);
             if offsets {
-                blend_out_offsets(&planted, &mut v, window);
+                blend_out_offsets(&planted, &mut v, window, &still, &vec![1.0; n], 1.0 / 30.0);
             } else {
                 blend_out(&planted, &mut v, window, DVec3::ZERO, |a, b, t| {
                     a.lerp(b, t)
                 });
             }
             let mid = v[n / 2].x;
-            assert!(mid > 0.2 && mid < 0.95, "middle {mid}");
+            if offsets {
+                assert!((mid - 1.0).abs() < 1e-9, "middle {mid}");
+            } else {
+                assert!(mid > 0.2 && mid < 0.95, "middle {mid}");
+            }
             let worst = (1..n - 1)
                 .map(|f| (v[f + 1].x - 2.0 * v[f].x + v[f - 1].x).abs())
                 .fold(0.0, f64::max);
@@ -1243,6 +1455,88 @@ mod tests {
             // the middle: about twice a fade's slope there (≈ 0.18).
             assert!(worst < 0.05, "offsets {offsets}: rate jumps by {worst}");
         }
+    }
+
+    /// A swing's correction (the next footprint 0.3 m farther than the
+    /// source lands) is added where the source ankle moves calmly, so the
+    /// swing's largest acceleration grows less than with the cubic Hermite
+    /// curve between the same values and rates, which puts its largest
+    /// acceleration at the lift-off and the touch-down.
+    #[test]
+    fn a_swing_correction_goes_where_the_source_is_calm() {
+        let dt = 1.0 / 30.0;
+        let (ea, sb, n) = (2, 17, 20);
+        let mut planted = vec![None; n];
+        planted[..=ea].fill(Some(0));
+        planted[sb..].fill(Some(1));
+        // The source swings 0.9 m by a minimum-jerk curve: fast changes of
+        // speed after lift-off and before touch-down, none mid-swing.
+        let source: Vec<DVec3> = (0..n)
+            .map(|f| {
+                let u = ((f as f64 - ea as f64) / (sb - ea) as f64).clamp(0.0, 1.0);
+                DVec3::X * (0.9 * u * u * u * (10.0 - 15.0 * u + 6.0 * u * u))
+            })
+            .collect();
+        let mut calm = vec![DVec3::ZERO; n];
+        calm[sb..].fill(DVec3::X * 0.3);
+        blend_out_offsets(&planted, &mut calm, 15, &source, &[1.0; 20], dt);
+        let len = (sb - ea) as f64;
+        let hermite: Vec<DVec3> = (0..n)
+            .map(|f| match f {
+                f if f <= ea => DVec3::ZERO,
+                f if f >= sb => DVec3::X * 0.3,
+                f => hermite(
+                    DVec3::ZERO,
+                    DVec3::ZERO,
+                    DVec3::X * 0.3,
+                    DVec3::ZERO,
+                    (f - ea) as f64 / len,
+                ),
+            })
+            .collect();
+        let largest = |o: &[DVec3]| {
+            (1..n - 1)
+                .map(|f| {
+                    let p = |g: usize| source[g] + o[g];
+                    (p(f + 1) - p(f) * 2.0 + p(f - 1)).length() / (dt * dt)
+                })
+                .fold(0.0, f64::max)
+        };
+        let (with_calm, with_hermite, own) = (
+            largest(&calm),
+            largest(&hermite),
+            largest(&[DVec3::ZERO; 20]),
+        );
+        // Measured: the source's 20.5 m/s² becomes 22.6 (Hermite: 24.8).
+        assert!(
+            with_calm - own < 0.6 * (with_hermite - own),
+            "calm {with_calm:.2} m/s², Hermite {with_hermite:.2}, source {own:.2}"
+        );
+        // Both reach the footprint with the plant's rate.
+        assert!((calm[sb - 1].x - 0.3).abs() < 0.05, "{:?}", calm[sb - 1]);
+    }
+
+    /// A run of planted frames that all need the root 0.3 m lower gets a
+    /// ramp on either side as smooth as the kernel: the smallest offsets
+    /// spread alone have a flat top that falls off within the kernel's last
+    /// frames (a bend of 0.067 m per frame² here; now 0.006, and the middle
+    /// of the run 0.312 m down).
+    #[test]
+    fn a_run_of_planted_frames_gets_a_smooth_root_ramp() {
+        let (n, half) = (61, 8);
+        let mut balls = vec![Vec::new(); n];
+        for b in &mut balls[25..35] {
+            *b = vec![(DVec3::new(0.0, -1.0, 0.0), 0.7)];
+        }
+        let d = solve_root(&balls, half);
+        // Feasible, and hardly lower than it needs to be.
+        for (f, o) in d.iter().enumerate().take(35).skip(25) {
+            assert!(o.y <= -0.3 + 1e-9 && o.y > -0.32, "frame {f}: {o}");
+        }
+        let worst = (1..n - 1)
+            .map(|f| (d[f + 1] - d[f] * 2.0 + d[f - 1]).length())
+            .fold(0.0, f64::max);
+        assert!(worst < 0.01, "the ramp bends by {worst} m per frame²");
     }
 
     #[test]
@@ -1257,7 +1551,9 @@ mod tests {
             "{}",
             d[20]
         );
-        assert_eq!(d[10], DVec3::ZERO);
+        // Spread and smoothed by the kernel: ±2·half frames.
+        assert_eq!(d[9], DVec3::ZERO);
+        assert!(d[10] != DVec3::ZERO);
         for f in 0..n - 1 {
             assert!((d[f + 1] - d[f]).length() <= 0.05 * 0.5);
         }

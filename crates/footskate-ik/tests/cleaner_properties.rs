@@ -24,8 +24,9 @@ struct Expect {
     /// `conformance::is_idempotent`'s bound (m): 1 µm, or 10 cm for a
     /// cleaner that settles onto the ground (`PlantHeight::OnGround`),
     /// which corrects its own output again (over 1500 of these problems,
-    /// `print_measured_bounds`: 4.0 cm settling at once, 6.3 cm over
-    /// `settle_s` and `unsettle_s`, 8.3 cm with the composer's 0.5 s fades).
+    /// `print_measured_bounds`: 3.9 cm settling at once, 6.3 cm over
+    /// `settle_s` and `unsettle_s`, 8.0 cm with the composer's 0.5 s fades
+    /// and 0.1 s settling).
     idempotent_m: f64,
     /// `conformance::keeps_a_clip_whose_constraints_hold`: not for a
     /// cleaner that also keeps a swinging foot above the ground of the
@@ -38,7 +39,8 @@ struct Expect {
     /// configuration added over 1500 random problems
     /// (`print_measured_bounds`): 24.6 m/s² keeping the source's vertical
     /// motion (the clips' own largest are 6–14 m/s²); 41 settling onto the
-    /// ground over `settle_s` (up to 2 cm in its 0.07 s); 57 at once. A
+    /// ground over `settle_s` (up to 2 cm in its 0.07 s), 33 with the
+    /// composer's settings; 55 at once. A
     /// cleaner that lets go of each plant at once (no fades) added a median
     /// 24 and up to 58 with the source's vertical motion (over 300), 47 and
     /// 85 on the ground.
@@ -164,6 +166,7 @@ cleaner_properties! {
     kovar_as_composed => KovarCleaner::new(CleanupOptions {
         blend_s: 0.5,
         plant_height: PlantHeight::OnGround,
+        settle_s: 0.1,
         extension_slack: Some(0.0),
         ..CleanupOptions::default()
     }), SETTLING;
@@ -399,6 +402,7 @@ fn print_measured_bounds() {
             KovarCleaner::new(CleanupOptions {
                 blend_s: 0.5,
                 plant_height: PlantHeight::OnGround,
+                settle_s: 0.1,
                 extension_slack: Some(0.0),
                 ..CleanupOptions::default()
             }),

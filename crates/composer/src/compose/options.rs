@@ -215,10 +215,12 @@ pub struct CleanupOptions {
     pub enabled: bool,
     /// Settings of `footskate_ik::KovarCleaner` (not used when
     /// [`Stages::cleaner`] is set). Default: footskate-ik's, except
-    /// `blend_s` = 0.5 s, `plant_height` = `PlantHeight::OnGround` and
-    /// `extension_slack` = `Some(0.0)` (a planted leg is never stretched
-    /// beyond the blend's own extension).
-    /// Why: docs/decisions/compose-footskate-settings.md.
+    /// `blend_s` = 0.5 s, `plant_height` = `PlantHeight::OnGround`,
+    /// `settle_s` = 0.1 s (a landing foot settles onto the ground over its
+    /// plant's first 0.1 s) and `extension_slack` = `Some(0.0)` (a planted
+    /// leg is never stretched beyond the blend's own extension).
+    /// Why: docs/decisions/compose-footskate-settings.md and
+    /// docs/decisions/footskate-ik-calm-swing.md.
     pub footskate: footskate_ik::CleanupOptions,
     /// A footprint whose planted ankle stays farther than this (m,
     /// horizontally, at any planted frame) from it, or that its foot never
@@ -237,6 +239,7 @@ impl Default for CleanupOptions {
             footskate: footskate_ik::CleanupOptions {
                 blend_s: 0.5,
                 plant_height: footskate_ik::PlantHeight::OnGround,
+                settle_s: 0.1,
                 extension_slack: Some(0.0),
                 ..footskate_ik::CleanupOptions::default()
             },
