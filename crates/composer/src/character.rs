@@ -107,7 +107,12 @@ impl Character {
     /// Character ÷ database leg length (thigh plus shank) for `composer`'s
     /// database: how much larger its footprints are than the database's.
     pub fn scale_for(&self, composer: &crate::compose::Composer) -> Result<f64, String> {
-        let database = &composer.candidates().rig().skeleton;
+        self.scale_to(&composer.candidates().rig().skeleton)
+    }
+
+    /// Character ÷ database leg length for a database of skeleton
+    /// `database` (in metres; its roles guessed).
+    pub fn scale_to(&self, database: &Skeleton) -> Result<f64, String> {
         let roles = Roles::guess(database).map_err(|e| format!("the database's skeleton: {e}"))?;
         self.scale_against(database, &roles)
     }

@@ -154,6 +154,85 @@ fn classify_with_a_saved_database_matches_the_default() {
     assert_eq!(other["footprints"].as_array().unwrap().len(), 12);
 }
 
+/// `--leg-length`: the patterns scale by the character's legs ÷ the
+/// database's. examples/walk-run-walk.json with every position × 0.8 is,
+/// for a character with legs 0.8 × the database's, the same walk, run and
+/// walk as the example is for the database, at the character's positions;
+/// for the database's legs it is another path (its run is too short to be
+/// a run). `--character` with a skeleton of the database's proportions
+/// classifies as without.
+#[test]
+fn classify_for_a_character_scales_the_patterns_by_its_legs() {
+    let dir = temp();
+    let example = common::shared::examples_dir().join("walk-run-walk.json");
+    let labels = common::behaviours;
+    let database = classify_json(&[example.as_os_str()]);
+    // The scale printed for 1 m legs gives the database's leg length.
+    let o = stepwise([
+        OsStr::new("classify"),
+        example.as_os_str(),
+        OsStr::new("--leg-length"),
+        OsStr::new("1"),
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let out = text(&o.stdout);
+    let scale: f64 = out
+        .split("scaled by ")
+        .nth(1)
+        .and_then(|r| r.split_whitespace().next())
+        .unwrap()
+        .parse()
+        .unwrap();
+    let legs = 1.0 / scale;
+    let mut small: Value =
+        serde_json::from_str(&std::fs::read_to_string(&example).unwrap()).unwrap();
+    common::scale_positions(&mut small, 0.8);
+    let f = write(dir.path(), "small.json", &small.to_string());
+    let leg = format!("{}", 0.8 * legs);
+    let scaled = classify_json(&[f.as_os_str(), OsStr::new("--leg-length"), OsStr::new(&leg)]);
+    assert_eq!(labels(&scaled), labels(&database));
+    assert!(labels(&database).iter().any(|l| l == "run"));
+    let unscaled = classify_json(&[f.as_os_str()]);
+    assert_ne!(labels(&unscaled), labels(&database));
+    for (row, input) in scaled["footprints"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(small["footprints"].as_array().unwrap())
+    {
+        assert_eq!(row["corrected_from"], Value::Null);
+        for (a, b) in row["position"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .zip(input["position"].as_array().unwrap())
+        {
+            assert!((a.as_f64().unwrap() - b.as_f64().unwrap()).abs() < 1e-12);
+        }
+    }
+    // A character of the database's own skeleton.
+    let same = mocap().join("cmu-deepmimic/02_02.bvh");
+    let own = classify_json(&[
+        example.as_os_str(),
+        OsStr::new("--character"),
+        same.as_os_str(),
+    ]);
+    assert_eq!(own, database);
+    // A character file that is not there: one error naming it.
+    let o = stepwise([
+        OsStr::new("classify"),
+        example.as_os_str(),
+        OsStr::new("--character"),
+        OsStr::new("no-such-character.bvh"),
+    ]);
+    assert!(!o.status.success());
+    assert!(
+        text(&o.stderr).contains("no-such-character.bvh"),
+        "{}",
+        text(&o.stderr)
+    );
+}
+
 #[test]
 fn classify_reports_corrections_and_insertions() {
     let dir = temp();

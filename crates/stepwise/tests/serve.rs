@@ -628,22 +628,11 @@ fn classifying_for_a_character_scales_by_its_legs() {
     let mut small = composer::character::Character::scaled(rig, 0.8 * legs).unwrap();
     small.name = "small".into();
     let server = serving(s, small);
-    let labels = |v: &Value| -> Vec<String> {
-        v["footprints"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|f| f["behaviour"].as_str().unwrap().to_owned())
-            .collect()
-    };
+    let labels = common::behaviours;
     let body = example("walk-run-walk.json");
     let full = post(server.addr, "/api/classify", &body).json();
     let mut scaled = body.clone();
-    for f in scaled["footprints"].as_array_mut().unwrap() {
-        for x in f["position"].as_array_mut().unwrap() {
-            *x = json!(x.as_f64().unwrap() * 0.8);
-        }
-    }
+    common::scale_positions(&mut scaled, 0.8);
     let database = post(server.addr, "/api/classify", &scaled).json();
     scaled["options"] = json!({"character": "small"});
     let a = post(server.addr, "/api/classify", &scaled);

@@ -1,4 +1,5 @@
-//! `stepwise classify FOOTPRINTS.{json,ron} [--db DB | --mocap DIR --set NAME] [--strict] [--json]`.
+//! `stepwise classify FOOTPRINTS.{json,ron} [--db DB | --mocap DIR --set NAME]
+//! [--character C.bvh [--character-map M.ron] | --leg-length M] [--strict] [--json]`.
 //!
 //! A dry run of recognition: the footprints are read, corrected (or, with
 //! `--strict`, checked) against the patterns of a step database
@@ -10,6 +11,12 @@
 //! or, without it, from the database of `--set` (default `cmu-deepmimic`)
 //! built in memory from the capture folder.
 //!
+//! With `--character` (or `--leg-length`) the footprints are a character's
+//! of other proportions: they are recognised against the database's patterns
+//! scaled by the ratio of leg lengths, as `stepwise compose --character`
+//! recognises them (`composer::classify::classify_scaled`); the positions
+//! printed are the character's.
+//!
 //! `--json` prints one object:
 //! `{"footprints": [{"index", "foot", "behaviour", "confidence", "reason",
 //! "corrected_from", "position"}, …], "inserted": [{"index", "foot",
@@ -18,7 +25,7 @@
 //! moved (`null` otherwise, and for inserted footprints).
 
 use super::CliResult;
-use mocap_io::Side;
+use mocap_io::{Side, Skeleton};
 use patterns::Patterns;
 use patterns::correct::{Corrected, CorrectionMode, Rule};
 use std::fmt::Write as _;
@@ -42,6 +49,8 @@ pub struct Args {
     /// The skeleton set whose database gives the patterns.
     #[arg(long, value_name = "NAME")]
     set: Option<String>,
+    #[command(flatten)]
+    character: super::CharacterArgs,
     /// Refuse footprints the database cannot reach instead of correcting them.
     #[arg(long)]
     strict: bool,
@@ -55,14 +64,16 @@ const DEFAULT_SET: &str = "cmu-deepmimic";
 
 use composer::classify::Report;
 
-/// The patterns of a saved database, or of a set built in memory.
-/// The patterns and the look-ahead length (`composer::compose::lookahead`).
-fn patterns_of(args: &Args) -> Result<(Patterns, usize), String> {
+/// The patterns of a saved database, or of a set built in memory: the
+/// patterns, the look-ahead length (`composer::compose::lookahead`) and the
+/// database's skeleton.
+fn patterns_of(args: &Args) -> Result<(Patterns, usize, Skeleton), String> {
     match &args.db {
         // The patterns saved with the database by `stepwise build-db`.
         Some(path) => {
             let db = composer::database::Database::load(path)?;
-            Ok((db.patterns, composer::compose::lookahead(&db.transitions)))
+            let lookahead = composer::compose::lookahead(&db.transitions);
+            Ok((db.patterns, lookahead, db.steps.skeleton))
         }
         None => {
             let db = build_default(&args.mocap, args.set.as_deref())?;
@@ -70,8 +81,17 @@ fn patterns_of(args: &Args) -> Result<(Patterns, usize), String> {
                 Patterns::learn(&db).map_err(|e| format!("database of `{}`: {e}", db.set))?;
             let lookahead = transitions::TransitionGraphs::learn(&db)
                 .map_or(4, |t| composer::compose::lookahead(&t));
-            Ok((patterns, lookahead))
+            Ok((patterns, lookahead, db.skeleton))
         }
+    }
+}
+
+/// The character's legs ÷ the database's (`skeleton`'s), with `--character`
+/// or `--leg-length`; 1 without.
+fn scale_of(args: &Args, skeleton: &Skeleton) -> Result<f64, String> {
+    match args.character.character(skeleton)? {
+        Some(c) => c.scale_to(skeleton),
+        None => Ok(1.0),
     }
 }
 
@@ -86,21 +106,26 @@ pub(super) fn build_default(mocap: &[PathBuf], set: Option<&str>) -> Result<Step
 pub fn run(args: Args) -> CliResult {
     let shown = args.footprints.display().to_string();
     let file = FootprintFile::read(&args.footprints).map_err(|e| e.to_string())?;
-    let (patterns, lookahead) = patterns_of(&args)?;
+    let (patterns, lookahead, skeleton) = patterns_of(&args)?;
+    let scale = scale_of(&args, &skeleton)?;
     let mode = if args.strict {
         CorrectionMode::Strict
     } else {
         CorrectionMode::Correct
     };
+    let classified = if scale == 1.0 {
+        composer::classify::classify(&file.footprints, &patterns, mode, lookahead)
+    } else {
+        composer::classify::classify_scaled(&file.footprints, &patterns, mode, lookahead, scale)
+    };
     let composer::classify::Classified {
         corrected, report, ..
-    } = composer::classify::classify(&file.footprints, &patterns, mode, lookahead)
-        .map_err(|e| format!("{shown}: {e}"))?;
+    } = classified.map_err(|e| format!("{shown}: {e}"))?;
     if args.json {
         let text = serde_json::to_string(&report).map_err(|e| e.to_string())?;
         println!("{text}");
     } else {
-        print!("{}", text(&shown, &patterns, &corrected, &report));
+        print!("{}", text(&shown, &patterns, scale, &corrected, &report));
     }
     Ok(())
 }
@@ -117,16 +142,21 @@ fn xyz(p: [f64; 3]) -> String {
     format!("({:.2}, {:.2}, {:.2})", p[0], p[1], p[2])
 }
 
-fn text(shown: &str, patterns: &Patterns, corrected: &Corrected, r: &Report) -> String {
+fn text(shown: &str, patterns: &Patterns, scale: f64, corrected: &Corrected, r: &Report) -> String {
     let mut o = String::new();
     let moved = r
         .footprints
         .iter()
         .filter(|f| f.corrected_from.is_some())
         .count();
+    let scaled = if scale == 1.0 {
+        String::new()
+    } else {
+        format!(" scaled by {scale:.3} (the character's legs ÷ the database's)")
+    };
     let _ = writeln!(
         o,
-        "{shown}: {} footprints, patterns of `{}`; {} moved, {} inserted",
+        "{shown}: {} footprints, patterns of `{}`{scaled}; {} moved, {} inserted",
         r.footprints.len(),
         patterns.set,
         moved,

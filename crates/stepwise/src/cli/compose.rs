@@ -60,20 +60,8 @@ pub struct Args {
     /// Blend solver: mousas2014 (the paper's, default), mousas2014-as-printed, step-space-idw or step-space-shepard.
     #[arg(long, default_value = "mousas2014")]
     solver: String,
-    /// Compose onto this character: a BVH file's skeleton (its motion is
-    /// ignored). The footprints are the character's; the motion is
-    /// retargeted onto it and its feet held on them.
-    #[arg(long, value_name = "BVH")]
-    character: Option<PathBuf>,
-    /// RON map naming the character's joints for roles the guess misses
-    /// (`{"Chest": "Spine2"}`).
-    #[arg(long, value_name = "RON", requires = "character")]
-    character_map: Option<PathBuf>,
-    /// Compose for a character of the database's build with legs (thigh
-    /// plus shank) this long, in metres: the footprints are its; the
-    /// output is the database's skeleton scaled to it.
-    #[arg(long, value_name = "M", conflicts_with = "character")]
-    leg_length: Option<f64>,
+    #[command(flatten)]
+    character: super::CharacterArgs,
 }
 
 #[derive(Debug, clap::Args)]
@@ -261,16 +249,11 @@ pub fn run(args: Args) -> CliResult {
     check_out(&args.out, &["bvh", "gltf", "glb"])?;
     let shown = args.footprints.display().to_string();
     let file = FootprintFile::read(&args.footprints).map_err(|e| e.to_string())?;
-    let character = match &args.character {
-        Some(path) => Some(Character::from_file(path, args.character_map.as_deref())?),
-        None => None,
-    };
     let db = args.database.load()?;
     let composer = Composer::new(db).map_err(|e| e.to_string())?;
-    let character = match args.leg_length {
-        Some(m) => Some(Character::scaled(&composer.candidates().rig().skeleton, m)?),
-        None => character,
-    };
+    let character = args
+        .character
+        .character(&composer.candidates().rig().skeleton)?;
     let mut options = ComposeOptions {
         correction: if args.strict {
             CorrectionMode::Strict

@@ -99,6 +99,43 @@ impl SkeletonArgs {
     }
 }
 
+/// The character a command's footprints are meant for (`compose`,
+/// `classify`): a skeleton from a BVH file, or the database's scaled to a
+/// leg length; none for the database's own.
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct CharacterArgs {
+    /// The footprints are this character's: a BVH file's skeleton (its
+    /// motion is ignored). They are recognised at its proportions, and
+    /// `compose` retargets the motion onto it and holds its feet on them.
+    #[arg(long, value_name = "BVH")]
+    character: Option<PathBuf>,
+    /// RON map naming the character's joints for roles the guess misses
+    /// (`{"Chest": "Spine2"}`).
+    #[arg(long, value_name = "RON", requires = "character")]
+    character_map: Option<PathBuf>,
+    /// The footprints are those of a character of the database's build
+    /// with legs (thigh plus shank) this long, in metres (`compose` outputs
+    /// the database's skeleton scaled to it).
+    #[arg(long, value_name = "M", conflicts_with = "character")]
+    leg_length: Option<f64>,
+}
+
+impl CharacterArgs {
+    /// The character, for a database of skeleton `database` (metres);
+    /// `None` without either option.
+    fn character(
+        &self,
+        database: &mocap_io::Skeleton,
+    ) -> Result<Option<composer::character::Character>, String> {
+        use composer::character::Character;
+        match (&self.character, self.leg_length) {
+            (Some(path), _) => Character::from_file(path, self.character_map.as_deref()).map(Some),
+            (None, Some(m)) => Character::scaled(database, m).map(Some),
+            (None, None) => Ok(None),
+        }
+    }
+}
+
 /// A user-facing error: one message.
 pub type CliResult = Result<(), String>;
 

@@ -49,3 +49,23 @@ pub fn stepwise_in(args: &[&OsStr], cwd: &Path) -> String {
     );
     text(&out.stderr)
 }
+
+/// A footprint file's JSON (`{"footprints": [...]}`) with every position
+/// times `factor`.
+pub fn scale_positions(body: &mut serde_json::Value, factor: f64) {
+    for f in body["footprints"].as_array_mut().unwrap() {
+        for x in f["position"].as_array_mut().unwrap() {
+            *x = serde_json::json!(x.as_f64().unwrap() * factor);
+        }
+    }
+}
+
+/// The behaviour of every footprint of a classification report's JSON.
+pub fn behaviours(report: &serde_json::Value) -> Vec<String> {
+    report["footprints"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["behaviour"].as_str().unwrap().to_owned())
+        .collect()
+}
