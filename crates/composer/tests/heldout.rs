@@ -242,3 +242,36 @@ fn a_run_after_a_two_feet_landing_sets_off_from_the_landed_foot() {
     );
     assert!(h.max_error_m <= 0.001, "placement {} m", h.max_error_m);
 }
+
+/// cmu long_walk1, held out: its blend lifts the left foot about 14 frames
+/// before footprint 23's plant ends (the stitched ankle 25–34 cm up and
+/// slower than `plant_speed_m_s`), so the plant held it down and the
+/// settling's release threw the ankle up 12 cm a frame at frame 424: 92
+/// m/s², the output's largest (80 without cleanup). With `plant_lift_m`
+/// the plant ends where the foot rises, and the output's largest is 81
+/// m/s² (a knee at frame 21).
+#[test]
+fn a_plant_ends_where_its_blend_lifts_the_foot() {
+    let Ok(dir) = mocap_io::data::mocap_roots(&[]) else {
+        eprintln!("skipped: no capture folder (set STEPWISE_MOCAP)");
+        return;
+    };
+    let (db, _) = build_database(&BuildOptions::new(&dir, "cmu-deepmimic").unwrap()).unwrap();
+    let clip = "cmu-deepmimic/long_walk1.bvh";
+    let with = held_out(&dir, &db, clip, &ComposeOptions::default()).unwrap();
+    let mut options = ComposeOptions::default();
+    options.plants.plant_lift_m = None;
+    let without = held_out(&dir, &db, clip, &options).unwrap();
+    let (a, b) = (with.accel.largest_m_s2, without.accel.largest_m_s2);
+    assert!(a < 0.95 * b, "largest {a:.1} m/s² with, {b:.1} without");
+    let raw = with.accel_no_cleanup.largest_m_s2;
+    assert!(
+        a <= 1.1 * raw,
+        "largest {a:.1} m/s², {raw:.1} without cleanup"
+    );
+    assert!(
+        with.max_error_m <= 0.001,
+        "placement {} m",
+        with.max_error_m
+    );
+}

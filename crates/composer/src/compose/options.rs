@@ -179,6 +179,13 @@ pub struct PlantOptions {
     /// `plant_speed_m_s` at its end. Default 0.25.
     /// Why: docs/decisions/compose-plant-trim.md.
     pub plant_trim_max_share: f64,
+    /// A plant also ends once the stitched foot's lowest point (ankle or
+    /// toe) has risen more than this (m) above its lowest in the plant, a
+    /// foot its blend lifts before the footprint's plant is over,
+    /// releasing at most half of the plant's frames; `None` keeps such
+    /// plants. Default `Some(0.1)`.
+    /// Why: docs/decisions/compose-plant-trim.md.
+    pub plant_lift_m: Option<f64>,
     /// A plant starts at most this late (s) after the contact's first
     /// frame, while the ankle is faster than `plant_speed_m_s`; 0 keeps the
     /// contact's first frame. Default 0.1 s.
@@ -201,6 +208,7 @@ impl Default for PlantOptions {
             hold_free_contacts: true,
             plant_speed_m_s: 1.2,
             plant_trim_max_share: 0.25,
+            plant_lift_m: Some(0.1),
             plant_start_trim_s: 0.1,
             landing_stance_s: 0.1,
         }
@@ -326,6 +334,11 @@ impl ComposeOptions {
                 "plant_start_trim_s = {} must be in 0–1 s",
                 plants.plant_start_trim_s
             )));
+        }
+        if let Some(h) = plants.plant_lift_m
+            && !(h.is_finite() && h > 0.0)
+        {
+            return Err(bad(format!("plant_lift_m = {h} must be > 0")));
         }
         if !(plants.plant_speed_m_s.is_finite() && plants.plant_speed_m_s > 0.0) {
             return Err(bad(format!(

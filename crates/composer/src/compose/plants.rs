@@ -134,13 +134,21 @@ fn on_footprints(planted: &[[Option<usize>; 2]], f: &[Footprint]) -> Vec<(usize,
     constraints
 }
 
-/// Trims each plant of `constraints` to where the stitched ankle is slow.
+/// The largest share of a plant's frames that `PlantOptions::plant_lift_m`
+/// releases: a footprint keeps at least half of its plant.
+const LIFT_TRIM_MAX_SHARE: f64 = 0.5;
+
+/// Trims each plant of `constraints` to where the stitched ankle is slow
+/// and low.
 ///
 /// A plant holds the ankle; while the foot rolls onto its toe (the contact
 /// goes on, the ankle already travels) pinning the ankle would hold it back
 /// and release it with a jerk. So each plant ends at the last frame in
 /// which the stitched motion's ankle moves horizontally slower than
-/// `plant_speed_m_s`, releasing at most `plant_trim_max_share` of it.
+/// `plant_speed_m_s`, releasing at most `plant_trim_max_share` of it; and
+/// then at the last frame in which the foot's lowest point is at most
+/// `plant_lift_m` above its lowest in the plant (a blend that lifts the foot
+/// early, still slowly), releasing at most half of it.
 /// Likewise a plant starts once the ankle has slowed below that speed, at
 /// most `plant_start_trim_s` late: a join at a touch-down carries the
 /// landing foot's speed on for about the join's half-life, and pinning it
@@ -167,6 +175,29 @@ fn trim<'c>(
         let floor = c.last_frame - trim.min(len - 1);
         while c.last_frame > floor && speed(c.last_frame - 1) > vmax {
             c.last_frame -= 1;
+        }
+        // A foot its blend lifts before the plant is over (lowest point
+        // risen `plant_lift_m` above the plant's lowest).
+        if let Some(h) = options.plant_lift_m {
+            let foot = match c.foot {
+                Side::Left => &feet.left,
+                Side::Right => &feet.right,
+            };
+            let sole = |f: usize| {
+                let toe = match foot.toe {
+                    mocap_io::ToePoint::Joint(j) => raw_positions.joint(f, j).y,
+                    mocap_io::ToePoint::EndSite(e) => raw_positions.end_site(f, e).y,
+                };
+                toe.min(raw_positions.joint(f, ankle).y)
+            };
+            let low = (c.first_frame..=c.last_frame)
+                .map(sole)
+                .fold(f64::INFINITY, f64::min);
+            let len = c.last_frame - c.first_frame + 1;
+            let floor = c.last_frame - ((len as f64 * LIFT_TRIM_MAX_SHARE) as usize).min(len - 1);
+            while c.last_frame > floor && sole(c.last_frame) - low > h {
+                c.last_frame -= 1;
+            }
         }
         // The landing foot carried on by the join's inertialization.
         let mut late = 0;
