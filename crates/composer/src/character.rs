@@ -35,21 +35,21 @@ impl Character {
     /// The skeleton of `clip` (its motion is ignored), in the clip's unit,
     /// scaled to metres by the unit its leg length gives; its roles guessed
     /// and overridden by `map` (RON, `retarget::Roles::with_overrides`).
+    /// Its feet (ankle and toe point) are the roles' `Foot` and `Toe`, so a
+    /// map that names them also names the feet the cleanup holds.
     pub fn from_clip(name: &str, clip: &Clip, map: Option<&str>) -> Result<Character, String> {
         let mut clip = clip.frames_in(0..1).map_err(|e| format!("{name}: {e}"))?;
-        let feet = FootJoints::detect(clip.skeleton()).map_err(|e| format!("{name}: {e}"))?;
+        // (Scaling changes no joint or End Site index: the roles stay.)
+        let roles = Roles::guess_with(clip.skeleton(), map).map_err(|e| format!("{name}: {e}"))?;
+        let feet = feet_of(&roles).ok_or_else(|| {
+            format!("{name}: no ankle and toe for both feet (name them in a character map)")
+        })?;
         let unit = leg_length(clip.skeleton(), &feet)
             .and_then(LengthUnit::from_leg_length)
             .ok_or_else(|| format!("{name}: cannot tell the length unit from the leg length"))?;
         clip.scale_lengths(unit.metres_per_unit())
             .map_err(|e| format!("{name}: {e}"))?;
         let skeleton = clip.skeleton().clone();
-        let mut roles = Roles::guess(&skeleton).map_err(|e| format!("{name}: {e}"))?;
-        if let Some(map) = map {
-            roles = roles
-                .with_overrides(&skeleton, map)
-                .map_err(|e| format!("{name}: {e}"))?;
-        }
         Ok(Character {
             name: name.to_owned(),
             skeleton,
@@ -135,6 +135,23 @@ impl Character {
     pub fn leg_length_m(&self) -> f64 {
         retarget::bones::leg_length(&self.skeleton, &self.roles)
     }
+}
+
+/// The feet of `roles`: each side's `Foot` joint and its `Toe` point.
+fn feet_of(roles: &Roles) -> Option<FootJoints> {
+    use retarget::{Point, Role};
+    let foot = |side| {
+        let ankle = roles.get(Role::Foot(side))?.joint()?;
+        let toe = match roles.get(Role::Toe(side))? {
+            Point::Joint(j) => mocap_io::ToePoint::Joint(j),
+            Point::EndSite(e) => mocap_io::ToePoint::EndSite(e),
+        };
+        Some(mocap_io::feet::Foot { ankle, toe })
+    };
+    Some(FootJoints {
+        left: foot(mocap_io::Side::Left)?,
+        right: foot(mocap_io::Side::Right)?,
+    })
 }
 
 /// A composition's way onto a character: the scale of its footprints and

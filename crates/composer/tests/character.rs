@@ -118,3 +118,41 @@ fn a_character_of_other_proportions_gets_the_same_behaviours() {
     let e = Character::scaled(rig, 0.0).unwrap_err();
     assert!(e.contains("leg length"), "{e}");
 }
+
+/// A character whose foot joints no name search finds (the cmu-hahne
+/// skeleton with its feet and toes renamed) cannot be guessed, and can with
+/// a map naming them: its feet are the ones the map names, and a
+/// composition onto it stands on every footprint.
+#[test]
+fn a_character_map_can_name_the_feet() {
+    let Some(s) = shared() else { return };
+    let Some([path]) = shared_clips(["cmu-hahne/01_01.bvh"]) else {
+        return;
+    };
+    let clip = mocap_io::bvh::read_file(&path).unwrap().clip;
+    let mut text = mocap_io::bvh::to_string(&clip.frames_in(0..1).unwrap());
+    for (from, to) in [
+        ("JOINT LeftFoot", "JOINT lf"),
+        ("JOINT RightFoot", "JOINT rf"),
+        ("JOINT LeftToeBase", "JOINT lt"),
+        ("JOINT RightToeBase", "JOINT rt"),
+    ] {
+        text = text.replace(from, to);
+    }
+    let renamed = mocap_io::bvh::read_str(&text).unwrap().clip;
+    assert!(Character::from_clip("renamed", &renamed, None).is_err());
+    let map = r#"{"LeftFoot": "lf", "RightFoot": "rf", "LeftToe": "lt", "RightToe": "rt"}"#;
+    let ch = Character::from_clip("renamed", &renamed, Some(map)).unwrap();
+    let sk = &ch.skeleton;
+    assert_eq!(sk.joints()[ch.feet.left.ankle].name, "lf");
+    assert_eq!(sk.joints()[ch.feet.right.ankle].name, "rf");
+    assert_eq!(
+        ch.feet.left.toe,
+        mocap_io::ToePoint::Joint(sk.find("lt").unwrap())
+    );
+    let file = example("straight-walk.json");
+    exact(
+        &onto(&file.footprints, s, &ch),
+        "onto the renamed cmu skeleton",
+    );
+}

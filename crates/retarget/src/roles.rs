@@ -204,6 +204,44 @@ impl Roles {
     /// the pelvis or the chest cannot be found.
     pub fn guess(s: &Skeleton) -> Result<Roles, RolesError> {
         let feet = FootJoints::detect(s).map_err(|e| RolesError::Feet(e.to_string()))?;
+        Roles::guess_from_feet(s, &feet)
+    }
+
+    /// [`Roles::guess`] with a RON map (`{"Role": "JointName"}`) put in
+    /// ([`Roles::with_overrides`]). A map that names both `LeftFoot` and
+    /// `RightFoot` (and, if it likes, the toes) gives the feet the legs are
+    /// found from, so a skeleton whose foot joints no name search finds
+    /// is guessed from its map.
+    pub fn guess_with(s: &Skeleton, ron_text: Option<&str>) -> Result<Roles, RolesError> {
+        let Some(text) = ron_text else {
+            return Roles::guess(s);
+        };
+        let map: BTreeMap<String, String> =
+            ron::from_str(text).map_err(|e| RolesError::Map(e.to_string()))?;
+        let named = |r: Role| map.get(&r.name()).cloned();
+        let roles = match (
+            named(Role::Foot(Side::Left)),
+            named(Role::Foot(Side::Right)),
+        ) {
+            (Some(left_ankle), Some(right_ankle)) => {
+                let mapping = mocap_io::feet::FootMapping {
+                    left_ankle,
+                    left_toe: named(Role::Toe(Side::Left)),
+                    right_ankle,
+                    right_toe: named(Role::Toe(Side::Right)),
+                };
+                let feet = FootJoints::from_mapping(s, &mapping)
+                    .map_err(|e| RolesError::Feet(e.to_string()))?;
+                Roles::guess_from_feet(s, &feet)?
+            }
+            _ => Roles::guess(s)?,
+        };
+        roles.with_overrides(s, text)
+    }
+
+    /// The roles of `s` found from its `feet` (the legs above them, then
+    /// the pelvis, arms, chest, neck and head).
+    fn guess_from_feet(s: &Skeleton, feet: &FootJoints) -> Result<Roles, RolesError> {
         let mut roles = Roles { points: Vec::new() };
         let mut upper_legs = Vec::new();
         for side in [Side::Left, Side::Right] {

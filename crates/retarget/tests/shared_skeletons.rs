@@ -148,3 +148,44 @@ fn a_round_trip_keeps_the_joints_within_a_measured_bound() {
         assert!(d <= bound_m, "{from} via {via}: {d} m ({at})");
     }
 }
+
+/// A skeleton whose foot joints no name search finds (cmu-hahne/01_01 with
+/// `LeftFoot`, `RightFoot` and the toes renamed) has no guess, and a map
+/// that names them gives every role the original's guess gives.
+#[test]
+fn a_map_that_names_the_feet_is_enough_for_the_guess() {
+    let Some(original) = load("cmu-hahne/01_01.bvh") else {
+        return;
+    };
+    let mut text = mocap_io::bvh::to_string(&original.frames_in(0..1).unwrap());
+    for (from, to) in [
+        ("JOINT LeftFoot", "JOINT lf"),
+        ("JOINT RightFoot", "JOINT rf"),
+        ("JOINT LeftToeBase", "JOINT lt"),
+        ("JOINT RightToeBase", "JOINT rt"),
+    ] {
+        assert!(text.contains(from), "{from}");
+        text = text.replace(from, to);
+    }
+    let renamed = mocap_io::bvh::read_str(&text).unwrap().clip;
+    let s = renamed.skeleton();
+    let e = Roles::guess(s).unwrap_err().to_string();
+    assert!(e.contains("ankle"), "{e}");
+    let map = r#"{"LeftFoot": "lf", "RightFoot": "rf", "LeftToe": "lt", "RightToe": "rt"}"#;
+    let guessed = Roles::guess_with(s, Some(map)).unwrap();
+    let expected = Roles::guess(original.skeleton()).unwrap();
+    for role in Role::ALL {
+        assert_eq!(guessed.get(role), expected.get(role), "{}", role.name());
+    }
+    // Without the toes the feet end at the ankles' only children.
+    let feet_only = Roles::guess_with(s, Some(r#"{"LeftFoot": "lf", "RightFoot": "rf"}"#)).unwrap();
+    assert_eq!(
+        feet_only.get(Role::Toe(mocap_io::Side::Left)),
+        expected.get(Role::Toe(mocap_io::Side::Left))
+    );
+    // A map naming a joint the skeleton lacks is an error naming it.
+    let e = Roles::guess_with(s, Some(r#"{"LeftFoot": "nope", "RightFoot": "rf"}"#))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("nope"), "{e}");
+}

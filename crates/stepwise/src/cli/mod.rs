@@ -110,7 +110,8 @@ pub struct CharacterArgs {
     #[arg(long, value_name = "BVH")]
     character: Option<PathBuf>,
     /// RON map naming the character's joints for roles the guess misses
-    /// (`{"Chest": "Spine2"}`).
+    /// (`{"Chest": "Spine2"}`); one that names `LeftFoot` and `RightFoot`
+    /// (and the toes) also gives the feet the legs are found from.
     #[arg(long, value_name = "RON", requires = "character")]
     character_map: Option<PathBuf>,
     /// The footprints are those of a character of the database's build

@@ -25,10 +25,12 @@ pub struct Args {
     /// Where to write the retargeted clip, in metres (atomically).
     #[arg(long)]
     out: PathBuf,
-    /// RON map naming the input's joints for roles the guess misses.
+    /// RON map naming the input's joints for roles the guess misses (with
+    /// `LeftFoot` and `RightFoot`, the feet the legs are found from).
     #[arg(long, value_name = "RON")]
     map: Option<PathBuf>,
-    /// RON map naming the character's joints for roles the guess misses.
+    /// RON map naming the character's joints for roles the guess misses
+    /// (with `LeftFoot` and `RightFoot`, the feet the legs are found from).
     #[arg(long, value_name = "RON")]
     character_map: Option<PathBuf>,
     /// Footprints (`.json` or `.ron`) to hold the retargeted feet on, each
@@ -43,19 +45,15 @@ pub struct Args {
 /// The roles of `clip`'s skeleton, guessed, with `map`'s overrides.
 fn roles(clip: &mocap_io::Clip, path: &Path, map: Option<&PathBuf>) -> Result<Roles, String> {
     let s = clip.skeleton();
-    let guessed = Roles::guess(s);
-    let roles = match map {
+    match map {
         Some(m) => {
             let text = std::fs::read_to_string(m).map_err(|e| format!("{}: {e}", m.display()))?;
-            // A map may name what the guess could not find (the legs come
-            // from the feet, which must be found).
-            let base = guessed.map_err(|e| format!("{}: {e}", path.display()))?;
-            base.with_overrides(s, &text)
-                .map_err(|e| format!("{}: {e}", m.display()))?
+            // A map may name what the guess could not find, the feet too.
+            Roles::guess_with(s, Some(&text))
+                .map_err(|e| format!("{} with {}: {e}", path.display(), m.display()))
         }
-        None => guessed.map_err(|e| format!("{}: {e}", path.display()))?,
-    };
-    Ok(roles)
+        None => Roles::guess(s).map_err(|e| format!("{}: {e}", path.display())),
+    }
 }
 
 pub fn run(args: Args) -> CliResult {
