@@ -665,7 +665,8 @@ fn calm_gap(
     let mut rhs = vec![DVec3::ZERO; m];
     let scale = CALM_ACCEL_M_S2 * frame_time * frame_time;
     for r in ea..=sb {
-        // (At the clip's ends the source's second difference is one-sided.)
+        // (At the clip's first and last frames the missing neighbour is
+        // the frame itself.)
         let (lo, hi) = (r.saturating_sub(1), (r + 1).min(last));
         let a = (source[hi] - source[r] * 2.0 + source[lo]).length();
         let w = 1.0 + (a / scale).powi(2);

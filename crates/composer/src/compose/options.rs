@@ -182,8 +182,8 @@ pub struct PlantOptions {
     /// A plant also ends once the stitched foot's lowest point (ankle or
     /// toe) has risen more than this (m) above its lowest in the plant, a
     /// foot its blend lifts before the footprint's plant is over,
-    /// releasing at most half of the plant's frames; `None` keeps such
-    /// plants. Default `Some(0.1)`.
+    /// releasing at most half of the frames the speed trim above leaves;
+    /// `None` keeps such plants. Default `Some(0.1)`.
     /// Why: docs/decisions/compose-plant-trim.md.
     pub plant_lift_m: Option<f64>,
     /// A plant starts at most this late (s) after the contact's first

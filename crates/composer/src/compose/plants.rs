@@ -134,8 +134,8 @@ fn on_footprints(planted: &[[Option<usize>; 2]], f: &[Footprint]) -> Vec<(usize,
     constraints
 }
 
-/// The largest share of a plant's frames that `PlantOptions::plant_lift_m`
-/// releases: a footprint keeps at least half of its plant.
+/// The largest share of a plant's frames (as the speed trim leaves them)
+/// that `PlantOptions::plant_lift_m` releases.
 const LIFT_TRIM_MAX_SHARE: f64 = 0.5;
 
 /// Trims each plant of `constraints` to where the stitched ankle is slow
@@ -148,7 +148,7 @@ const LIFT_TRIM_MAX_SHARE: f64 = 0.5;
 /// `plant_speed_m_s`, releasing at most `plant_trim_max_share` of it; and
 /// then at the last frame in which the foot's lowest point is at most
 /// `plant_lift_m` above its lowest in the plant (a blend that lifts the foot
-/// early, still slowly), releasing at most half of it.
+/// early, still slowly), releasing at most half of what is left.
 /// Likewise a plant starts once the ankle has slowed below that speed, at
 /// most `plant_start_trim_s` late: a join at a touch-down carries the
 /// landing foot's speed on for about the join's half-life, and pinning it
