@@ -889,9 +889,11 @@ fn solve_root(balls: &[Vec<(DVec3, f64)>], half: usize) -> Vec<DVec3> {
     let norm = (half + 1) as f64;
     // One pass: each frame's shortfall spread by the kernel, divided by
     // the larger of the kernel weights reaching a frame and `floor`.
-    let pass = |offsets: &mut [DVec3], floor: f64| -> f64 {
-        let mut acc = vec![DVec3::ZERO; n];
-        let mut weight = vec![0.0; n];
+    let mut acc = vec![DVec3::ZERO; n];
+    let mut weight = vec![0.0; n];
+    let mut pass = |offsets: &mut [DVec3], floor: f64| -> f64 {
+        acc.fill(DVec3::ZERO);
+        weight.fill(0.0);
         let mut worst: f64 = 0.0;
         for f in 0..n {
             if balls[f].is_empty() {

@@ -59,14 +59,13 @@ impl Plants {
             &contacts,
         );
         let raw_positions = ClipPositions::compute(&stitched.clip);
+        let tracks = FootTracks::from_positions(&raw_positions, feet, stitched.clip.frame_time())
+            .map_err(|e| ComposeError::Stage {
+            stage: "footskate cleanup",
+            message: e.to_string(),
+        })?;
         let mut free_constraints =
             if options.hold_free_contacts && free.iter().any(|r| r[0] || r[1]) {
-                let tracks =
-                    FootTracks::from_positions(&raw_positions, feet, stitched.clip.frame_time())
-                        .map_err(|e| ComposeError::Stage {
-                            stage: "footskate cleanup",
-                            message: e.to_string(),
-                        })?;
                 free_plants(&free, &stitched.planted, &tracks, f)
             } else {
                 Vec::new()
@@ -76,9 +75,7 @@ impl Plants {
                 .iter_mut()
                 .map(|(_, c)| c)
                 .chain(free_constraints.iter_mut()),
-            &raw_positions,
-            feet,
-            stitched.clip.frame_time(),
+            &tracks,
             options,
         );
         Ok(Plants {
@@ -155,21 +152,15 @@ const LIFT_TRIM_MAX_SHARE: f64 = 0.5;
 /// at once stops it in one frame.
 fn trim<'c>(
     constraints: impl Iterator<Item = &'c mut PlantConstraint>,
-    raw_positions: &ClipPositions,
-    feet: &FootJoints,
-    dt: f64,
+    tracks: &FootTracks,
     options: &PlantOptions,
 ) {
+    let dt = tracks.frame_time;
     let vmax = options.plant_speed_m_s;
     let start_trim = (options.plant_start_trim_s / dt).round() as usize;
     for c in constraints {
-        let ankle = match c.foot {
-            Side::Left => feet.left.ankle,
-            Side::Right => feet.right.ankle,
-        };
-        let speed = |f: usize| {
-            horizontal(raw_positions.joint(f + 1, ankle) - raw_positions.joint(f, ankle)) / dt
-        };
+        let track = tracks.foot(c.foot);
+        let speed = |f: usize| horizontal(track.ankle[f + 1] - track.ankle[f]) / dt;
         let len = c.last_frame - c.first_frame + 1;
         let trim = (len as f64 * options.plant_trim_max_share).floor() as usize;
         let floor = c.last_frame - trim.min(len - 1);
@@ -179,17 +170,7 @@ fn trim<'c>(
         // A foot its blend lifts before the plant is over (lowest point
         // risen `plant_lift_m` above the plant's lowest).
         if let Some(h) = options.plant_lift_m {
-            let foot = match c.foot {
-                Side::Left => &feet.left,
-                Side::Right => &feet.right,
-            };
-            let sole = |f: usize| {
-                let toe = match foot.toe {
-                    mocap_io::ToePoint::Joint(j) => raw_positions.joint(f, j).y,
-                    mocap_io::ToePoint::EndSite(e) => raw_positions.end_site(f, e).y,
-                };
-                toe.min(raw_positions.joint(f, ankle).y)
-            };
+            let sole = |f: usize| track.toe[f].y.min(track.ankle[f].y);
             let low = (c.first_frame..=c.last_frame)
                 .map(sole)
                 .fold(f64::INFINITY, f64::min);
