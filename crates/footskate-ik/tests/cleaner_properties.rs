@@ -40,7 +40,12 @@ struct Expect {
     /// (`print_measured_bounds`): 24.6 m/s² keeping the source's vertical
     /// motion (the clips' own largest are 6–14 m/s²); 41 settling onto the
     /// ground over `settle_s` (up to 2 cm in its 0.07 s), 33 with the
-    /// composer's settings; 55 at once. A
+    /// composer's settings; 55 at once. Those were measured while a
+    /// one-frame flicker of the stillness split a stance into two plants a
+    /// few centimetres apart; random seeds later found such a split adding
+    /// 33 to the default (a 6 cm jump in two frames that holding both
+    /// plants forces). With the stance kept whole the same 1500 give 11.1,
+    /// 40.5, 32.5 and 54.9; the tolerances are kept. A
     /// cleaner that lets go of each plant at once (no fades) added a median
     /// 24 and up to 58 with the source's vertical motion (over 300), 47 and
     /// 85 on the ground.
@@ -272,8 +277,9 @@ const GROUNDED_M: f64 = 0.02;
 
 /// The plants of `m`'s feet where they are grounded (`GROUNDED_M`) and
 /// nearly still (horizontal ankle speed below `still_m_s`) for at least
-/// three frames, each moved by `shift` (x, z): the problem of a cleanup
-/// after a blend that slides its stance feet a little.
+/// three frames (a single frame that is not, between two that are,
+/// counts as still), each moved by `shift` (x, z): the problem of a
+/// cleanup after a blend that slides its stance feet a little.
 fn still_feet_problem(
     m: &Motion,
     still_m_s: f64,
@@ -297,6 +303,13 @@ fn still_feet_problem(
                 d.x.hypot(d.z) / ((b - a) as f64 * clip.frame_time()) < still_m_s
                     && leg.sole_height(&poses, f) - lowest < GROUNDED_M
             })
+            .collect();
+        // One frame that is not still between two that are is the same
+        // stance: split there, its two halves would be held a few
+        // centimetres apart one frame apart, a jump no cleaner that holds
+        // both can make smooth.
+        let still: Vec<bool> = (0..n)
+            .map(|f| still[f] || (f > 0 && f + 1 < n && still[f - 1] && still[f + 1]))
             .collect();
         let mut f = 0;
         while f < n {
