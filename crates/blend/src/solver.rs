@@ -118,6 +118,11 @@ pub struct BlendOptions {
     /// feedback stops once landing and prediction agree within 0.5 mm.
     /// 0 = the solver's weights as they are.
     pub refine_iterations: usize,
+    /// Leave out of each round's selection the examples the blend's key
+    /// times would play in no time ([`crate::synth::collapsed_example`]),
+    /// the others' weights scaled to sum to 1 again. Default on.
+    /// Why: `docs/decisions/blend-collapsed-keys.md`.
+    pub drop_collapsed: bool,
 }
 
 impl Default for BlendOptions {
@@ -125,6 +130,7 @@ impl Default for BlendOptions {
         BlendOptions {
             labels: LabelMatch::default(),
             refine_iterations: 2,
+            drop_collapsed: true,
         }
     }
 }
@@ -328,6 +334,31 @@ pub(crate) fn predict(sel: &Selection, pool: &Pool<'_>) -> (Landing, f64) {
     (Landing::new(ankle, toe), ground)
 }
 
+/// Leaves out of `sel`, one at a time, the examples the blend's key times
+/// would play in no time ([`crate::synth::collapsed_example`]), the others'
+/// weights scaled to sum to 1 again (not when that would scale them by
+/// more than 5).
+fn drop_collapsed(sel: &mut Selection, pool: &Pool<'_>) {
+    loop {
+        let keys: Vec<_> = sel
+            .examples
+            .iter()
+            .map(|e| (&pool.candidate(e.candidate).keys, e.weight))
+            .collect();
+        let Some(i) = crate::synth::collapsed_example(&keys) else {
+            return;
+        };
+        let rest = 1.0 - sel.examples[i].weight;
+        if rest < 0.2 {
+            return;
+        }
+        sel.examples.remove(i);
+        for e in &mut sel.examples {
+            e.weight /= rest;
+        }
+    }
+}
+
 /// Score of a landing (smaller is better): ankle plus toe distance.
 fn score(r: &Residual) -> f64 {
     r.ankle_m + r.toe_m
@@ -361,8 +392,11 @@ pub(crate) fn run_selection(
     let mut best: Option<Round> = None;
     let rounds = job.options.refine_iterations;
     for round in 0..=rounds {
-        let selection = select(&aim, &pool)?;
+        let mut selection = select(&aim, &pool)?;
         check_selection(&selection, &pool)?;
+        if job.options.drop_collapsed {
+            drop_collapsed(&mut selection, &pool);
+        }
         let (predicted, ground) = predict(&selection, &pool);
         let examples = selection
             .examples

@@ -32,7 +32,7 @@
 //! matching time; the action foot is forced airborne from its lift-off key
 //! and planted from its touch-down key to the end.
 
-use crate::candidates::{Candidate, Landing, Rig};
+use crate::candidates::{Candidate, Keys, Landing, Rig};
 use crate::error::BlendError;
 use crate::target::Footprint;
 use glam::{DQuat, DVec3};
@@ -144,62 +144,107 @@ fn nlerp(a: DQuat, b: DQuat, t: f64) -> DQuat {
     if l > 1e-12 { q / l } else { a }
 }
 
+/// Index of the heaviest example (largest absolute weight).
+fn heaviest<T>(examples: &[(T, f64)]) -> usize {
+    (0..examples.len())
+        .max_by(|&a, &b| examples[a].1.abs().total_cmp(&examples[b].1.abs()))
+        .unwrap_or(0)
+}
+
+/// Per example its key frames, and the output's (the weighted mean times
+/// in frames of `frame_time`, rounded, non-decreasing, the last at least 1).
+fn key_frames(examples: &[(&Keys, f64)], frame_time: f64) -> (Vec<Vec<f64>>, Vec<usize>) {
+    let use_support = examples.iter().all(|(k, _)| k.support_liftoff.is_some());
+    let keys_of = |k: &Keys| -> Vec<f64> {
+        let mut v = vec![
+            0.0,
+            k.liftoff as f64,
+            k.support_touchdown.unwrap_or(k.liftoff) as f64,
+        ];
+        if use_support {
+            v.push(k.support_liftoff.unwrap_or(k.liftoff) as f64);
+        }
+        v.push(k.touchdown as f64);
+        v.push((k.frames - 1) as f64);
+        v
+    };
+    let ex_keys: Vec<Vec<f64>> = examples.iter().map(|(k, _)| keys_of(k)).collect();
+    let nk = ex_keys.first().map_or(0, Vec::len);
+    let mut out_keys = Vec::with_capacity(nk);
+    let mut prev = 0usize;
+    for s in 0..nk {
+        let secs: f64 = examples
+            .iter()
+            .zip(&ex_keys)
+            .map(|((c, w), k)| w * k[s] * c.frame_time)
+            .sum();
+        let f = if s == 0 {
+            0
+        } else {
+            let f = (secs / frame_time).round();
+            if f.is_finite() && f > 0.0 {
+                (f as usize).min(100_000)
+            } else {
+                0
+            }
+        };
+        let f = f.max(prev);
+        out_keys.push(f);
+        prev = f;
+    }
+    // At least two frames: with negative weights the mean times can
+    // collapse, and a one-frame step has no frame to join the next from.
+    if let Some(last) = out_keys.last_mut() {
+        *last = (*last).max(1);
+    }
+    (ex_keys, out_keys)
+}
+
+/// The example (never the heaviest) that the output's key times would
+/// play in no time: a segment between two keys that the output collapses
+/// to zero frames while the example spans more than
+/// [`COLLAPSE_SLACK_FRAMES`] of its own there, so that its pose would jump
+/// across the segment in one output frame. With several, the one with the
+/// longest such segment (seconds). `examples` are key sets and weights
+/// summing to 1.
+///
+/// Why: `docs/decisions/blend-collapsed-keys.md`.
+pub fn collapsed_example(examples: &[(&Keys, f64)]) -> Option<usize> {
+    let reference = heaviest(examples);
+    let frame_time = examples.get(reference)?.0.frame_time;
+    let (ex_keys, out_keys) = key_frames(examples, frame_time);
+    let mut worst: Option<(usize, f64)> = None;
+    for (i, ((k, _), ex)) in examples.iter().zip(&ex_keys).enumerate() {
+        if i == reference {
+            continue;
+        }
+        for s in 0..out_keys.len().saturating_sub(1) {
+            let span = ex[s + 1] - ex[s];
+            if out_keys[s + 1] == out_keys[s] && span > COLLAPSE_SLACK_FRAMES {
+                let secs = span * k.frame_time;
+                if worst.is_none_or(|(_, w)| secs > w) {
+                    worst = Some((i, secs));
+                }
+            }
+        }
+    }
+    worst.map(|(i, _)| i)
+}
+
+/// Frames of an example's segment that an output segment of zero frames
+/// may skip ([`collapsed_example`]).
+pub const COLLAPSE_SLACK_FRAMES: f64 = 2.0;
+
 impl<'a> Plan<'a> {
     /// `examples` must be non-empty with finite weights summing to 1.
     pub(crate) fn new(rig: &'a Rig, examples: Vec<(&'a Candidate, f64)>) -> Option<Plan<'a>> {
         let first = examples.first()?.0;
-        let reference = (0..examples.len())
-            .max_by(|&a, &b| examples[a].1.abs().total_cmp(&examples[b].1.abs()))
-            .unwrap_or(0);
+        let reference = heaviest(&examples);
         let frame_time = examples[reference].0.keys.frame_time;
-        let use_support = examples
-            .iter()
-            .all(|(c, _)| c.keys.support_liftoff.is_some());
-        let keys_of = |c: &Candidate| -> Vec<f64> {
-            let k = &c.keys;
-            let mut v = vec![
-                0.0,
-                k.liftoff as f64,
-                k.support_touchdown.unwrap_or(k.liftoff) as f64,
-            ];
-            if use_support {
-                v.push(k.support_liftoff.unwrap_or(k.liftoff) as f64);
-            }
-            v.push(k.touchdown as f64);
-            v.push((k.frames - 1) as f64);
-            v
-        };
-        let ex_keys: Vec<Vec<f64>> = examples.iter().map(|(c, _)| keys_of(c)).collect();
-        let nk = ex_keys[0].len();
+        let keys: Vec<(&Keys, f64)> = examples.iter().map(|(c, w)| (&c.keys, *w)).collect();
+        let (ex_keys, out_keys) = key_frames(&keys, frame_time);
+        let nk = out_keys.len();
         let touchdown_key = nk - 2;
-        // Output keys: weighted mean times, rounded, non-decreasing.
-        let mut out_keys = Vec::with_capacity(nk);
-        let mut prev = 0usize;
-        for s in 0..nk {
-            let secs: f64 = examples
-                .iter()
-                .zip(&ex_keys)
-                .map(|((c, w), k)| w * k[s] * c.keys.frame_time)
-                .sum();
-            let f = if s == 0 {
-                0
-            } else {
-                let f = (secs / frame_time).round();
-                if f.is_finite() && f > 0.0 {
-                    (f as usize).min(100_000)
-                } else {
-                    0
-                }
-            };
-            let f = f.max(prev);
-            out_keys.push(f);
-            prev = f;
-        }
-        // At least two frames: with negative weights the mean times can
-        // collapse, and a one-frame step has no frame to join the next from.
-        if out_keys[nk - 1] < 1 {
-            out_keys[nk - 1] = 1;
-        }
         let frames = out_keys[nk - 1] + 1;
         Some(Plan {
             rig,
@@ -423,4 +468,48 @@ pub fn measure_landing(rig: &Rig, step: &BlendedStep) -> Landing {
     }
     let c = f64::max(count, 1.0);
     Landing::new(ankle / c, toe / c)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn keys(
+        frames: usize,
+        liftoff: usize,
+        support_touchdown: Option<usize>,
+        touchdown: usize,
+    ) -> Keys {
+        Keys {
+            frames,
+            frame_time: 1.0 / 30.0,
+            liftoff,
+            support_touchdown,
+            support_liftoff: None,
+            touchdown,
+        }
+    }
+
+    #[test]
+    fn an_example_the_output_would_skip_through_is_found() {
+        // A step whose support already stands, and a running step whose
+        // support lands 15 frames after the action foot lifts: with these
+        // weights the output's lift-off and support touch-down coincide.
+        let standing = keys(11, 4, None, 10);
+        let flying = keys(20, 1, Some(16), 19);
+        let mixed = [(&standing, 1.25), (&flying, -0.25)];
+        let (ex, out) = key_frames(&mixed, 1.0 / 30.0);
+        assert_eq!(out[1], out[2], "{out:?}");
+        assert_eq!(ex[1][2] - ex[1][1], 15.0);
+        assert_eq!(collapsed_example(&mixed), Some(1));
+        // The heaviest example is never the one left out: here the output
+        // lifts off at frame 0 and skips the standing step's first 4.
+        let heavy = [(&flying, 1.25), (&standing, -0.25)];
+        assert_eq!(key_frames(&heavy, 1.0 / 30.0).1[1], 0);
+        assert_eq!(collapsed_example(&heavy), Some(1));
+        // Two steps of one kind keep all their segments.
+        let other = keys(13, 5, None, 12);
+        assert_eq!(collapsed_example(&[(&standing, 0.6), (&other, 0.4)]), None);
+        assert_eq!(collapsed_example(&[(&standing, 1.5), (&other, -0.5)]), None);
+    }
 }

@@ -243,13 +243,15 @@ fn a_run_after_a_two_feet_landing_sets_off_from_the_landed_foot() {
     assert!(h.max_error_m <= 0.001, "placement {} m", h.max_error_m);
 }
 
-/// cmu long_walk1, held out: its blend lifts the left foot about 14 frames
+/// cmu long_walk1, held out: its blend lifts the left foot about 11 frames
 /// before footprint 23's plant ends (the stitched ankle 25–34 cm up and
 /// slower than `plant_speed_m_s`), so the plant held it down and the
-/// settling's release threw the ankle up 12 cm a frame at frame 424: 92
-/// m/s², the output's largest (80 without cleanup). With `plant_lift_m`
-/// the plant ends where the foot rises, and the output's largest is 81
-/// m/s² (a knee at frame 21).
+/// settling's release threw the ankle up: 92 m/s² at frame 431, the
+/// plant's last frame. With `plant_lift_m` the plant ends where the foot
+/// rises (frame 420), and the largest acceleration within 5 frames of
+/// frame 431 is 64 m/s². (Until `blend::BlendOptions::drop_collapsed` this
+/// was the output's largest; now a join at frame 370, the same without
+/// cleanup, is.)
 #[test]
 fn a_plant_ends_where_its_blend_lifts_the_foot() {
     let Ok(dir) = mocap_io::data::mocap_roots(&[]) else {
@@ -262,9 +264,32 @@ fn a_plant_ends_where_its_blend_lifts_the_foot() {
     let mut options = ComposeOptions::default();
     options.plants.plant_lift_m = None;
     let without = held_out(&dir, &db, clip, &options).unwrap();
-    let (a, b) = (with.accel.largest_m_s2, without.accel.largest_m_s2);
-    assert!(a < 0.95 * b, "largest {a:.1} m/s² with, {b:.1} without");
-    let raw = with.accel_no_cleanup.largest_m_s2;
+    let plant_end = |h: &composer::eval::HeldOut| {
+        h.report.footprints[23]
+            .planted_frames
+            .expect("footprint 23 stood on")[1]
+    };
+    let end = plant_end(&without);
+    assert!(
+        plant_end(&with) + 5 <= end,
+        "footprint 23's plant ends at {} with, {end} without",
+        plant_end(&with)
+    );
+    let near = |h: &composer::eval::HeldOut| {
+        let p = mocap_io::fk::ClipPositions::compute(&h.composed);
+        let s2 = 1.0 / (h.composed.frame_time() * h.composed.frame_time());
+        (end - 5..=end + 5)
+            .flat_map(|f| (0..h.composed.skeleton().joint_count()).map(move |j| (f, j)))
+            .filter_map(|(f, j)| p.acceleration(f, j))
+            .fold(0.0, f64::max)
+            * s2
+    };
+    let (a, b) = (near(&with), near(&without));
+    assert!(
+        a < 0.8 * b,
+        "largest near frame {end}: {a:.1} m/s² with, {b:.1} without"
+    );
+    let (a, raw) = (with.accel.largest_m_s2, with.accel_no_cleanup.largest_m_s2);
     assert!(
         a <= 1.1 * raw,
         "largest {a:.1} m/s², {raw:.1} without cleanup"
