@@ -119,10 +119,10 @@ pub struct BlendOptions {
     /// 0 = the solver's weights as they are.
     pub refine_iterations: usize,
     /// Leave out of each round's selection the examples the blend's key
-    /// times would play in no time ([`crate::synth::collapsed_example`]),
-    /// the others' weights scaled to sum to 1 again. Default on.
-    /// Why: `docs/decisions/blend-collapsed-keys.md`.
-    pub drop_collapsed: bool,
+    /// times would skip through ([`crate::synth::skipped_example`]), the
+    /// others' weights scaled to sum to 1 again. Default on.
+    /// Why: `docs/decisions/blend-skipped-examples.md`.
+    pub drop_skipped: bool,
 }
 
 impl Default for BlendOptions {
@@ -130,7 +130,7 @@ impl Default for BlendOptions {
         BlendOptions {
             labels: LabelMatch::default(),
             refine_iterations: 2,
-            drop_collapsed: true,
+            drop_skipped: true,
         }
     }
 }
@@ -335,17 +335,17 @@ pub(crate) fn predict(sel: &Selection, pool: &Pool<'_>) -> (Landing, f64) {
 }
 
 /// Leaves out of `sel`, one at a time, the examples the blend's key times
-/// would play in no time ([`crate::synth::collapsed_example`]), the others'
+/// would skip through ([`crate::synth::skipped_example`]), the others'
 /// weights scaled to sum to 1 again (not when that would scale them by
 /// more than 5).
-fn drop_collapsed(sel: &mut Selection, pool: &Pool<'_>) {
+fn drop_skipped(sel: &mut Selection, pool: &Pool<'_>) {
     loop {
         let keys: Vec<_> = sel
             .examples
             .iter()
             .map(|e| (&pool.candidate(e.candidate).keys, e.weight))
             .collect();
-        let Some(i) = crate::synth::collapsed_example(&keys) else {
+        let Some(i) = crate::synth::skipped_example(&keys) else {
             return;
         };
         let rest = 1.0 - sel.examples[i].weight;
@@ -394,8 +394,8 @@ pub(crate) fn run_selection(
     for round in 0..=rounds {
         let mut selection = select(&aim, &pool)?;
         check_selection(&selection, &pool)?;
-        if job.options.drop_collapsed {
-            drop_collapsed(&mut selection, &pool);
+        if job.options.drop_skipped {
+            drop_skipped(&mut selection, &pool);
         }
         let (predicted, ground) = predict(&selection, &pool);
         let examples = selection

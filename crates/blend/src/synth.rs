@@ -201,15 +201,16 @@ fn key_frames(examples: &[(&Keys, f64)], frame_time: f64) -> (Vec<Vec<f64>>, Vec
 }
 
 /// The example (never the heaviest) that the output's key times would
-/// play in no time: a segment between two keys that the output collapses
-/// to zero frames while the example spans more than
-/// [`COLLAPSE_SLACK_FRAMES`] of its own there, so that its pose would jump
-/// across the segment in one output frame. With several, the one with the
-/// longest such segment (seconds). `examples` are key sets and weights
+/// skip through: one with a segment between two keys that spans more than
+/// [`MAX_WARP_SPEED`] times the output's frames there plus
+/// [`WARP_SLACK_FRAMES`] (its own frames), so that its pose would jump
+/// across most of the segment between two output frames (with zero output
+/// frames, any segment longer than the slack). With several, the one with
+/// the longest such segment (seconds). `examples` are key sets and weights
 /// summing to 1.
 ///
-/// Why: `docs/decisions/blend-collapsed-keys.md`.
-pub fn collapsed_example(examples: &[(&Keys, f64)]) -> Option<usize> {
+/// Why: `docs/decisions/blend-skipped-examples.md`.
+pub fn skipped_example(examples: &[(&Keys, f64)]) -> Option<usize> {
     let reference = heaviest(examples);
     let frame_time = examples.get(reference)?.0.frame_time;
     let (ex_keys, out_keys) = key_frames(examples, frame_time);
@@ -220,7 +221,9 @@ pub fn collapsed_example(examples: &[(&Keys, f64)]) -> Option<usize> {
         }
         for s in 0..out_keys.len().saturating_sub(1) {
             let span = ex[s + 1] - ex[s];
-            if out_keys[s + 1] == out_keys[s] && span > COLLAPSE_SLACK_FRAMES {
+            // The output's frames of the segment, in the example's frames.
+            let out = (out_keys[s + 1] - out_keys[s]) as f64 * frame_time / k.frame_time;
+            if span > MAX_WARP_SPEED * out + WARP_SLACK_FRAMES {
                 let secs = span * k.frame_time;
                 if worst.is_none_or(|(_, w)| secs > w) {
                     worst = Some((i, secs));
@@ -231,9 +234,11 @@ pub fn collapsed_example(examples: &[(&Keys, f64)]) -> Option<usize> {
     worst.map(|(i, _)| i)
 }
 
-/// Frames of an example's segment that an output segment of zero frames
-/// may skip ([`collapsed_example`]).
-pub const COLLAPSE_SLACK_FRAMES: f64 = 2.0;
+/// How many times faster than its own timing the output may play an
+/// example over a segment ([`skipped_example`]).
+pub const MAX_WARP_SPEED: f64 = 12.0;
+/// An example's frames of a segment allowed beyond [`MAX_WARP_SPEED`].
+pub const WARP_SLACK_FRAMES: f64 = 2.0;
 
 impl<'a> Plan<'a> {
     /// `examples` must be non-empty with finite weights summing to 1.
@@ -501,15 +506,33 @@ mod tests {
         let (ex, out) = key_frames(&mixed, 1.0 / 30.0);
         assert_eq!(out[1], out[2], "{out:?}");
         assert_eq!(ex[1][2] - ex[1][1], 15.0);
-        assert_eq!(collapsed_example(&mixed), Some(1));
+        assert_eq!(skipped_example(&mixed), Some(1));
         // The heaviest example is never the one left out: here the output
         // lifts off at frame 0 and skips the standing step's first 4.
         let heavy = [(&flying, 1.25), (&standing, -0.25)];
         assert_eq!(key_frames(&heavy, 1.0 / 30.0).1[1], 0);
-        assert_eq!(collapsed_example(&heavy), Some(1));
+        assert_eq!(skipped_example(&heavy), Some(1));
+        // An example lifting off 18 frames in, weighted −0.23, pulls the
+        // output's lift-off to frame 1 (cmu long_walk1's step to footprint
+        // 22, held out): it would be played 18 frames in one.
+        let a = keys(19, 5, None, 18);
+        let b = keys(19, 1, Some(3), 18);
+        let late = keys(26, 18, None, 25);
+        let c = keys(17, 3, None, 16);
+        let pulled = [(&a, 0.888), (&b, 0.396), (&late, -0.228), (&c, -0.056)];
+        assert_eq!(key_frames(&pulled, 1.0 / 30.0).1[1], 1);
+        assert_eq!(skipped_example(&pulled), Some(2));
+        // Without it the lift-off is at frame 4, the heaviest's at 5.
+        let rest = [
+            (&a, 0.888 / 1.228),
+            (&b, 0.396 / 1.228),
+            (&c, -0.056 / 1.228),
+        ];
+        assert_eq!(key_frames(&rest, 1.0 / 30.0).1[1], 4);
+        assert_eq!(skipped_example(&rest), None);
         // Two steps of one kind keep all their segments.
         let other = keys(13, 5, None, 12);
-        assert_eq!(collapsed_example(&[(&standing, 0.6), (&other, 0.4)]), None);
-        assert_eq!(collapsed_example(&[(&standing, 1.5), (&other, -0.5)]), None);
+        assert_eq!(skipped_example(&[(&standing, 0.6), (&other, 0.4)]), None);
+        assert_eq!(skipped_example(&[(&standing, 1.5), (&other, -0.5)]), None);
     }
 }

@@ -28,8 +28,8 @@
 //! `HELDOUT_HALF_LIFE=S` overrides the join half-life (seconds);
 //! `HELDOUT_TIME_SCALE=LO,HI` and `HELDOUT_RUN_TIME_SCALE=LO,HI` override
 //! the time-scaling ranges (`SpeedOptions::time_scale`, `run_time_scale`);
-//! `HELDOUT_KEEP_COLLAPSED=1` keeps the examples a blend's key times would
-//! skip through (`blend::BlendOptions::drop_collapsed` off);
+//! `HELDOUT_KEEP_SKIPPED=1` keeps the examples a blend's key times would
+//! skip through (`blend::BlendOptions::drop_skipped` off);
 //! `HELDOUT_KEEP_SOURCE_HEIGHT=1` keeps the source's vertical foot motion in
 //! plants (`footskate_ik::PlantHeight::KeepSourceMotion`);
 //! `HELDOUT_SOFTEN`, `HELDOUT_BLEND`, `HELDOUT_LIFT_RELEASE`,
@@ -123,8 +123,8 @@ fn settings(no_cleanup: bool) -> (ComposeOptions, MousasSolver, bool) {
             mousas.start_weight
         );
     }
-    if std::env::var_os("HELDOUT_KEEP_COLLAPSED").is_some() {
-        options.blending.blend.drop_collapsed = false;
+    if std::env::var_os("HELDOUT_KEEP_SKIPPED").is_some() {
+        options.blending.blend.drop_skipped = false;
     }
     if std::env::var_os("HELDOUT_KEEP_SOURCE_HEIGHT").is_some() {
         options.cleanup.footskate.plant_height = footskate_ik::PlantHeight::KeepSourceMotion;

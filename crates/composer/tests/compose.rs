@@ -1661,7 +1661,7 @@ fn largest_join_acceleration(c: &Composition) -> f64 {
 /// of blending. cmu 127_16 (runs) held out: with them, a join reaches 1.56×
 /// the real clips' 99th percentile; without, 1.24×. (cmu 127_22 was the
 /// example, 1.80× → 0.85×, until blends stopped skipping through examples,
-/// `blend::BlendOptions::drop_collapsed`: now 1.08× → 0.88×.)
+/// `blend::BlendOptions::drop_skipped`: now 1.08× → 0.88×.)
 #[test]
 fn steps_rough_at_their_joins_are_not_blended() {
     use composer::joins::{ROUGH_JOIN_RATIO, smooth_join_candidates};
