@@ -14,7 +14,12 @@
 //! (×), over every joint and then over the joints both skeletons have (the
 //! roles that are joints in both: a toe joint the source lacks moves
 //! faster than any joint the source has), and where the target's largest
-//! is. Then the counts of the issue's
+//! is. Then the same two over the joints both have against the
+//! composition the character's plays: the database's skeleton scaled to the
+//! character's legs composing the same footprints (the same scaled
+//! footprints on the database, played by a skeleton of the database's own
+//! build), so that what is left is the retargeting and the cleanup on the
+//! character's skeleton. Then the counts of the issue's
 //! lines. `ONTO_CLIPS=a,b` keeps the clips whose names contain one of
 //! these; `ONTO_DUMP=DIR` writes each composed clip (BVH) and report;
 //! `ONTO_NO_CLEANUP=1` composes both without the footskate stage.
@@ -59,8 +64,11 @@ fn main() {
             character.skeleton.joint_count(),
             character.leg_length_m()
         );
+        // The database's skeleton at the character's leg length.
+        let own_build = Character::scaled(&steps.skeleton, character.leg_length_m())
+            .expect("the database's skeleton, scaled");
         println!(
-            "{:<46} {:>3} {:>3} {:>7} {:>7} {:>5} {:>6} {:>9} | {:>5} {:>5} | {:>5} {:>5}",
+            "{:<46} {:>3} {:>3} {:>7} {:>7} {:>5} {:>6} {:>9} | {:>5} {:>5} | {:>5} {:>5} | {:>5} {:>5}",
             "clip",
             "fp",
             "not",
@@ -72,6 +80,8 @@ fn main() {
             "max×",
             "p99×",
             "same×",
+            "p99×",
+            "own×",
             "p99×"
         );
         // The joints both skeletons have: (database joint, target joint).
@@ -85,7 +95,7 @@ fn main() {
                 ))
             })
             .collect();
-        let mut same_ok = 0;
+        let (mut same_ok, mut own_ok) = (0, 0);
         let (mut n, mut exact, mut smooth, mut bones_ok) = (0, 0, 0, 0);
         let only: Option<Vec<String>> = std::env::var("ONTO_CLIPS")
             .ok()
@@ -101,6 +111,20 @@ fn main() {
                 Ok(h) => h,
                 Err(e) => {
                     println!("{clip:<46} failed on the database: {e}");
+                    continue;
+                }
+            };
+            let own = match held_out_onto(
+                &roots,
+                steps,
+                &clip,
+                &options,
+                Stages::default(),
+                Some(&own_build),
+            ) {
+                Ok(h) => h,
+                Err(e) => {
+                    println!("{clip:<46} failed on the database's skeleton, scaled: {e}");
                     continue;
                 }
             };
@@ -139,6 +163,9 @@ fn main() {
             let (t_max, t_p99) = over(&h.composed, shared.iter().map(|p| p.1));
             let (y1, y2) = (t_max / s_max, t_p99 / s_p99);
             same_ok += usize::from(y1 <= 1.2 && y2 <= 1.2);
+            let (o_max, o_p99) = over(&own.composed, shared.iter().map(|p| p.0));
+            let (z1, z2) = (t_max / o_max, t_p99 / o_p99);
+            own_ok += usize::from(z1 <= 1.2 && z2 <= 1.2);
             n += 1;
             let ok = h.never_stood_on == 0
                 && h.mean_error_m <= 1e-3
@@ -149,7 +176,7 @@ fn main() {
             smooth += usize::from(x1 <= 1.2 && x2 <= 1.2);
             bones_ok += usize::from(bones <= 1e-6);
             println!(
-                "{clip:<46} {:>3} {:>3} {:>7.3} {:>7.3} {:>5.2} {:>6.3} {:>9.1e} | {:>5.2} {:>5.2} | {:>5.2} {:>5.2} {at}",
+                "{clip:<46} {:>3} {:>3} {:>7.3} {:>7.3} {:>5.2} {:>6.3} {:>9.1e} | {:>5.2} {:>5.2} | {:>5.2} {:>5.2} | {:>5.2} {:>5.2} {at}",
                 h.footprints,
                 h.never_stood_on,
                 h.mean_error_m * 1e3,
@@ -160,11 +187,13 @@ fn main() {
                 x1,
                 x2,
                 y1,
-                y2
+                y2,
+                z1,
+                z2
             );
         }
         println!(
-            "{set} onto {target}: {n} clips; every footprint stood on with placement ≤ 1 mm mean, ≤ 5 mm max, heading ≤ 2°, drift ≤ 1 mm/frame on {exact}; bone lengths kept (≤ 1e-6 m) on {bones_ok}; largest and p99 acceleration ≤ 1.2× the database skeleton's composition on {smooth}, over the joints both have on {same_ok}"
+            "{set} onto {target}: {n} clips; every footprint stood on with placement ≤ 1 mm mean, ≤ 5 mm max, heading ≤ 2°, drift ≤ 1 mm/frame on {exact}; bone lengths kept (≤ 1e-6 m) on {bones_ok}; largest and p99 acceleration ≤ 1.2× the database skeleton's composition on {smooth}, over the joints both have on {same_ok}, and over those against the database's skeleton scaled to the character's legs on {own_ok}"
         );
     }
 }

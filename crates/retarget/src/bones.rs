@@ -30,10 +30,13 @@ use mocap_io::{Clip, Side, Skeleton};
 ///   target lacks are folded into the bones that span them (the target's
 ///   chest points where the source's neck is, whatever lies between).
 ///
-/// The root translation puts the pelvis where the source's is, scaled by
-/// the ratio of leg lengths (target ÷ source, thigh plus shank); every
-/// other joint keeps its rest offset, so the target's bone lengths are
-/// kept exactly.
+/// The root translation puts the hips (the midpoint of the two upper-leg
+/// joints) where the source's are, scaled by the ratio of leg lengths
+/// (target ÷ source, thigh plus shank): the legs hang from where the
+/// source's do, whatever lies between the root and them (a CMU root sits
+/// 10 cm above its hip joints, a humanoid3d's at them). Every other joint
+/// keeps its rest offset, so the target's bone lengths are kept exactly.
+/// Why: `docs/decisions/retarget-bone-directions.md`.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct BoneDirections;
 
@@ -80,7 +83,11 @@ impl Retargeter for BoneDirections {
         let frames = source.frame_count();
         let mut translations = Vec::with_capacity(frames * n);
         let mut rotations = Vec::with_capacity(frames * n);
-        let pelvis_t = target_roles.get(Role::Pelvis).and_then(Point::joint);
+        let upper_legs_t = [Side::Left, Side::Right].map(|side| {
+            target_roles
+                .get(Role::UpperLeg(side))
+                .and_then(Point::joint)
+        });
         let mut world = vec![DQuat::IDENTITY; n];
         let mut local = vec![DQuat::IDENTITY; n];
         let mut pose = Pose::for_skeleton(target);
@@ -128,12 +135,15 @@ impl Retargeter for BoneDirections {
                 world[j] = w.normalize();
                 local[j] = (parent.inverse() * world[j]).normalize();
             }
-            // Root translation: the pelvis where the source's is, scaled.
+            // Root translation: the hips where the source's are, scaled.
             let mut t: Vec<DVec3> = target.joints().iter().map(|j| j.offset).collect();
             t[0] = DVec3::ZERO;
             compute_local(target, &t, &local, &mut pose);
-            let want = src(Role::Pelvis).unwrap_or(DVec3::ZERO) * scale;
-            let have = pelvis_t.map_or(DVec3::ZERO, |p| pose.positions[p]);
+            let want = hips(&src).unwrap_or(DVec3::ZERO) * scale;
+            let have = match upper_legs_t {
+                [Some(l), Some(r)] => (pose.positions[l] + pose.positions[r]) / 2.0,
+                _ => DVec3::ZERO,
+            };
             t[0] = want - have;
             translations.extend_from_slice(&t);
             rotations.extend_from_slice(&local);
@@ -147,6 +157,11 @@ impl Retargeter for BoneDirections {
         )
         .map_err(|e| RetargetError::Target(e.to_string()))
     }
+}
+
+/// The midpoint of the two upper-leg joints, from `at`.
+pub fn hips(at: &dyn Fn(Role) -> Option<DVec3>) -> Option<DVec3> {
+    Some((at(Role::UpperLeg(Side::Left))? + at(Role::UpperLeg(Side::Right))?) / 2.0)
 }
 
 /// `parent` turned by the shortest arc that points the bone from `role` to

@@ -5,8 +5,8 @@
 //!   away from its parent in every frame;
 //! - [`follows_bones`]: each limb bone of the result (a role to the role
 //!   it aims at, [`crate::Role::aim`]) points where the source's does;
-//! - [`scales_the_pelvis`]: the result's pelvis is where the source's is,
-//!   times the ratio of leg lengths.
+//! - [`scales_the_hips`]: the result's hips (the midpoint of the upper-leg
+//!   joints) are where the source's are, times the ratio of leg lengths.
 
 use crate::roles::{Point, Role, Roles};
 use glam::DVec3;
@@ -81,9 +81,9 @@ pub fn follows_bones(
     Ok(worst.0)
 }
 
-/// Fails when `out`'s pelvis is farther than `tol` from `scale` times the
-/// source's in some frame.
-pub fn scales_the_pelvis(
+/// Fails when `out`'s hips (the midpoint of its upper-leg joints) are
+/// farther than `tol` from `scale` times the source's in some frame.
+pub fn scales_the_hips(
     source: &Clip,
     source_roles: &Roles,
     out: &Clip,
@@ -92,16 +92,15 @@ pub fn scales_the_pelvis(
     tol: f64,
 ) -> Result<(), String> {
     let (ps, pt) = (ClipPositions::compute(source), ClipPositions::compute(out));
-    let (Some(a), Some(b)) = (
-        source_roles.get(Role::Pelvis),
-        target_roles.get(Role::Pelvis),
-    ) else {
-        return Err("no pelvis".into());
-    };
     for f in 0..source.frame_count().min(out.frame_count()) {
-        let e = (at(&pt, f, b) - at(&ps, f, a) * scale).length();
+        let a = crate::bones::hips(&|r| source_roles.get(r).map(|p| at(&ps, f, p)));
+        let b = crate::bones::hips(&|r| target_roles.get(r).map(|p| at(&pt, f, p)));
+        let (Some(a), Some(b)) = (a, b) else {
+            return Err("no upper legs".into());
+        };
+        let e = (b - a * scale).length();
         if e > tol {
-            return Err(format!("the pelvis is {e} off at frame {f}"));
+            return Err(format!("the hips are {e} off at frame {f}"));
         }
     }
     Ok(())

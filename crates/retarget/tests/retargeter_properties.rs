@@ -12,7 +12,7 @@ use glam::{DQuat, DVec3};
 use mocap_io::skeleton::Joint;
 use mocap_io::{Channel, Clip, EndSite, Skeleton};
 use proptest::prelude::*;
-use retarget::conformance::{follows_bones, keeps_bone_lengths, scales_the_pelvis};
+use retarget::conformance::{follows_bones, keeps_bone_lengths, scales_the_hips};
 use retarget::{BoneDirections, RetargetError, Retargeter, Roles};
 
 fn joint(name: &str, parent: Option<usize>, offset: DVec3) -> Joint {
@@ -218,7 +218,7 @@ fn check(r: &dyn Retargeter, seeds: &[(f64, f64, f64)]) -> Result<(), String> {
     keeps_bone_lengths(&out, 1e-9)?;
     follows_bones(&src, &sr, &out, &tr, 1e-3)?;
     let scale = retarget::bones::leg_length(&t, &tr) / retarget::bones::leg_length(&s, &sr);
-    scales_the_pelvis(&src, &sr, &out, &tr, scale, 1e-9)
+    scales_the_hips(&src, &sr, &out, &tr, scale, 1e-9)
 }
 
 macro_rules! retargeter_properties {

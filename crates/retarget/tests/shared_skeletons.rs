@@ -7,7 +7,7 @@
 
 use mocap_io::units::{LengthUnit, leg_length};
 use mocap_io::{Clip, FootJoints};
-use retarget::conformance::{follows_bones, keeps_bone_lengths, scales_the_pelvis};
+use retarget::conformance::{follows_bones, keeps_bone_lengths, scales_the_hips};
 use retarget::{BoneDirections, Retargeter, Role, Roles};
 use std::path::PathBuf;
 
@@ -45,20 +45,22 @@ fn names(c: &Clip, r: &Roles) -> String {
         .join(", ")
 }
 
+/// The three pairs: (source clip, target skeleton).
+const PAIRS: [(&str, &str); 3] = [
+    ("cmu-deepmimic/02_02.bvh", "cmu-hahne/01_01.bvh"),
+    (
+        "cmu-deepmimic/02_02.bvh",
+        "bandai-namco/dataset-2_walk_normal_001.bvh",
+    ),
+    (
+        "bandai-namco/dataset-2_walk_normal_001.bvh",
+        "cmu-deepmimic/02_02.bvh",
+    ),
+];
+
 #[test]
 fn the_three_pairs_keep_bone_lengths_and_follow_the_source() {
-    let pairs = [
-        ("cmu-deepmimic/02_02.bvh", "cmu-hahne/01_01.bvh"),
-        (
-            "cmu-deepmimic/02_02.bvh",
-            "bandai-namco/dataset-2_walk_normal_001.bvh",
-        ),
-        (
-            "bandai-namco/dataset-2_walk_normal_001.bvh",
-            "cmu-deepmimic/02_02.bvh",
-        ),
-    ];
-    for (from, onto) in pairs {
+    for (from, onto) in PAIRS {
         let (Some(source), Some(target)) = (load(from), load(onto)) else {
             return;
         };
@@ -74,7 +76,7 @@ fn the_three_pairs_keep_bone_lengths_and_follow_the_source() {
         let worst = follows_bones(&source, &sr, &out, &tr, 1e-3).unwrap();
         let scale = retarget::bones::leg_length(target.skeleton(), &tr)
             / retarget::bones::leg_length(source.skeleton(), &sr);
-        scales_the_pelvis(&source, &sr, &out, &tr, scale, 1e-9).unwrap();
+        scales_the_hips(&source, &sr, &out, &tr, scale, 1e-9).unwrap();
         eprintln!("{from} → {onto}: legs × {scale:.3}, worst bone {worst:.2e}°");
         for role in [Role::Pelvis, Role::Chest, Role::Foot(mocap_io::Side::Left)] {
             assert!(tr.get(role).is_some(), "{onto}: no {}", role.name());
@@ -188,4 +190,48 @@ fn a_map_that_names_the_feet_is_enough_for_the_guess() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("nope"), "{e}");
+}
+
+/// The legs hang where the source's do: a walk played by each pair's target
+/// keeps its lowest ankle at the source's lowest, times the leg ratio, to
+/// within the feet's own difference of build. (Placing the root instead,
+/// a cmu-hahne walk from the humanoid3d had its ankles 11 cm below the
+/// floor: the CMU root sits 10 cm above its hip joints.)
+#[test]
+fn a_retargeted_walk_keeps_its_feet_at_the_sources_height() {
+    for (from, onto) in PAIRS {
+        let (Some(source), Some(target)) = (load(from), load(onto)) else {
+            return;
+        };
+        let (sr, tr) = (
+            Roles::guess(source.skeleton()).unwrap(),
+            Roles::guess(target.skeleton()).unwrap(),
+        );
+        let out = BoneDirections
+            .retarget(&source, &sr, target.skeleton(), &tr)
+            .unwrap();
+        let scale = retarget::bones::leg_length(target.skeleton(), &tr)
+            / retarget::bones::leg_length(source.skeleton(), &sr);
+        let lowest = |clip: &Clip, roles: &Roles| {
+            let p = mocap_io::fk::ClipPositions::compute(clip);
+            let ankles = [mocap_io::Side::Left, mocap_io::Side::Right].map(|s| {
+                roles
+                    .get(Role::Foot(s))
+                    .and_then(retarget::Point::joint)
+                    .unwrap()
+            });
+            (0..clip.frame_count())
+                .flat_map(|f| ankles.map(|a| p.joint(f, a).y))
+                .fold(f64::INFINITY, f64::min)
+        };
+        let (a, b) = (lowest(&source, &sr) * scale, lowest(&out, &tr));
+        eprintln!(
+            "{from} → {onto}: lowest ankle {:.3} m, source's × legs {a:.3} m",
+            b
+        );
+        assert!(
+            (a - b).abs() <= 0.03,
+            "{from} → {onto}: {b:.3} against {a:.3} m"
+        );
+    }
 }
