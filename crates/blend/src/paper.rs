@@ -89,6 +89,21 @@ pub struct MousasSolver {
     pub min_weight: f64,
 }
 
+impl MousasSolver {
+    /// The default with `min_weight` 0: the completion moves the weights
+    /// only within the examples' convex hull, so the blend interpolates its
+    /// examples and never extrapolates them (as Eq. (1)–(3) themselves
+    /// do). Its landings before IK are less exact; the composer's cleanup
+    /// puts the feet on their footprints, and its motion is smoother.
+    /// Why: `docs/decisions/compose-convex-blends.md`.
+    pub fn convex() -> Self {
+        MousasSolver {
+            min_weight: 0.0,
+            ..MousasSolver::default()
+        }
+    }
+}
+
 impl Default for MousasSolver {
     fn default() -> Self {
         MousasSolver {

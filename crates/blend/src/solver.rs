@@ -248,8 +248,9 @@ pub trait BlendSolver {
 }
 
 /// Names accepted by [`solver_by_name`], the default first.
-pub const SOLVER_NAMES: [&str; 4] = [
+pub const SOLVER_NAMES: [&str; 5] = [
     "mousas2014",
+    "mousas2014-convex",
     "mousas2014-as-printed",
     "step-space-idw",
     "step-space-shepard",
@@ -257,13 +258,16 @@ pub const SOLVER_NAMES: [&str; 4] = [
 
 /// A solver with default settings by name (for a command-line option):
 /// `mousas2014` ([`crate::MousasSolver`], the default),
-/// `mousas2014-as-printed` (Eq. (1)–(3) without the heading term and the
+/// `mousas2014-convex` ([`crate::MousasSolver::convex`]: its completion
+/// never extrapolates), `mousas2014-as-printed` (Eq. (1)–(3) without the
+/// heading term and the
 /// exact fit), `step-space-idw` ([`crate::StepSpaceIdw`]) and
 /// `step-space-shepard` (its plain Shepard weights).
 pub fn solver_by_name(name: &str) -> Result<Box<dyn BlendSolver + Send + Sync>, BlendError> {
     use crate::{MousasSolver, StepSpaceIdw};
     Ok(match name {
         "mousas2014" => Box::new(MousasSolver::default()),
+        "mousas2014-convex" => Box::new(MousasSolver::convex()),
         "mousas2014-as-printed" => Box::new(MousasSolver {
             heading_weight_m_per_deg: 0.0,
             exact_heading: false,

@@ -44,7 +44,7 @@
 //! `HELDOUT_HEADING_WEIGHT=M_PER_DEG` and `HELDOUT_START_WEIGHT=PER_M`
 //! blend with the paper's solver with
 //! those settings (`blend::MousasSolver`, swapped in through
-//! `compose::Stages`; the others as its defaults);
+//! `compose::Stages`; the others as the composer's, `MousasSolver::convex`);
 //! `HELDOUT_NO_LEAD_IN=1` turns off the lead-in of a path that begins in
 //! motion (`StitchOptions::lead_in`); `HELDOUT_NO_LEAD_OUT=1` the lead-out
 //! of one that ends in motion (`StitchOptions::lead_out`);
@@ -101,7 +101,8 @@ fn settings(no_cleanup: bool) -> (ComposeOptions, MousasSolver, bool) {
         setting("HELDOUT_HEADING_WEIGHT"),
         setting("HELDOUT_START_WEIGHT"),
     );
-    let paper = MousasSolver::default();
+    // The composer's default solver (`mousas2014-convex`), tuned.
+    let paper = MousasSolver::convex();
     let mousas = MousasSolver {
         min_weight: min_weight.unwrap_or(paper.min_weight),
         exact_heading: exact.map_or(paper.exact_heading, |e| e != 0.0),

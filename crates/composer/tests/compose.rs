@@ -64,6 +64,37 @@ fn horizontal(v: DVec3) -> f64 {
     v.x.hypot(v.z)
 }
 
+/// The composer's default solver (`mousas2014-convex`) never weighs an
+/// example below 0; the blend stage's own (`mousas2014`) does, on the same
+/// paths. Why: docs/decisions/compose-convex-blends.md.
+#[test]
+fn the_composers_blends_never_extrapolate_their_examples() {
+    let Some(s) = shared() else { return };
+    let lowest = |solver: &str| {
+        let mut options = ComposeOptions::default();
+        options.blending.solver = solver.into();
+        let mut lowest = f64::INFINITY;
+        for path in example_files() {
+            let file = FootprintFile::read(&path).unwrap();
+            let c = compose_with(&file.footprints, &s.composer, options.clone());
+            for st in &c.report.steps {
+                for src in &st.sources {
+                    lowest = lowest.min(src.weight);
+                }
+            }
+        }
+        lowest
+    };
+    assert_eq!(
+        ComposeOptions::default().blending.solver,
+        "mousas2014-convex"
+    );
+    let (convex, paper) = (lowest("mousas2014-convex"), lowest("mousas2014"));
+    println!("lowest weight: {convex} convex, {paper} mousas2014");
+    assert!(convex >= -1e-9, "a weight of {convex}");
+    assert!(paper < -0.1, "mousas2014's lowest weight {paper}");
+}
+
 #[test]
 fn every_example_composes_with_its_feet_on_the_footprints() {
     let Some(s) = shared() else { return };
@@ -584,7 +615,7 @@ fn stages_swapped_in_run_in_place_of_the_composers_own() {
         &classified,
     );
     let model = CountingModel(&c.database().transitions, &planned);
-    let solver = CountingSolver(MousasSolver::default(), &blended);
+    let solver = CountingSolver(MousasSolver::convex(), &blended);
     let cleaner = CountingCleaner(
         KovarCleaner::new(ComposeOptions::default().cleanup.footskate),
         &cleaned,

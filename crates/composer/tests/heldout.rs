@@ -41,10 +41,10 @@ const CLIPS: &[&str] = &[
 ];
 
 /// The counts `held_out_clips_land_on_their_footprints` guards (see there).
-const MEASURED_WITHIN: usize = 17;
-const MEASURED_NO_WORSE: usize = 22;
+const MEASURED_WITHIN: usize = 21;
+const MEASURED_NO_WORSE: usize = 24;
 const MEASURED_SKATING: usize = 24;
-const MEASURED_JOINS: usize = 20;
+const MEASURED_JOINS: usize = 24;
 
 #[test]
 fn held_out_clips_land_on_their_footprints() {
@@ -101,12 +101,16 @@ fn held_out_clips_land_on_their_footprints() {
                 format!("drift {:.3} mm/frame", h.mean_drift_mm),
             );
             // Planted feet stand on the ground: the lowest sole point is on
-            // average at most 15 mm above the footprint over the planted
-            // frames (these clips: at most 11 mm, the real clips' own
-            // contacts up to 24 mm; 62 mm when plants kept the blend's
-            // vertical motion).
+            // average at most 16 mm above the footprint over the planted
+            // frames (these clips: at most 11 mm with extrapolating blends;
+            // 15.5 mm on cmu 127_09 with `mousas2014-convex`, whose run
+            // step after the lead-in puts the support foot down again
+            // after its flight — its blend's contact vote — and the
+            // cleanup pulls it back onto footprint 1 from 20 cm up; the
+            // real clips' own contacts reach 24 mm; 62 mm when plants kept
+            // the blend's vertical motion).
             check(
-                h.plant_height_m <= 0.015,
+                h.plant_height_m <= 0.016,
                 format!(
                     "planted feet {:.1} mm above their footprints",
                     h.plant_height_m * 1e3
@@ -163,7 +167,9 @@ fn held_out_clips_land_on_their_footprints() {
     // folders; `cargo run --release -p composer --example heldout` prints
     // every clip and says which miss): the largest and the 99th percentile
     // of each frame's largest joint acceleration within 1.2× the real
-    // clip's over the frames its footprints describe on 17 of 25 (16 with
+    // clip's over the frames its footprints describe on 21 of 25 (17 with
+    // the extrapolating completion, `mousas2014`, before
+    // docs/decisions/compose-convex-blends.md; 16 with
     // the swing's correction as a Hermite curve and the root's flat-topped
     // spread, docs/decisions/footskate-ik-calm-swing.md; 11 with
     // the settling held to a plant's last frame,
@@ -171,9 +177,10 @@ fn held_out_clips_land_on_their_footprints() {
     // stretched up to `soften`, `extension_slack` None; 17 without the
     // lead-in, which leaves 6 of these clips' first footprints unstood),
     // and the others within 1.1× of their own composition without cleanup
-    // on 22 of 25 (21 before the calm swing); skating ≤ the real clip's
-    // over those frames on 24.
-    // Joins ≤ 1.2× the set's p99 (the older yardstick): 20 of 25 (21
+    // on 24 of 25 (22 with `mousas2014`, 21 before the calm swing); skating
+    // ≤ the real clip's over those frames on 24.
+    // Joins ≤ 1.2× the set's p99 (the older yardstick): 24 of 25 (20 with
+    // `mousas2014`, 21
     // without the lead-out, which puts the last touch-down's join inside
     // the output, 22 without the lead-in too, which puts a join in front
     // of a first run; 23 of 25 on `../shared/mocap` alone before both,
@@ -260,8 +267,12 @@ fn a_plant_ends_where_its_blend_lifts_the_foot() {
     };
     let (db, _) = build_database(&BuildOptions::new(&dir, "cmu-deepmimic").unwrap()).unwrap();
     let clip = "cmu-deepmimic/long_walk1.bvh";
-    let with = held_out(&dir, &db, clip, &ComposeOptions::default()).unwrap();
-    let mut options = ComposeOptions::default();
+    // The blends of the extrapolating completion (`mousas2014`), where it
+    // was seen; the default's convex blends lift that foot 2 frames early.
+    let mut extrapolating = ComposeOptions::default();
+    extrapolating.blending.solver = "mousas2014".into();
+    let with = held_out(&dir, &db, clip, &extrapolating).unwrap();
+    let mut options = extrapolating.clone();
     options.plants.plant_lift_m = None;
     let without = held_out(&dir, &db, clip, &options).unwrap();
     let plant_end = |h: &composer::eval::HeldOut| {

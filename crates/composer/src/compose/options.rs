@@ -76,7 +76,9 @@ impl Default for SpeedOptions {
 #[derive(Debug, Clone, PartialEq)]
 pub struct BlendingOptions {
     /// Blend solver name (`blend::solver_by_name`). Not used when
-    /// [`Stages::solver`] is set. Default `mousas2014`.
+    /// [`Stages::solver`] is set. Default `mousas2014-convex`
+    /// (`blend::MousasSolver::convex`: blends that never extrapolate their
+    /// examples). Why: docs/decisions/compose-convex-blends.md.
     pub solver: String,
     /// The blend job's settings. Default: `blend`'s, with
     /// `LabelMatch::Family`.
@@ -109,7 +111,7 @@ pub struct BlendingOptions {
 impl Default for BlendingOptions {
     fn default() -> Self {
         BlendingOptions {
-            solver: "mousas2014".into(),
+            solver: "mousas2014-convex".into(),
             blend: BlendOptions {
                 labels: LabelMatch::Family,
                 ..BlendOptions::default()

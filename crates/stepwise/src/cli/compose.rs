@@ -57,8 +57,8 @@ pub struct Args {
     /// the output is the blend stage's result alone.
     #[arg(long)]
     no_swing_clearance: bool,
-    /// Blend solver: mousas2014 (the paper's, default), mousas2014-as-printed, step-space-idw or step-space-shepard.
-    #[arg(long, default_value = "mousas2014")]
+    /// Blend solver: mousas2014-convex (the paper's, whose completion never extrapolates; default), mousas2014 (the paper's with extrapolating completion), mousas2014-as-printed, step-space-idw or step-space-shepard.
+    #[arg(long, default_value = "mousas2014-convex")]
     solver: String,
     #[command(flatten)]
     character: super::CharacterArgs,
