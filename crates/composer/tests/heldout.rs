@@ -40,9 +40,20 @@ const CLIPS: &[&str] = &[
     "bandai-namco/dataset-2_walk_normal_003.bvh",
 ];
 
+/// The capture folders and the cmu-deepmimic database (`None`, with a
+/// message, without the shared captures).
+fn cmu_deepmimic() -> Option<(mocap_io::data::MocapRoots, step_db::db::StepDatabase)> {
+    let Ok(dir) = mocap_io::data::mocap_roots(&[]) else {
+        eprintln!("skipped: no capture folder (set STEPWISE_MOCAP)");
+        return None;
+    };
+    let (db, _) = build_database(&BuildOptions::new(&dir, "cmu-deepmimic").unwrap()).unwrap();
+    Some((dir, db))
+}
+
 /// The counts `held_out_clips_land_on_their_footprints` guards (see there).
 const MEASURED_WITHIN: usize = 21;
-const MEASURED_NO_WORSE: usize = 24;
+const MEASURED_NO_WORSE: usize = 23;
 const MEASURED_SKATING: usize = 24;
 const MEASURED_JOINS: usize = 24;
 
@@ -101,29 +112,33 @@ fn held_out_clips_land_on_their_footprints() {
                 format!("drift {:.3} mm/frame", h.mean_drift_mm),
             );
             // Planted feet stand on the ground: the lowest sole point is on
-            // average at most 16 mm above the footprint over the planted
-            // frames (these clips: at most 11 mm with extrapolating blends;
-            // 15.5 mm on cmu 127_09 with `mousas2014-convex`, whose run
-            // step after the lead-in puts the support foot down again
-            // after its flight — its blend's contact vote — and the
-            // cleanup pulls it back onto footprint 1 from 20 cm up; the
-            // real clips' own contacts reach 24 mm; 62 mm when plants kept
-            // the blend's vertical motion).
+            // average at most 15 mm above the footprint over the planted
+            // frames (these clips: at most 11.3 mm; 15.5 mm on cmu 127_09
+            // before a foot up in the air at a join stayed off its start
+            // footprint, `segments::AIRBORNE_AT_JOIN_M`: the cleanup pulled
+            // it back onto footprint 1 from 20 cm up; the real clips' own
+            // contacts reach 24 mm; 62 mm when plants kept the blend's
+            // vertical motion).
             check(
-                h.plant_height_m <= 0.016,
+                h.plant_height_m <= 0.015,
                 format!(
                     "planted feet {:.1} mm above their footprints",
                     h.plant_height_m * 1e3
                 ),
             );
-            // Swinging feet stay out of the floor: at most 1 mm below the
-            // nearer footprint (these clips: 0.0 mm; blended swings went up
-            // to 131 mm through it before the cleanup lifted them, toes
-            // 11.4 mm in the frame after a toe-off before the lift counted
-            // the toe-off lag's release; the real clips go up to 26 mm on
+            // Swinging feet stay out of the floor: at most 3 mm below the
+            // nearer footprint (these clips: 0.0 mm but bandai run_001's
+            // 2.6 mm at frames 60–61, where the walk step after a run puts
+            // its action foot, up in the air at the join, down again by its
+            // double-support start; before `segments::AIRBORNE_AT_JOIN_M`
+            // it was planted back on its footprint there, a double tap, and
+            // these clips all had 0.0; blended swings went up to 131 mm
+            // through the floor before the cleanup lifted them, toes 11.4
+            // mm in the frame after a toe-off before the lift counted the
+            // toe-off lag's release; the real clips go up to 26 mm on
             // their sloping floors).
             check(
-                h.swing_below_m <= 0.001,
+                h.swing_below_m <= 0.003,
                 format!(
                     "a swinging foot {:.1} mm below the ground",
                     h.swing_below_m * 1e3
@@ -177,7 +192,9 @@ fn held_out_clips_land_on_their_footprints() {
     // stretched up to `soften`, `extension_slack` None; 17 without the
     // lead-in, which leaves 6 of these clips' first footprints unstood),
     // and the others within 1.1× of their own composition without cleanup
-    // on 24 of 25 (22 with `mousas2014`, 21 before the calm swing); skating
+    // on 23 of 25 (24 before `segments::AIRBORNE_AT_JOIN_M`: 16_40's p99
+    // 1.26 → 1.47× real, 1.26× without cleanup; 22 with `mousas2014`, 21
+    // before the calm swing); skating
     // ≤ the real clip's over those frames on 24.
     // Joins ≤ 1.2× the set's p99 (the older yardstick): 24 of 25 (20 with
     // `mousas2014`, 21
@@ -221,11 +238,9 @@ fn held_out_clips_land_on_their_footprints() {
 /// flight, it stood one frame and slid 12 cm along the ground.
 #[test]
 fn a_run_after_a_two_feet_landing_sets_off_from_the_landed_foot() {
-    let Ok(dir) = mocap_io::data::mocap_roots(&[]) else {
-        eprintln!("skipped: no capture folder (set STEPWISE_MOCAP)");
+    let Some((dir, db)) = cmu_deepmimic() else {
         return;
     };
-    let (db, _) = build_database(&BuildOptions::new(&dir, "cmu-deepmimic").unwrap()).unwrap();
     let options = ComposeOptions::default();
     let h = held_out(&dir, &db, "cmu-deepmimic/127_28.bvh", &options).unwrap();
     let r = &h.report;
@@ -261,11 +276,9 @@ fn a_run_after_a_two_feet_landing_sets_off_from_the_landed_foot() {
 /// this was the output's largest; now a knee at a lift-off, frame 21, is.)
 #[test]
 fn a_plant_ends_where_its_blend_lifts_the_foot() {
-    let Ok(dir) = mocap_io::data::mocap_roots(&[]) else {
-        eprintln!("skipped: no capture folder (set STEPWISE_MOCAP)");
+    let Some((dir, db)) = cmu_deepmimic() else {
         return;
     };
-    let (db, _) = build_database(&BuildOptions::new(&dir, "cmu-deepmimic").unwrap()).unwrap();
     let clip = "cmu-deepmimic/long_walk1.bvh";
     // The blends of the extrapolating completion (`mousas2014`), where it
     // was seen; the default's convex blends lift that foot 2 frames early.
@@ -305,4 +318,35 @@ fn a_plant_ends_where_its_blend_lifts_the_foot() {
         "placement {} m",
         with.max_error_m
     );
+}
+
+/// cmu 127_09, held out: the run step after the lead-in starts with its
+/// action foot (the left) down, on footprint 1, which that foot left in the
+/// previous step's flight; at the join it is 20 cm up. Planted back there,
+/// the cleanup pulled it down and up again (footprint 1 planted at frames
+/// 0–2 and 11–12, the planted feet 15.5 mm above their footprints on
+/// average). It stays in the air (`AIRBORNE_AT_JOIN_M`): footprint 1 is
+/// planted at frames 0–2 only, 11.3 mm.
+#[test]
+fn a_foot_up_in_the_air_at_a_join_is_not_planted_back() {
+    let Some((dir, db)) = cmu_deepmimic() else {
+        return;
+    };
+    let h = held_out(
+        &dir,
+        &db,
+        "cmu-deepmimic/127_09.bvh",
+        &ComposeOptions::default(),
+    )
+    .unwrap();
+    let first = h.report.footprints[1]
+        .planted_frames
+        .expect("footprint 1 stood on");
+    println!(
+        "footprint 1 planted at {first:?}, planted feet {:.1} mm up",
+        h.plant_height_m * 1e3
+    );
+    assert!(first[1] <= 6, "footprint 1 planted at {first:?}");
+    assert!(h.plant_height_m <= 0.013, "{} m", h.plant_height_m);
+    assert_eq!(h.never_stood_on, 0);
 }

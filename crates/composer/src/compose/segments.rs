@@ -10,8 +10,9 @@
 //! [`Stitcher::planted`]): the action foot on its start footprint before
 //! its lift-off and on its end footprint from its touch-down; the other
 //! foot on its last footprint, or after a two-feet landing on the one it
-//! lands on. A foot that is not on its footprint at the join and that the
-//! blend puts beyond a leg's length from it stays in the air (why:
+//! lands on. A foot that is not on its footprint at the join and that is
+//! up in the air there, or that the blend puts beyond a leg's length from
+//! it, stays in the air (why:
 //! docs/decisions/compose-plants-beyond-reach.md). A path that begins in
 //! motion with a run begins at the run's lift-off (why:
 //! docs/decisions/compose-start-at-liftoff.md).
@@ -28,6 +29,12 @@ use super::standing::mean_heading;
 use super::stitch::{Segment, Stitched, Timed, side_index, stitch};
 use mocap_io::{Clip, Side};
 use step_db::footprint::Footprint;
+
+/// Height (m) of an action foot's lowest point above its start footprint,
+/// at the join into its step, from which a foot already off that footprint
+/// is not planted back on it before its lift-off.
+/// Why: docs/decisions/compose-plants-beyond-reach.md.
+pub(crate) const AIRBORNE_AT_JOIN_M: f64 = 0.05;
 
 /// The stitched path.
 pub(crate) struct StitchedPath {
@@ -288,20 +295,32 @@ impl Stitcher<'_> {
         };
         // Before lift-off the action foot stands on its start footprint,
         // unless it is not on it at the join (it left it in an earlier
-        // flight, or was held up while the other foot hopped) and the
+        // flight, or was held up while the other foot hopped) and either
+        // the segment before holds it up in the air at the join or the
         // blend, whose examples start in double support, puts it more
-        // than a leg's length away: a plant there would pin it out of
-        // reach, so it stays in the air. Should this leave a footprint
-        // never stood on, the placement check names it.
+        // than a leg's length away: a plant there would pull it back down
+        // or pin it out of reach, so it stays in the air. Should this
+        // leave a footprint never stood on, the placement check names it.
         // On it at the join or the frame before (a hop lands on its
         // start at the join itself).
         let airborne = prev.is_some_and(|p| {
             let at = |fr: usize| p.planted[fr.min(p.planted.len() - 1)][side_index(s.action)];
             at(p.emit.saturating_sub(1)) != Some(s.start) && at(p.emit) != Some(s.start)
         });
+        // Off it at the join and up in the air there (its lowest point
+        // more than `AIRBORNE_AT_JOIN_M` above it, in the segment before):
+        // a plant on it would pull the foot back down.
+        let up_at_join = prev.is_some_and(|p| {
+            let rig = self.composer.candidates.rig();
+            let mut pose = mocap_io::fk::Pose::for_skeleton(p.clip.skeleton());
+            pose.compute(&p.clip, p.emit.min(p.clip.frame_count() - 1));
+            let (ankle, toe) = rig.foot_points(&pose, s.action);
+            ankle.y.min(toe.y) - f[s.start].position[1] > AIRBORNE_AT_JOIN_M
+        });
         let on_start = !(airborne
             && step.liftoff > 0
-            && self.beyond_reach(step, leg_length, (s.action, step.liftoff - 1, s.start)));
+            && (up_at_join
+                || self.beyond_reach(step, leg_length, (s.action, step.liftoff - 1, s.start))));
         // Likewise the other foot, when it first comes down after the
         // step's flight farther than a leg's length from its last
         // footprint (a long one-foot jump's trailing foot): it lands
