@@ -34,11 +34,14 @@
 //! - [`solver`]: the [`BlendSolver`] trait, [`BlendJob`] (fill,
 //!   `validate()`, `run()`), [`Selection`], [`BlendResult`], [`Residual`].
 //! - [`paper`]: [`MousasSolver`], the paper's extraction and blending; the
-//!   default.
+//!   default ([`MousasSolver::convex`]: its completion never
+//!   extrapolates, the composer's).
 //! - [`idw`]: [`StepSpaceIdw`], k nearest neighbours in step space with
 //!   corrected inverse-distance weights.
 //! - [`synth`]: [`BlendedStep`], the blended clip and contacts;
-//!   [`measure_landing`].
+//!   [`measure_landing`]; [`synth::skipped_example`], the examples a
+//!   blend's key times would skip through (left out of a selection, see
+//!   [`BlendOptions::drop_skipped`]).
 //! - `geometry`: enclosure tests, mean value coordinates, closest points
 //!   on hulls.
 //! - [`conformance`]: the properties every solver must have, as functions

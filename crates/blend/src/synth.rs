@@ -13,7 +13,10 @@
 //! weighted mean of the examples' (seconds, then rounded to whole output
 //! frames); an output frame maps linearly into each example's matching
 //! segment, so plants and flights line up, and the output's touch-down
-//! frame samples every example exactly at its own touch-down.
+//! frame samples every example exactly at its own touch-down. An example
+//! those mean times would play through most of a segment in one output
+//! frame ([`skipped_example`]) is left out of the selection before it is
+//! blended (`BlendOptions::drop_skipped`).
 //!
 //! Why these keys: `docs/decisions/blend-time-keys.md`.
 //!

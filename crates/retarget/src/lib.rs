@@ -5,9 +5,9 @@
 //!   rest).
 //! - [`Retargeter`]: the stage's trait, one call from a source clip and the
 //!   roles of both skeletons to a clip of the target skeleton.
-//! - [`BoneDirections`]: the implementation: bone directions aligned, root
-//!   translation scaled by the ratio of leg lengths, the target's bone
-//!   lengths kept.
+//! - [`BoneDirections`]: the implementation: bone directions aligned, the
+//!   hips (midpoint of the upper legs) where the source's are, scaled by
+//!   the ratio of leg lengths, the target's bone lengths kept.
 //! - [`conformance`]: the checks every retargeter's tests run.
 //!
 //! Lengths are the clips' own (retarget clips in the same unit, metres in
