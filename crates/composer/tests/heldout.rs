@@ -269,11 +269,13 @@ fn a_run_after_a_two_feet_landing_sets_off_from_the_landed_foot() {
 /// before footprint 23's plant ends (the stitched ankle 25–34 cm up and
 /// slower than `plant_speed_m_s`), so the plant held it down and the
 /// settling's release threw the ankle up: 92 m/s² within 5 frames of the
-/// plant's last frame (433). With `plant_lift_m` the plant ends where the
-/// foot rises (frame 422), and the largest there is 64 m/s² — still above
-/// the 29 of the composition without cleanup: the swing after the earlier
-/// end carries the correction. (Until `blend::BlendOptions::drop_skipped`
-/// this was the output's largest; now a knee at a lift-off, frame 21, is.)
+/// plant's last frame (433). With `plant_lift_m` (0.08 m) the plant ends
+/// where the foot rises (frame 421), and the largest there is 56 m/s²
+/// (64 with 0.1 m) — still above the 29 of the composition without
+/// cleanup: the swing after the earlier end carries the correction. (Until
+/// `blend::BlendOptions::drop_skipped` this was the output's largest; now
+/// a knee at a lift-off, frame 21, is.) Composed with `mousas2014`, whose
+/// blends these are.
 #[test]
 fn a_plant_ends_where_its_blend_lifts_the_foot() {
     let Some((dir, db)) = cmu_deepmimic() else {
@@ -309,6 +311,7 @@ fn a_plant_ends_where_its_blend_lifts_the_foot() {
             * s2
     };
     let (a, b) = (near(&with), near(&without));
+    println!("near frame {end}: {a:.1} m/s² with, {b:.1} without");
     assert!(
         a < 0.8 * b,
         "largest near frame {end}: {a:.1} m/s² with, {b:.1} without"

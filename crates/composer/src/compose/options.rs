@@ -185,7 +185,7 @@ pub struct PlantOptions {
     /// toe) has risen more than this (m) above its lowest in the plant, a
     /// foot its blend lifts before the footprint's plant is over,
     /// releasing at most half of the frames the speed trim above leaves;
-    /// `None` keeps such plants. Default `Some(0.1)`.
+    /// `None` keeps such plants. Default `Some(0.08)`.
     /// Why: docs/decisions/compose-plant-trim.md.
     pub plant_lift_m: Option<f64>,
     /// A plant starts at most this late (s) after the contact's first
@@ -210,7 +210,7 @@ impl Default for PlantOptions {
             hold_free_contacts: true,
             plant_speed_m_s: 1.2,
             plant_trim_max_share: 0.25,
-            plant_lift_m: Some(0.1),
+            plant_lift_m: Some(0.08),
             plant_start_trim_s: 0.1,
             landing_stance_s: 0.1,
         }
