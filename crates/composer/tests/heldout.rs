@@ -353,3 +353,34 @@ fn a_foot_up_in_the_air_at_a_join_is_not_planted_back() {
     assert!(h.plant_height_m <= 0.013, "{} m", h.plant_height_m);
     assert_eq!(h.never_stood_on, 0);
 }
+
+/// cmu 127_10, held out, ends in motion: the lead-out's inserted footprint
+/// is past the output's end, and holding the left foot on it (a one-frame
+/// plant at the composition's last frame) carried a correction of 10 cm a
+/// frame across the last visible swing: a 131 m/s² left ankle at frame 51,
+/// 93 without cleanup. Nothing holds a foot on it: 99.
+#[test]
+fn the_lead_outs_inserted_footprint_holds_no_foot() {
+    let Some((dir, db)) = cmu_deepmimic() else {
+        return;
+    };
+    let h = held_out(
+        &dir,
+        &db,
+        "cmu-deepmimic/127_10.bvh",
+        &ComposeOptions::default(),
+    )
+    .unwrap();
+    let (a, raw) = (h.accel.largest_m_s2, h.accel_no_cleanup.largest_m_s2);
+    println!("largest {a:.1} m/s², {raw:.1} without cleanup");
+    assert!(
+        a <= 1.1 * raw,
+        "largest {a:.1} m/s², {raw:.1} without cleanup"
+    );
+    assert!(
+        h.report.notes.iter().any(|n| n.contains("lead-out")),
+        "{:?}",
+        h.report.notes
+    );
+    assert_eq!(h.never_stood_on, 0);
+}

@@ -303,6 +303,14 @@ impl ComposeJob<'_> {
 
         let feet = db.steps.feet;
         let mut plants = Plants::new(&path, &blended.timed, f, &feet, &options.plants)?;
+        // The lead-out's inserted footprint is not played (the output ends
+        // halfway through the plant before it): nothing holds a foot on it,
+        // so the cleanup does not carry a correction toward a guess across
+        // the last visible swing (why: docs/decisions/compose-lead-out.md).
+        if lead_out.is_some() {
+            let inserted = f.len() - 1;
+            plants.on_footprints.retain(|(i, _)| *i != inserted);
+        }
 
         let t = Instant::now();
         let (stitched, feet, carrier) = match &onto {
