@@ -51,6 +51,13 @@ fn cmu_deepmimic() -> Option<(mocap_io::data::MocapRoots, step_db::db::StepDatab
     Some((dir, db))
 }
 
+/// `clip` of cmu-deepmimic held out and composed with the default options
+/// (`None`, with a message, without the shared captures).
+fn cmu_held_out(clip: &str) -> Option<composer::eval::HeldOut> {
+    let (dir, db) = cmu_deepmimic()?;
+    Some(held_out(&dir, &db, clip, &ComposeOptions::default()).unwrap())
+}
+
 /// The counts `held_out_clips_land_on_their_footprints` guards (see there).
 const MEASURED_WITHIN: usize = 21;
 const MEASURED_NO_WORSE: usize = 23;
@@ -238,11 +245,10 @@ fn held_out_clips_land_on_their_footprints() {
 /// flight, it stood one frame and slid 12 cm along the ground.
 #[test]
 fn a_run_after_a_two_feet_landing_sets_off_from_the_landed_foot() {
-    let Some((dir, db)) = cmu_deepmimic() else {
+    let Some(h) = cmu_held_out("cmu-deepmimic/127_28.bvh") else {
         return;
     };
     let options = ComposeOptions::default();
-    let h = held_out(&dir, &db, "cmu-deepmimic/127_28.bvh", &options).unwrap();
     let r = &h.report;
     let landing = r
         .steps
@@ -332,16 +338,9 @@ fn a_plant_ends_where_its_blend_lifts_the_foot() {
 /// planted at frames 0–2 only, 11.3 mm.
 #[test]
 fn a_foot_up_in_the_air_at_a_join_is_not_planted_back() {
-    let Some((dir, db)) = cmu_deepmimic() else {
+    let Some(h) = cmu_held_out("cmu-deepmimic/127_09.bvh") else {
         return;
     };
-    let h = held_out(
-        &dir,
-        &db,
-        "cmu-deepmimic/127_09.bvh",
-        &ComposeOptions::default(),
-    )
-    .unwrap();
     let first = h.report.footprints[1]
         .planted_frames
         .expect("footprint 1 stood on");
@@ -361,16 +360,9 @@ fn a_foot_up_in_the_air_at_a_join_is_not_planted_back() {
 /// 93 without cleanup. Nothing holds a foot on it: 99.
 #[test]
 fn the_lead_outs_inserted_footprint_holds_no_foot() {
-    let Some((dir, db)) = cmu_deepmimic() else {
+    let Some(h) = cmu_held_out("cmu-deepmimic/127_10.bvh") else {
         return;
     };
-    let h = held_out(
-        &dir,
-        &db,
-        "cmu-deepmimic/127_10.bvh",
-        &ComposeOptions::default(),
-    )
-    .unwrap();
     let (a, raw) = (h.accel.largest_m_s2, h.accel_no_cleanup.largest_m_s2);
     println!("largest {a:.1} m/s², {raw:.1} without cleanup");
     assert!(

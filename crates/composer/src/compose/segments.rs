@@ -265,12 +265,16 @@ impl Stitcher<'_> {
         leg_length: f64,
         (side, fr, footprint): (Side, usize, usize),
     ) -> bool {
-        let rig = self.composer.candidates.rig();
-        let frames = step.clip.frame_count();
-        let mut pose = mocap_io::fk::Pose::for_skeleton(step.clip.skeleton());
-        pose.compute(&step.clip, fr.min(frames - 1));
-        let ankle = pose.positions[rig.feet.side(side).ankle];
+        let (ankle, _) = self.foot_at(&step.clip, fr, side);
         horizontal(ankle - self.f[footprint].position()) > leg_length
+    }
+
+    /// The ankle and toe point of `side` at frame `fr` of `clip` (the last
+    /// frame past its end), by forward kinematics.
+    fn foot_at(&self, clip: &Clip, fr: usize, side: Side) -> (glam::DVec3, glam::DVec3) {
+        let mut pose = mocap_io::fk::Pose::for_skeleton(clip.skeleton());
+        pose.compute(clip, fr.min(clip.frame_count() - 1));
+        self.composer.candidates.rig().foot_points(&pose, side)
     }
 
     /// Where step `i`'s feet are (see [`StepFeet`]), after segment `prev`.
@@ -311,10 +315,7 @@ impl Stitcher<'_> {
         // more than `AIRBORNE_AT_JOIN_M` above it, in the segment before):
         // a plant on it would pull the foot back down.
         let up_at_join = prev.is_some_and(|p| {
-            let rig = self.composer.candidates.rig();
-            let mut pose = mocap_io::fk::Pose::for_skeleton(p.clip.skeleton());
-            pose.compute(&p.clip, p.emit.min(p.clip.frame_count() - 1));
-            let (ankle, toe) = rig.foot_points(&pose, s.action);
+            let (ankle, toe) = self.foot_at(&p.clip, p.emit, s.action);
             ankle.y.min(toe.y) - f[s.start].position[1] > AIRBORNE_AT_JOIN_M
         });
         let on_start = !(airborne
