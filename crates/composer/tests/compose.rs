@@ -1411,63 +1411,11 @@ fn plants_are_released_early_by_at_most_their_limit() {
     );
 }
 
-/// A plant starts once the landing foot, carried on by the join's
-/// inertialization, has slowed below `plant_speed_m_s`, at most
-/// `plant_start_trim_s` late. cmu 49_02 (hops, jumps, walks) held out: its
-/// largest join acceleration is 0.82× the real clips' p99 with the late
-/// starts and 1.16× with every plant starting at its contact.
+/// `PlantOptions::plant_start_trim_s` must be in 0–1 s (its effect on a
+/// held-out clip: `plants_start_once_the_landing_foot_has_slowed` in
+/// tests/heldout.rs).
 #[test]
-fn plants_start_once_the_landing_foot_has_slowed() {
-    let Some(s) = shared() else { return };
-    let (held_out, f) = held_out(s, "cmu-deepmimic/49_02.bvh");
-    let options = ComposeOptions::default();
-    let trim_s = options.plants.plant_start_trim_s;
-    let ours = compose_with(&f, &held_out, options.clone());
-    let at_contact = compose_with(
-        &f,
-        &held_out,
-        ComposeOptions {
-            plants: PlantOptions {
-                plant_start_trim_s: 0.0,
-                ..options.plants
-            },
-            ..options
-        },
-    );
-    let most = (trim_s / ours.clip.frame_time()).round() as usize;
-    assert!(most >= 1, "plant_start_trim_s {trim_s} is under a frame");
-    let mut later = 0;
-    for (index, [c0, c1], [o0, o1]) in planted_pairs(&at_contact, &ours) {
-        assert_eq!(o1, c1, "footprint {index}: the plant ends elsewhere");
-        assert!(
-            o0 >= c0 && o0 - c0 <= most && o0 <= o1,
-            "footprint {index}: contact from {c0}, planted {o0}..={o1}"
-        );
-        let e = ours.report.footprints[index].placement_error_m;
-        assert!(
-            e.is_some_and(|e| e < 1e-4),
-            "footprint {index}: {e:?} m off"
-        );
-        later += usize::from(o0 > c0);
-    }
-    assert!(later > 0, "no plant starts late");
-    let p99 = composer::eval::real_frame_accel_p99(
-        &s.mocap,
-        &composer::eval::clips_of(&s.composer.database().steps),
-        s.composer.database().steps.build.fps,
-    )
-    .unwrap();
-    let (a_ours, a_contact) = (
-        largest_join_acceleration(&ours) / p99,
-        largest_join_acceleration(&at_contact) / p99,
-    );
-    println!(
-        "49_02: {later} plants start late; largest join acceleration {a_ours:.2}× p99, {a_contact:.2}× from the contacts"
-    );
-    assert!(
-        a_ours < a_contact && a_ours <= 1.2,
-        "{a_ours:.2}× against {a_contact:.2}×"
-    );
+fn a_plant_start_trim_out_of_range_is_rejected() {
     for bad in [-0.1, f64::NAN, 2.0] {
         rejects(
             ComposeOptions {

@@ -60,7 +60,7 @@ fn cmu_held_out(clip: &str) -> Option<composer::eval::HeldOut> {
 
 /// The counts `held_out_clips_land_on_their_footprints` guards (see there).
 const MEASURED_WITHIN: usize = 21;
-const MEASURED_NO_WORSE: usize = 23;
+const MEASURED_NO_WORSE: usize = 24;
 const MEASURED_SKATING: usize = 24;
 const MEASURED_JOINS: usize = 24;
 
@@ -199,9 +199,10 @@ fn held_out_clips_land_on_their_footprints() {
     // stretched up to `soften`, `extension_slack` None; 17 without the
     // lead-in, which leaves 6 of these clips' first footprints unstood),
     // and the others within 1.1× of their own composition without cleanup
-    // on 23 of 25 (24 before `segments::AIRBORNE_AT_JOIN_M`: 16_40's p99
-    // 1.26 → 1.47× real, 1.26× without cleanup; 22 with `mousas2014`, 21
-    // before the calm swing); skating
+    // on 24 of 25 (23 with free contacts held in the air, before
+    // `PlantOptions::free_contact_height_m`: 16_40's p99 1.47× real, 1.26×
+    // without cleanup; 22 with `mousas2014`, 21 before the calm swing);
+    // skating
     // ≤ the real clip's over those frames on 24.
     // Joins ≤ 1.2× the set's p99 (the older yardstick): 24 of 25 (20 with
     // `mousas2014`, 21
@@ -375,4 +376,103 @@ fn the_lead_outs_inserted_footprint_holds_no_foot() {
         h.report.notes
     );
     assert_eq!(h.never_stood_on, 0);
+}
+
+/// cmu sie_run_left01, held out: the blend of the step to footprint 4 votes
+/// the left foot onto the ground for a few frames of its swing (half its
+/// examples are in stance there), 34 cm up in the stitched motion. Held
+/// there as a free contact, the cleanup pulled that foot 24 cm down
+/// mid-swing and let it go again: a 76 m/s² left knee at frame 32 (60
+/// without cleanup), the output's p99 1.14× the composition's without
+/// cleanup. A free contact holds the foot only where it is on the ground
+/// (`PlantOptions::free_contact_height_m`): the swing stays up, and the
+/// p99 is within 1.1× of the composition without cleanup.
+#[test]
+fn a_free_contact_up_in_the_air_holds_no_foot() {
+    let Some(h) = cmu_held_out("cmu-deepmimic/sie_run_left01.bvh") else {
+        return;
+    };
+    let feet = mocap_io::FootJoints::detect(h.composed.skeleton()).unwrap();
+    let p = mocap_io::fk::ClipPositions::compute(&h.composed);
+    let [left_end, left_next] = [3, 5].map(|i| h.report.footprints[i].planted_frames.unwrap());
+    let highest = (left_end[1]..left_next[0])
+        .map(|f| p.joint(f, feet.left.ankle).y)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let (p99, raw) = (h.accel.p99_m_s2, h.accel_no_cleanup.p99_m_s2);
+    println!(
+        "left swing frames {}..{}: ankle up to {highest:.3} m; p99 {p99:.1} m/s², {raw:.1} without cleanup",
+        left_end[1], left_next[0]
+    );
+    assert!(highest >= 0.3, "left ankle up to {highest:.3} m");
+    assert!(
+        p99 <= 1.1 * raw,
+        "p99 {p99:.1} m/s², {raw:.1} without cleanup"
+    );
+    assert_eq!(h.never_stood_on, 0);
+}
+
+/// A plant starts once the landing foot, carried on by the join's
+/// inertialization, has slowed below `plant_speed_m_s`, at most
+/// `plant_start_trim_s` late; its end does not move. cmu
+/// amass_ready_to_walk (a start from standing into a walk) held out: its
+/// largest join acceleration is 0.75× the real clips' p99 with the late
+/// starts and 1.56× with every plant starting at its contact. There the late
+/// start is a free contact's (`PlantOptions::hold_free_contacts`; without
+/// them it is 0.69× either way), which the report does not list: the
+/// footprints' plants are the same. (cmu 49_02 showed it, 0.82× against
+/// 1.16×, until free contacts in the air stopped holding feet,
+/// `PlantOptions::free_contact_height_m`: now 0.83× either way.)
+#[test]
+fn plants_start_once_the_landing_foot_has_slowed() {
+    let Some((dir, db)) = cmu_deepmimic() else {
+        return;
+    };
+    let clip = "cmu-deepmimic/amass_ready_to_walk.bvh";
+    let options = ComposeOptions::default();
+    let trim_s = options.plants.plant_start_trim_s;
+    let ours = held_out(&dir, &db, clip, &options).unwrap();
+    let mut at_contact_options = options.clone();
+    at_contact_options.plants.plant_start_trim_s = 0.0;
+    let at_contact = held_out(&dir, &db, clip, &at_contact_options).unwrap();
+    let most = (trim_s / ours.composed.frame_time()).round() as usize;
+    assert!(most >= 1, "plant_start_trim_s {trim_s} is under a frame");
+    for (x, y) in at_contact
+        .report
+        .footprints
+        .iter()
+        .zip(&ours.report.footprints)
+    {
+        // (The last footprint of a path that ends in motion may be past
+        // the output's end: then neither holds it.)
+        let (Some([c0, c1]), Some([o0, o1])) = (x.planted_frames, y.planted_frames) else {
+            assert_eq!(x.planted_frames, y.planted_frames, "footprint {}", x.index);
+            continue;
+        };
+        assert_eq!(o1, c1, "footprint {}: the plant ends elsewhere", x.index);
+        assert!(
+            o0 >= c0 && o0 - c0 <= most && o0 <= o1,
+            "footprint {}: contact from {c0}, planted {o0}..={o1}",
+            x.index
+        );
+    }
+    assert!(ours.max_error_m < 1e-4, "placement {} m", ours.max_error_m);
+    let steps = &db;
+    let p99 =
+        composer::eval::real_frame_accel_p99(&dir, &clips_of(steps), steps.build.fps).unwrap();
+    let join = |h: &composer::eval::HeldOut| {
+        composer::eval::largest_join_acceleration(
+            &mocap_io::fk::ClipPositions::compute(&h.composed),
+            &h.report,
+        )
+        .map_or(0.0, |w| w.accel)
+            / p99
+    };
+    let (a_ours, a_contact) = (join(&ours), join(&at_contact));
+    println!(
+        "{clip}: largest join acceleration {a_ours:.2}× p99, {a_contact:.2}× from the contacts"
+    );
+    assert!(
+        a_ours < a_contact && a_ours <= 1.2,
+        "{a_ours:.2}× against {a_contact:.2}×"
+    );
 }

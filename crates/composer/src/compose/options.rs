@@ -172,6 +172,12 @@ pub struct PlantOptions {
     /// constraint of the cleanup only (the report's footprints do not list
     /// it). Default on. Why: docs/decisions/compose-free-contacts.md.
     pub hold_free_contacts: bool,
+    /// A free contact holds the foot only in the frames where the stitched
+    /// foot's lowest point (ankle or toe) is at most this high (m) above the
+    /// ground of its nearest plant: a blend's contact vote can keep a foot
+    /// down that half its examples lift. Default 0.05 m.
+    /// Why: docs/decisions/compose-free-contacts.md.
+    pub free_contact_height_m: f64,
     /// A plant ends once the stitched motion moves the ankle horizontally
     /// faster than this (m/s), and starts once it moves it slower (within
     /// the limits below). Default 1.2 m/s.
@@ -208,6 +214,7 @@ impl Default for PlantOptions {
     fn default() -> Self {
         PlantOptions {
             hold_free_contacts: true,
+            free_contact_height_m: 0.05,
             plant_speed_m_s: 1.2,
             plant_trim_max_share: 0.25,
             plant_lift_m: Some(0.08),
@@ -341,6 +348,12 @@ impl ComposeOptions {
             && !(h.is_finite() && h > 0.0)
         {
             return Err(bad(format!("plant_lift_m = {h} must be > 0")));
+        }
+        if !(plants.free_contact_height_m.is_finite() && plants.free_contact_height_m >= 0.0) {
+            return Err(bad(format!(
+                "free_contact_height_m = {} must be ≥ 0",
+                plants.free_contact_height_m
+            )));
         }
         if !(plants.plant_speed_m_s.is_finite() && plants.plant_speed_m_s > 0.0) {
             return Err(bad(format!(

@@ -2,7 +2,8 @@
 //! run of output frames in which a foot stands on one footprint is a plant
 //! at that footprint; with `hold_free_contacts`, every run of two frames or
 //! more in which a step puts a foot down where no footprint asks it to
-//! stand is a plant where it lands ([`free_plants`]). Each plant is then
+//! stand, and the stitched foot is on the ground, is a plant where it lands
+//! ([`free_plants`]). Each plant is then
 //! trimmed to the frames in which the stitched ankle is slow
 //! ([`trim`]).
 
@@ -66,7 +67,13 @@ impl Plants {
         })?;
         let mut free_constraints =
             if options.hold_free_contacts && free.iter().any(|r| r[0] || r[1]) {
-                free_plants(&free, &stitched.planted, &tracks, f)
+                free_plants(
+                    &free,
+                    &stitched.planted,
+                    &tracks,
+                    f,
+                    options.free_contact_height_m,
+                )
             } else {
                 Vec::new()
             };
@@ -220,8 +227,9 @@ fn free_contacts(
 }
 
 /// Plant constraints for the runs of free contacts ([`free_contacts`]) of
-/// at least two frames — Kovar et al.'s plants, for contacts no footprint
-/// covers. A run right after (or before) a plant of that foot on a
+/// at least two frames in which the stitched foot's lowest point is at most
+/// `max_height_m` above the ground of its nearest plant — Kovar et al.'s
+/// plants, for contacts no footprint covers. A run right after (or before) a plant of that foot on a
 /// footprint stays on (is already on) that footprint; any other is held
 /// where the stitched motion puts it (the mean ankle position and heading
 /// over the run), at the height of the foot's nearest plant in time (the
@@ -231,6 +239,7 @@ fn free_plants(
     planted: &[[Option<usize>; 2]],
     tracks: &FootTracks,
     f: &[Footprint],
+    max_height_m: f64,
 ) -> Vec<PlantConstraint> {
     let n = free.len();
     // Per foot and frame, the ground of that foot's plant nearest in time
@@ -252,14 +261,19 @@ fn free_plants(
     for side in [Side::Left, Side::Right] {
         let k = side_index(side);
         let track = tracks.foot(side);
+        // (A contact the blend's vote keeps while the stitched foot is up
+        // in the air is no contact: held, it would pull the foot down.)
+        let down = |fr: usize| {
+            free[fr][k] && track.toe[fr].y.min(track.ankle[fr].y) - ground_at(fr, k) <= max_height_m
+        };
         let mut fr = 0;
         while fr < n {
-            if !free[fr][k] {
+            if !down(fr) {
                 fr += 1;
                 continue;
             }
             let a = fr;
-            while fr < n && free[fr][k] {
+            while fr < n && down(fr) {
                 fr += 1;
             }
             let b = fr - 1;
