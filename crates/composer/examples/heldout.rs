@@ -39,7 +39,8 @@
 //! `HELDOUT_TRIM_SHARE` override `PlantOptions::plant_speed_m_s` and
 //! `plant_trim_max_share`; `HELDOUT_PLANT_LIFT` (m, 0 for none) overrides
 //! `PlantOptions::plant_lift_m`; `HELDOUT_FREE_HEIGHT` (m) overrides
-//! `PlantOptions::free_contact_height_m`;
+//! `PlantOptions::free_contact_height_m`; `HELDOUT_TOE_PIVOT` (m, negative
+//! for none) overrides `PlantOptions::toe_pivot_m`;
 //! `HELDOUT_SOLVER=NAME` blends with another solver (`blend::SOLVER_NAMES`);
 //! `HELDOUT_MIN_WEIGHT=W`, `HELDOUT_EXACT_HEADING=0|1`,
 //! `HELDOUT_HEADING_WEIGHT=M_PER_DEG` and `HELDOUT_START_WEIGHT=PER_M`
@@ -139,6 +140,9 @@ fn settings(no_cleanup: bool) -> (ComposeOptions, MousasSolver, bool) {
     }
     if let Some(v) = setting("HELDOUT_FREE_HEIGHT") {
         options.plants.free_contact_height_m = v;
+    }
+    if let Some(v) = setting("HELDOUT_TOE_PIVOT") {
+        options.plants.toe_pivot_m = (v >= 0.0).then_some(v);
     }
     if let Some(v) = setting("HELDOUT_TRIM_SHARE") {
         options.plants.plant_trim_max_share = v;

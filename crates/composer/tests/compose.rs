@@ -168,13 +168,14 @@ fn every_example_composes_with_its_feet_on_the_footprints() {
             }
         }
         // Independently of the report: forward kinematics of the output at
-        // the first and last planted frame of every footprint.
+        // the first and last frame every footprint's ankle is held (before
+        // its toe-off pivot).
         let positions = ClipPositions::compute(clip);
         let (mut mean_max, mut max_max, mut fk_max, mut head_max) =
             (0.0_f64, 0.0_f64, 0.0_f64, 0.0_f64);
         for fr in &r.footprints {
             let i = fr.index;
-            let Some([a, b]) = fr.planted_frames else {
+            let Some([a, b]) = fr.ankle_frames() else {
                 fail(format!("footprint {i} is never planted"));
                 continue;
             };
@@ -1113,7 +1114,7 @@ fn composed_bandai_motion_is_on_the_root_only() {
     // kinematics did not change when the motion moved to the root.
     let positions = ClipPositions::compute(&c.clip);
     for fp in &c.report.footprints {
-        let Some([a, b]) = fp.planted_frames else {
+        let Some([a, b]) = fp.ankle_frames() else {
             continue;
         };
         for f in [a, b] {

@@ -476,3 +476,37 @@ fn plants_start_once_the_landing_foot_has_slowed() {
         "{a_ours:.2}× against {a_contact:.2}×"
     );
 }
+
+/// cmu sie_run_left12, held out: in its toe-offs the blended ankle travels
+/// forward over the plant's last frames as the heel rises. Holding the
+/// ankle there to the plant's end stretched the leg behind the body, and
+/// the release turned the knee from extending to folding in one frame: the
+/// output's p99 1.12× the composition's without cleanup (1.53× against
+/// 1.37× the real clip's). Each toe-off pivots about the held toe
+/// (`PlantOptions::toe_pivot_m`): the p99 is the composition's own, and the
+/// ankles are still exactly on their footprints while they are held.
+#[test]
+fn a_toe_off_pivots_about_the_toe() {
+    let Some((dir, db)) = cmu_deepmimic() else {
+        return;
+    };
+    let clip = "cmu-deepmimic/sie_run_left12.bvh";
+    let with = held_out(&dir, &db, clip, &ComposeOptions::default()).unwrap();
+    let mut options = ComposeOptions::default();
+    options.plants.toe_pivot_m = None;
+    let without = held_out(&dir, &db, clip, &options).unwrap();
+    let ratio = |h: &composer::eval::HeldOut| h.accel.p99_m_s2 / h.accel_no_cleanup.p99_m_s2;
+    println!(
+        "p99 ÷ without cleanup: {:.3} pivoting, {:.3} holding the ankle",
+        ratio(&with),
+        ratio(&without)
+    );
+    assert!(ratio(&with) <= 1.05, "pivoting: {:.3}", ratio(&with));
+    assert!(
+        ratio(&without) > 1.1,
+        "holding the ankle: {:.3}",
+        ratio(&without)
+    );
+    assert!(with.max_error_m < 1e-4, "placement {} m", with.max_error_m);
+    assert_eq!(with.never_stood_on, 0);
+}

@@ -46,6 +46,10 @@
 //!    toe keeps its source height, and the lag is released after the plant:
 //!    its height over `lift_release_s` (0.1 s, the foot is leaving the
 //!    ground), its pitch over `blend_s`. The heel coming down is not limited.
+//!    A constraint with a toe-off pivot (`PlantConstraint::toe_from`) holds
+//!    the toe instead from that frame: the ankle moves toward it by the
+//!    horizontal ankle → toe reach the source loses, with the source's
+//!    pitch and no lag (why: `docs/decisions/compose-toe-off-pivot.md`).
 //! 3. **Root.** The root translation moves by the smallest offset that puts
 //!    every planted ankle target within reach of its hip (the intersection of
 //!    one ball per planted foot, radius = the reach below). Offsets are
@@ -273,7 +277,8 @@ pub struct ConstraintResidual {
     /// Largest distance from the ankle to its target (m).
     pub max_position_error_m: f64,
     /// Largest horizontal distance from the ankle to the constraint's
-    /// position (m).
+    /// position (m), while the ankle is held (to
+    /// [`PlantConstraint::ankle_last`]).
     pub max_horizontal_error_m: f64,
     /// Largest |heading − yaw(ankle → toe)| (degrees).
     pub max_heading_error_deg: f64,
@@ -1002,7 +1007,20 @@ impl KovarCleaner {
             let ground = (c.first_frame..=c.last_frame)
                 .map(|f| leg.sole_height(poses, f))
                 .fold(f64::INFINITY, f64::min);
-            let slide = self.options.toe_slide_m_s.map(|v| v * clip.frame_time());
+            // (A toe-off pivot lets the heel rise as the clip has it.)
+            let slide = self
+                .options
+                .toe_slide_m_s
+                .filter(|_| c.toe_from.is_none())
+                .map(|v| v * clip.frame_time());
+            // The clip's horizontal ankle → toe reach: what the ankle turns
+            // toward the held toe by in a toe-off pivot.
+            let reach_at = |f: usize| {
+                (leg.toe_position(poses, f) - poses.position(f, leg.ankle))
+                    .with_y(0.0)
+                    .length()
+            };
+            let pivot_reach = c.toe_from.map(|t| (t, reach_at(t - 1)));
             let settle_frames = frames_for(self.options.settle_s, clip.frame_time());
             let unsettle_frames = frames_for(self.options.unsettle_s, clip.frame_time());
             // (horizontal ankle → toe distance, pitch) of the previous frame.
@@ -1069,6 +1087,15 @@ impl KovarCleaner {
                     (None, _) => c.heading_deg,
                 };
                 pivot_heading = heading;
+                // Toe-off: the toe held where the foot put it the frame
+                // before, the ankle at the clip's reach behind it.
+                if let Some((t, held)) = pivot_reach
+                    && f >= t
+                {
+                    let h = heading.to_radians();
+                    let toward = DVec3::new(h.sin(), 0.0, h.cos()) * (held - reach_at(f));
+                    plan.target[f] += toward;
+                }
                 if let (Some(yaw), Some(both)) = (
                     foot_correction(toe, heading, None),
                     foot_correction(toe, heading, Some(pitch)),
@@ -1351,7 +1378,9 @@ impl FootskateCleaner for KovarCleaner {
                 let heading =
                     horizontal_yaw_deg(toe - a).map_or(0.0, |y| wrap_deg(c.heading_deg - y).abs());
                 r.max_position_error_m = r.max_position_error_m.max((a - plan.target[f]).length());
-                r.max_horizontal_error_m = r.max_horizontal_error_m.max(horizontal.length());
+                if f <= c.ankle_last() {
+                    r.max_horizontal_error_m = r.max_horizontal_error_m.max(horizontal.length());
+                }
                 r.max_heading_error_deg = r.max_heading_error_deg.max(heading);
                 r.unreached_frames += usize::from(unreached[i][f]);
                 r.max_root_offset_m = r.max_root_offset_m.max(root[f].length());

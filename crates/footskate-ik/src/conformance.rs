@@ -114,7 +114,8 @@ pub fn keeps_the_clip_shape(
 
 /// Cleans `clip` and checks [`keeps_the_clip_shape`] and that every
 /// constraint holds within `tol` (forward kinematics of the result:
-/// horizontal ankle distance, foot heading, drift). The constraints must be
+/// horizontal ankle distance, foot heading, drift while the ankle is held;
+/// the toe's drift in a toe-off pivot). The constraints must be
 /// reachable. Returns the cleaned clip for further checks.
 pub fn holds_plants(
     cleaner: &dyn FootskateCleaner,
@@ -131,12 +132,12 @@ pub fn holds_plants(
         let (distance, heading, drift) = (
             m.target_distance_mm.max / 1000.0,
             m.heading_error_deg.max,
-            m.drift_mm_per_frame.max,
+            m.drift_mm_per_frame.max.max(m.toe_drift_mm_per_frame.max),
         );
         if distance > tol.position_m || heading > tol.heading_deg || drift > tol.drift_mm_per_frame
         {
             return Err(format!(
-                "constraint {i} ({:?} foot, frames {}..={}): ankle {distance} m off, heading {heading}° off, drift {drift} mm/frame",
+                "constraint {i} ({:?} foot, frames {}..={}): ankle {distance} m off, heading {heading}° off, drift (ankle or pivoting toe) {drift} mm/frame",
                 c.foot, c.first_frame, c.last_frame
             ));
         }
@@ -266,9 +267,10 @@ pub fn adds_no_acceleration(clip: &Clip, cleaned: &Clip, tol_m_s2: f64) -> Resul
 }
 
 /// `valid` (constraints `cleaner` accepts together on `clip`), with its
-/// first constraint broken four ways — beyond the last frame, frames
-/// reversed, a non-finite position, a non-finite heading — is refused each
-/// time, as is that broken constraint alone.
+/// first constraint broken five ways — beyond the last frame, frames
+/// reversed, a non-finite position, a non-finite heading, a toe-off pivot
+/// at its first frame — is refused each time, as is that broken constraint
+/// alone.
 pub fn rejects_invalid_constraints(
     cleaner: &dyn FootskateCleaner,
     clip: &Clip,
@@ -307,6 +309,13 @@ pub fn rejects_invalid_constraints(
             "with an infinite heading",
             PlantConstraint {
                 heading_deg: f64::INFINITY,
+                ..first
+            },
+        ),
+        (
+            "with its toe-off pivot at its first frame",
+            PlantConstraint {
+                toe_from: Some(first.first_frame),
                 ..first
             },
         ),

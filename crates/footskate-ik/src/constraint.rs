@@ -24,6 +24,13 @@ pub struct PlantConstraint {
     pub position: DVec3,
     /// Yaw of the foot, degrees (0 = +Z, 90 = +X).
     pub heading_deg: f64,
+    /// The toe-off pivot: from this frame to `last_frame` the toe, not the
+    /// ankle, is held (where it is at the frame before, with the foot at
+    /// `position` and `heading_deg`), and the ankle turns about it as the
+    /// clip's heel rises. In `first_frame + 1..=last_frame`. `None`: the
+    /// ankle is held for the whole plant.
+    #[serde(default)]
+    pub toe_from: Option<usize>,
 }
 
 /// Why a list of constraints is not usable.
@@ -59,6 +66,19 @@ pub enum ConstraintError {
         /// `"position"` or `"heading_deg"`.
         what: &'static str,
     },
+    /// A constraint's toe-off pivot frame is not inside its frames (after
+    /// the first).
+    #[error("constraint {index}: toe_from {toe_from} is not in {first}+1..={last}")]
+    PivotOutside {
+        /// Index of the constraint in the list.
+        index: usize,
+        /// Its toe-off pivot frame.
+        toe_from: usize,
+        /// Its first frame.
+        first: usize,
+        /// Its last frame.
+        last: usize,
+    },
     /// Two constraints of one foot share a frame.
     #[error("constraints {first} and {second} plant the {foot:?} foot in overlapping frames")]
     Overlap {
@@ -85,6 +105,12 @@ impl PlantConstraint {
     /// True when `frame` is planted.
     pub fn contains(&self, frame: usize) -> bool {
         (self.first_frame..=self.last_frame).contains(&frame)
+    }
+
+    /// The last frame at which the ankle is held: the frame before the
+    /// toe-off pivot ([`toe_from`](Self::toe_from)), else `last_frame`.
+    pub fn ankle_last(&self) -> usize {
+        self.toe_from.map_or(self.last_frame, |t| t - 1)
     }
 
     /// The constraint that keeps the foot where the clip has it over
@@ -139,6 +165,7 @@ impl PlantConstraint {
             last_frame: last,
             position: DVec3::new(ankle.x, ground, ankle.z),
             heading_deg: horizontal_yaw_deg(dir).unwrap_or(0.0),
+            toe_from: None,
         })
     }
 }
@@ -175,6 +202,16 @@ pub(crate) fn validate(
             return Err(ConstraintError::NonFinite {
                 index,
                 what: "heading_deg",
+            });
+        }
+        if let Some(t) = c.toe_from
+            && !(t > c.first_frame && t <= c.last_frame)
+        {
+            return Err(ConstraintError::PivotOutside {
+                index,
+                toe_from: t,
+                first: c.first_frame,
+                last: c.last_frame,
             });
         }
     }

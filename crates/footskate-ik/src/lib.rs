@@ -13,7 +13,8 @@
 //!   the knee's hinge axis from the clip) and [`leg::WorldPoses`] (world
 //!   transforms of a clip's joints).
 //! - [`constraint`]: [`PlantConstraint`] (foot, frames, ground point under
-//!   the ankle, heading), its validation, and [`PlantConstraint::holding`].
+//!   the ankle, heading, the frame a toe-off pivot holds the toe from), its
+//!   validation, and [`PlantConstraint::holding`].
 //! - [`cleanup`]: the [`FootskateCleaner`] trait and [`KovarCleaner`] with
 //!   [`CleanupOptions`] and [`PlantHeight`], returning [`Cleaned`] with a
 //!   [`ConstraintResidual`] per constraint; its module docs list the steps.

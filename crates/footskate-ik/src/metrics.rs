@@ -116,12 +116,18 @@ impl Stat {
 /// The metrics of one plant.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PlantMetrics {
-    /// Horizontal ankle displacement between consecutive planted frames, mm per frame.
+    /// Horizontal ankle displacement between consecutive frames while the
+    /// ankle is held (to [`PlantConstraint::ankle_last`]), mm per frame.
     pub drift_mm_per_frame: Stat,
-    /// Horizontal distance of the ankle from the constraint's position, mm.
+    /// Horizontal distance of the ankle from the constraint's position while
+    /// it is held, mm.
     pub target_distance_mm: Stat,
-    /// |heading − foot yaw|, degrees.
+    /// |heading − foot yaw| while the ankle is held, degrees.
     pub heading_error_deg: Stat,
+    /// Horizontal toe displacement between consecutive frames of the toe-off
+    /// pivot (from the ankle's last held frame to the plant's last), mm per
+    /// frame; zero without a pivot.
+    pub toe_drift_mm_per_frame: Stat,
 }
 
 /// Thresholds of the foot-skating ratio.
@@ -294,15 +300,20 @@ fn check_frames(frames: usize, first: usize, last: usize) -> Result<(), MetricsE
     Ok(())
 }
 
-/// Drift, distance to target and heading error of one plant.
+/// Drift, distance to target and heading error of one plant's ankle while
+/// it is held, and its toe's drift in the toe-off pivot.
 pub fn plant_metrics(
     tracks: &FootTracks,
     c: &PlantConstraint,
 ) -> Result<PlantMetrics, MetricsError> {
     let track = tracks.foot(c.foot);
-    let (first, last) = (c.first_frame, c.last_frame);
+    check_frames(tracks.frames(), c.first_frame, c.last_frame)?;
+    let (first, last) = (c.first_frame, c.ankle_last());
     check_frames(tracks.frames(), first, last)?;
     Ok(PlantMetrics {
+        toe_drift_mm_per_frame: Stat::of(
+            (last..c.last_frame).map(|f| horizontal(track.toe[f + 1] - track.toe[f]) * 1000.0),
+        ),
         drift_mm_per_frame: plant_drift(track, first, last)?,
         target_distance_mm: Stat::of(
             (first..=last).map(|f| horizontal(track.ankle[f] - c.position) * 1000.0),
@@ -585,6 +596,7 @@ mod tests {
             last_frame: 4,
             position: DVec3::ZERO,
             heading_deg: 10.0,
+            toe_from: None,
         };
         let m = plant_metrics(&tracks, &c).unwrap();
         assert!((m.target_distance_mm.max - 8.0).abs() < 1e-9);
@@ -709,6 +721,7 @@ mod tests {
             last_frame: 20,
             position: DVec3::ZERO,
             heading_deg: 0.0,
+            toe_from: None,
         };
         let j = boundary_jump(&raw, &cleaned, &[c], 3, [&[1], &[2]]).unwrap();
         assert_eq!((j.frame, j.joint), (9, 1));

@@ -123,6 +123,22 @@ macro_rules! cleaner_properties {
                 let p = problem(&Motion::fixed(1.0), (0.1, 0.6), (0.2, 0.15), (0.02, -0.01), 5.0);
                 check_all(&cleaner(), EXPECT, p, 3).unwrap();
             }
+
+            /// The same plants, each holding the toe over its second half
+            /// (`PlantConstraint::toe_from`): the ankle is held to the
+            /// middle, the toe after it (`holds_plants` checks both).
+            #[test]
+            fn conforms_with_toe_off_pivots_on_the_fixed_walk() {
+                let (clip, feet, mut constraints) =
+                    problem(&Motion::fixed(1.0), (0.1, 0.6), (0.2, 0.15), (0.02, -0.01), 5.0);
+                for c in &mut constraints {
+                    if c.len() >= 3 {
+                        c.toe_from = Some((c.first_frame + c.last_frame).div_ceil(2));
+                    }
+                }
+                assert!(constraints.iter().any(|c| c.toe_from.is_some()));
+                check_all(&cleaner(), EXPECT, (clip, feet, constraints), 3).unwrap();
+            }
         }
     )+};
 }

@@ -257,6 +257,7 @@ fn bad_constraints_are_errors_not_panics() {
         last_frame: 10,
         position: DVec3::new(0.1, 0.0, 0.2),
         heading_deg: 0.0,
+        toe_from: None,
     };
     let cleaner = KovarCleaner::default();
     let out_of_range = PlantConstraint {

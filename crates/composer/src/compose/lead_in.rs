@@ -71,14 +71,15 @@ pub(crate) fn labels(labels: &[Classification]) -> Vec<Classification> {
     out
 }
 
-/// The frame the output begins at: halfway through the plant on footprint
-/// 1 (the first of the input), or 0 when it has none.
+/// The frame the output begins at: halfway through the frames of the plant
+/// on footprint 1 (the first of the input) in which its ankle is held
+/// (before its toe-off pivot), or 0 when it has none.
 pub(crate) fn start_frame(plants: &Plants) -> usize {
     plants
         .on_footprints
         .iter()
         .find(|(i, _)| *i == 1)
-        .map_or(0, |(_, c)| (c.first_frame + c.last_frame) / 2)
+        .map_or(0, |(_, c)| (c.first_frame + c.ankle_last()) / 2)
 }
 
 /// `clip` from frame `t0` on, with `plants` and the step reports' frames
@@ -101,6 +102,12 @@ pub(crate) fn trim(
         }
         c.first_frame = c.first_frame.max(t0) - t0;
         c.last_frame -= t0;
+        // (A pivot that began before the cut leaves no held ankle: such a
+        // plant is measured, and reported, as holding it.)
+        c.toe_from = c
+            .toe_from
+            .and_then(|t| t.checked_sub(t0))
+            .filter(|&t| t > c.first_frame);
         true
     };
     plants.on_footprints.retain_mut(|(_, c)| shift(c));

@@ -87,6 +87,7 @@ pub(crate) fn trim(
             return false;
         }
         c.last_frame = c.last_frame.min(t1);
+        c.toe_from = c.toe_from.filter(|&t| t <= c.last_frame);
         true
     };
     plants.on_footprints.retain_mut(|(_, c)| cut(c));

@@ -199,6 +199,12 @@ pub struct PlantOptions {
     /// contact's first frame. Default 0.1 s.
     /// Why: docs/decisions/compose-plant-start-trim.md.
     pub plant_start_trim_s: f64,
+    /// A plant's toe-off pivots about the toe (`PlantConstraint::toe_from`)
+    /// from the first frame after its flattest in which the stitched foot's
+    /// horizontal ankle → toe reach is more than this (m) shorter than
+    /// there; `None` holds the ankle to the plant's end. Default
+    /// `Some(0.02)`. Why: docs/decisions/compose-toe-off-pivot.md.
+    pub toe_pivot_m: Option<f64>,
     /// A step whose action foot has just landed (the previous step put it
     /// on this step's start footprint) blends only examples whose action
     /// foot also stands for at least this long (s) at their start, when its
@@ -219,6 +225,7 @@ impl Default for PlantOptions {
             plant_trim_max_share: 0.25,
             plant_lift_m: Some(0.08),
             plant_start_trim_s: 0.1,
+            toe_pivot_m: Some(0.02),
             landing_stance_s: 0.1,
         }
     }
@@ -348,6 +355,11 @@ impl ComposeOptions {
             && !(h.is_finite() && h > 0.0)
         {
             return Err(bad(format!("plant_lift_m = {h} must be > 0")));
+        }
+        if let Some(h) = plants.toe_pivot_m
+            && !(h.is_finite() && h >= 0.0)
+        {
+            return Err(bad(format!("toe_pivot_m = {h} must be ≥ 0")));
         }
         if !(plants.free_contact_height_m.is_finite() && plants.free_contact_height_m >= 0.0) {
             return Err(bad(format!(

@@ -85,6 +85,15 @@ impl Plants {
             &tracks,
             options,
         );
+        if let Some(loss) = options.toe_pivot_m {
+            for c in constraints
+                .iter_mut()
+                .map(|(_, c)| c)
+                .chain(free_constraints.iter_mut())
+            {
+                c.toe_from = toe_off(c, &tracks, loss);
+            }
+        }
         Ok(Plants {
             on_footprints: constraints,
             free: free_constraints,
@@ -119,6 +128,7 @@ fn on_footprints(planted: &[[Option<usize>; 2]], f: &[Footprint]) -> Vec<(usize,
                         last_frame: b,
                         position: f[idx].position(),
                         heading_deg: f[idx].heading_deg,
+                        toe_from: None,
                     },
                 ));
             }
@@ -194,6 +204,22 @@ fn trim<'c>(
             late += 1;
         }
     }
+}
+
+/// The frame from which `c`'s toe-off pivots about the toe: the first after
+/// the plant's flattest frame (the stitched foot's longest horizontal ankle →
+/// toe reach) in which that reach is more than `loss` (m) shorter, the heel
+/// rising; `None` when it never is.
+fn toe_off(c: &PlantConstraint, tracks: &FootTracks, loss: f64) -> Option<usize> {
+    let track = tracks.foot(c.foot);
+    let reach = |f: usize| horizontal(track.toe[f] - track.ankle[f]);
+    let (flattest, longest) = (c.first_frame..=c.last_frame).map(|f| (f, reach(f))).fold(
+        (c.first_frame, f64::NEG_INFINITY),
+        |m, x| {
+            if x.1 > m.1 { x } else { m }
+        },
+    );
+    (flattest + 1..=c.last_frame).find(|&f| reach(f) < longest - loss)
 }
 
 /// Per output frame and foot (left, right): the foot is on the ground in
@@ -315,6 +341,7 @@ fn free_plants(
                 last_frame: b,
                 position,
                 heading_deg,
+                toe_from: None,
             });
         }
     }

@@ -3,7 +3,8 @@
 //! ```json
 //! {"frame_time": s, "frames": n,
 //!  "footprints": [{"index": i, "foot": "left", "behaviour": "walk",
-//!                  "planted_frames": [first, last], "position": [x, y, z],
+//!                  "planted_frames": [first, last], "toe_off_frame": t,
+//!                  "position": [x, y, z],
 //!                  "heading_deg": h, "corrected_from": null,
 //!                  "placement_error_m": e, "heading_error_deg": d, …}, …],
 //!  "corrections": […], "steps": […], "timings_ms": {…}}
@@ -14,9 +15,11 @@
 //! frames during which that foot stands on that footprint (first and last;
 //! `null` if it never does), `position` the footprint after correction.
 //! Errors are measured by forward kinematics of the output over the planted
-//! frames: `placement_error_m` is the mean horizontal distance between the
-//! ankle and the footprint, `heading_error_deg` the mean |heading − yaw of
-//! ankle → toe|, `drift_mm_per_frame` the ankle's horizontal motion.
+//! frames in which the ankle is held (a plant's toe-off pivots about the
+//! toe, `PlantOptions::toe_pivot_m`: its ankle leaves the footprint as the
+//! heel rises): `placement_error_m` is the mean horizontal distance between
+//! the ankle and the footprint, `heading_error_deg` the mean |heading − yaw
+//! of ankle → toe|, `drift_mm_per_frame` the ankle's horizontal motion.
 
 use footskate_ik::metrics::PlantMetrics;
 use mocap_io::Side;
@@ -50,17 +53,23 @@ pub struct FootprintReport {
     pub confidence: f64,
     /// First and last output frame its foot stands on it (`None`: never).
     pub planted_frames: Option<[usize; 2]>,
+    /// The first frame of its plant's toe-off pivot (the toe held, the
+    /// ankle leaving as the heel rises), if it has one; the ankle is held
+    /// before it.
+    #[serde(default)]
+    pub toe_off_frame: Option<usize>,
     /// The footprint after correction (metres, Y up).
     pub position: [f64; 3],
     /// Its heading after correction (degrees, 0 = +Z, 90 = +X).
     pub heading_deg: f64,
     /// Its input position when correction moved it.
     pub corrected_from: Option<[f64; 3]>,
-    /// Mean horizontal ankle–footprint distance over the planted frames (m).
+    /// Mean horizontal ankle–footprint distance over the planted frames,
+    /// before the toe-off pivot (m).
     pub placement_error_m: Option<f64>,
-    /// Largest horizontal ankle–footprint distance over the planted frames (m).
+    /// Largest horizontal ankle–footprint distance over those frames (m).
     pub max_placement_error_m: Option<f64>,
-    /// Mean |footprint heading − yaw of ankle → toe| over the planted frames (°).
+    /// Mean |footprint heading − yaw of ankle → toe| over those frames (°).
     pub heading_error_deg: Option<f64>,
     /// The planted ankle's horizontal motion per frame (mm), mean and largest.
     pub drift_mm_per_frame: Option<MeanMax>,
@@ -101,6 +110,7 @@ impl FootprintReport {
             behaviour: class.label.name().to_owned(),
             confidence: class.confidence,
             planted_frames: None,
+            toe_off_frame: None,
             position: fp.position,
             heading_deg: fp.heading_deg,
             corrected_from,
@@ -113,8 +123,26 @@ impl FootprintReport {
         }
     }
 
-    pub(crate) fn add_plant(&mut self, first: usize, last: usize, m: &PlantMetrics) {
-        let n = (last - first + 1) as f64;
+    /// First and last output frame its ankle is held on it: the planted
+    /// frames up to the toe-off pivot (`None`: never stood on).
+    pub fn ankle_frames(&self) -> Option<[usize; 2]> {
+        self.planted_frames
+            .map(|[a, b]| [a, self.toe_off_frame.map_or(b, |t| (t - 1).max(a))])
+    }
+
+    /// Adds a plant over `first..=last` whose ankle is held to `ankle_last`
+    /// (`m` measures those frames).
+    pub(crate) fn add_plant(
+        &mut self,
+        first: usize,
+        last: usize,
+        ankle_last: usize,
+        m: &PlantMetrics,
+    ) {
+        let n = (ankle_last - first + 1) as f64;
+        if ankle_last < last {
+            self.toe_off_frame = Some(ankle_last + 1);
+        }
         self.planted_frames = Some(match self.planted_frames {
             Some([a, b]) => [a.min(first), b.max(last)],
             None => [first, last],

@@ -62,7 +62,7 @@ impl Reporter<'_> {
                 stage: "report",
                 message: e.to_string(),
             })?;
-            footprints[*idx].add_plant(c.first_frame, c.last_frame, &m);
+            footprints[*idx].add_plant(c.first_frame, c.last_frame, c.ankle_last(), &m);
         }
         for r in &mut footprints {
             r.finish();

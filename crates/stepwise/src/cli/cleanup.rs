@@ -258,6 +258,7 @@ pub(super) fn hold_on_footprints(
             last_frame: plants[p].frames.end,
             position: fp.position(),
             heading_deg: fp.heading_deg,
+            toe_from: None,
         })
         .collect();
     let options = CleanupOptions {
@@ -327,6 +328,7 @@ pub fn run(args: Args) -> CliResult {
             last_frame: plants[*p].frames.end,
             position: fp.position(),
             heading_deg: fp.heading_deg,
+            toe_from: None,
         })
         .collect();
 
