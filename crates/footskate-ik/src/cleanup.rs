@@ -1020,7 +1020,8 @@ impl KovarCleaner {
                     .with_y(0.0)
                     .length()
             };
-            let pivot_reach = c.toe_from.map(|t| (t, reach_at(t - 1)));
+            // (The toe point the pivot holds, set at the frame before it.)
+            let mut held_toe: Option<DVec3> = None;
             let settle_frames = frames_for(self.options.settle_s, clip.frame_time());
             let unsettle_frames = frames_for(self.options.unsettle_s, clip.frame_time());
             // (horizontal ankle → toe distance, pitch) of the previous frame.
@@ -1089,12 +1090,16 @@ impl KovarCleaner {
                 pivot_heading = heading;
                 // Toe-off: the toe held where the foot put it the frame
                 // before, the ankle at the clip's reach behind it.
-                if let Some((t, held)) = pivot_reach
-                    && f >= t
-                {
+                if let Some(t) = c.toe_from {
                     let h = heading.to_radians();
-                    let toward = DVec3::new(h.sin(), 0.0, h.cos()) * (held - reach_at(f));
-                    plan.target[f] += toward;
+                    let forward = DVec3::new(h.sin(), 0.0, h.cos());
+                    if f + 1 == t {
+                        held_toe = Some(plan.target[f].with_y(0.0) + forward * reach_at(f));
+                    } else if let Some(toe) = held_toe.filter(|_| f >= t) {
+                        let ankle = toe - forward * reach_at(f);
+                        plan.target[f].x = ankle.x;
+                        plan.target[f].z = ankle.z;
+                    }
                 }
                 if let (Some(yaw), Some(both)) = (
                     foot_correction(toe, heading, None),

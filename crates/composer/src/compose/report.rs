@@ -140,8 +140,9 @@ impl FootprintReport {
         m: &PlantMetrics,
     ) {
         let n = (ankle_last - first + 1) as f64;
-        if ankle_last < last {
-            self.toe_off_frame = Some(ankle_last + 1);
+        // (The pivot of the footprint's latest plant.)
+        if self.planted_frames.is_none_or(|[_, b]| last >= b) {
+            self.toe_off_frame = (ankle_last < last).then_some(ankle_last + 1);
         }
         self.planted_frames = Some(match self.planted_frames {
             Some([a, b]) => [a.min(first), b.max(last)],
