@@ -19,8 +19,8 @@
 //! character's legs composing the same footprints (the same scaled
 //! footprints on the database, played by a skeleton of the database's own
 //! build), so that what is left is the retargeting and the cleanup on the
-//! character's skeleton. Then the counts of the issue's
-//! lines. `ONTO_CLIPS=a,b` keeps the clips whose names contain one of
+//! character's skeleton, and where the target's largest over those joints
+//! is. Then the counts of the lines. `ONTO_CLIPS=a,b` keeps the clips whose names contain one of
 //! these; `ONTO_DUMP=DIR` writes each composed clip (BVH) and report;
 //! `ONTO_NO_CLEANUP=1` composes both without the footskate stage.
 
@@ -159,11 +159,16 @@ fn main() {
                 h.accel.largest_m_s2 / source.accel.largest_m_s2,
                 h.accel.p99_m_s2 / source.accel.p99_m_s2,
             );
-            let (s_max, s_p99) = over(&source.composed, shared.iter().map(|p| p.0));
-            let (t_max, t_p99) = over(&h.composed, shared.iter().map(|p| p.1));
+            let (s_max, s_p99, _) = over(&source.composed, shared.iter().map(|p| p.0));
+            let (t_max, t_p99, (t_frame, t_joint)) = over(&h.composed, shared.iter().map(|p| p.1));
             let (y1, y2) = (t_max / s_max, t_p99 / s_p99);
             same_ok += usize::from(y1 <= 1.2 && y2 <= 1.2);
-            let (o_max, o_p99) = over(&own.composed, shared.iter().map(|p| p.0));
+            let (o_max, o_p99, _) = over(&own.composed, shared.iter().map(|p| p.0));
+            let shared_at = format!(
+                "{}@{}",
+                h.composed.skeleton().joints()[t_joint].name,
+                t_frame
+            );
             let (z1, z2) = (t_max / o_max, t_p99 / o_p99);
             own_ok += usize::from(z1 <= 1.2 && z2 <= 1.2);
             n += 1;
@@ -176,7 +181,7 @@ fn main() {
             smooth += usize::from(x1 <= 1.2 && x2 <= 1.2);
             bones_ok += usize::from(bones <= 1e-6);
             println!(
-                "{clip:<46} {:>3} {:>3} {:>7.3} {:>7.3} {:>5.2} {:>6.3} {:>9.1e} | {:>5.2} {:>5.2} | {:>5.2} {:>5.2} | {:>5.2} {:>5.2} {at}",
+                "{clip:<46} {:>3} {:>3} {:>7.3} {:>7.3} {:>5.2} {:>6.3} {:>9.1e} | {:>5.2} {:>5.2} | {:>5.2} {:>5.2} | {:>5.2} {:>5.2} {at} {shared_at}",
                 h.footprints,
                 h.never_stood_on,
                 h.mean_error_m * 1e3,
@@ -217,18 +222,30 @@ fn bone_change(clip: &mocap_io::Clip) -> f64 {
 
 /// The largest and the 99th percentile (m/s²) of each frame's largest
 /// acceleration over `joints` of `clip`.
-fn over(clip: &mocap_io::Clip, joints: impl Iterator<Item = usize> + Clone) -> (f64, f64) {
+/// Over `joints`: the largest and the 99th percentile of each frame's
+/// largest joint acceleration (m/s²), and the (frame, joint) of the largest.
+fn over(
+    clip: &mocap_io::Clip,
+    joints: impl Iterator<Item = usize> + Clone,
+) -> (f64, f64, (usize, usize)) {
     let p = mocap_io::fk::ClipPositions::compute(clip);
     let s2 = 1.0 / (clip.frame_time() * clip.frame_time());
-    let per_frame: Vec<f64> = (1..clip.frame_count().saturating_sub(1))
+    let per_frame: Vec<(f64, usize, usize)> = (1..clip.frame_count().saturating_sub(1))
         .map(|f| {
             joints
                 .clone()
-                .filter_map(|j| p.acceleration(f, j))
-                .fold(0.0, f64::max)
-                * s2
+                .filter_map(|j| p.acceleration(f, j).map(|a| (a * s2, f, j)))
+                .fold((0.0, f, 0), |m, x| if x.0 > m.0 { x } else { m })
         })
         .collect();
-    let largest = per_frame.iter().copied().fold(0.0, f64::max);
-    (largest, footskate_ik::metrics::percentile(&per_frame, 0.99))
+    let largest = per_frame
+        .iter()
+        .copied()
+        .fold((0.0, 0, 0), |m, x| if x.0 > m.0 { x } else { m });
+    let values: Vec<f64> = per_frame.iter().map(|x| x.0).collect();
+    (
+        largest.0,
+        footskate_ik::metrics::percentile(&values, 0.99),
+        (largest.1, largest.2),
+    )
 }

@@ -108,9 +108,13 @@ impl PlantConstraint {
     }
 
     /// The last frame at which the ankle is held: the frame before the
-    /// toe-off pivot ([`toe_from`](Self::toe_from)), else `last_frame`.
+    /// toe-off pivot ([`toe_from`](Self::toe_from)), else `last_frame` (also
+    /// for a pivot outside `first_frame + 1..=last_frame`, which validation
+    /// refuses).
     pub fn ankle_last(&self) -> usize {
-        self.toe_from.map_or(self.last_frame, |t| t - 1)
+        self.toe_from
+            .filter(|&t| t > self.first_frame && t <= self.last_frame)
+            .map_or(self.last_frame, |t| t - 1)
     }
 
     /// The constraint that keeps the foot where the clip has it over

@@ -292,6 +292,23 @@ fn bad_constraints_are_errors_not_panics() {
     };
     let e = cleaner.clean(&clip, &feet, &[ok, overlap]).unwrap_err();
     assert!(e.to_string().contains("overlapping"), "{e}");
+    // A toe-off pivot must start after the plant's first frame and within
+    // it; `ankle_last` treats one outside as none.
+    for t in [0, 3, 11] {
+        let pivot = PlantConstraint {
+            toe_from: Some(t),
+            ..ok
+        };
+        let e = cleaner.clean(&clip, &feet, &[pivot]).unwrap_err();
+        assert!(e.to_string().contains("toe_from"), "{e}");
+        assert_eq!(pivot.ankle_last(), 10);
+    }
+    let pivot = PlantConstraint {
+        toe_from: Some(7),
+        ..ok
+    };
+    assert_eq!(pivot.ankle_last(), 6);
+    assert!(cleaner.clean(&clip, &feet, &[pivot]).is_ok());
     let bad_feet = FootJoints {
         left: Foot {
             ankle: 99,
