@@ -22,7 +22,9 @@
 //! character's skeleton, and where the target's largest over those joints
 //! is. Then the counts of the lines. `ONTO_CLIPS=a,b` keeps the clips whose names contain one of
 //! these; `ONTO_DUMP=DIR` writes each composed clip (BVH) and report;
-//! `ONTO_NO_CLEANUP=1` composes both without the footskate stage.
+//! `ONTO_NO_CLEANUP=1` composes both without the footskate stage;
+//! `ONTO_NO_TOE_PIVOT=1` without toe-off pivots
+//! (`PlantOptions::toe_pivot_m` `None`).
 
 #![allow(clippy::unwrap_used, clippy::expect_used)] // example code
 
@@ -53,6 +55,10 @@ fn main() {
     let mut options = ComposeOptions::default();
     // `ONTO_NO_CLEANUP=1`: both compositions without the footskate stage.
     options.cleanup.enabled = std::env::var_os("ONTO_NO_CLEANUP").is_none();
+    // `ONTO_NO_TOE_PIVOT=1`: plants hold the ankle to their end.
+    if std::env::var_os("ONTO_NO_TOE_PIVOT").is_some() {
+        options.plants.toe_pivot_m = None;
+    }
     for (set, target) in pairs {
         let path = roots.resolve(&target).expect("target skeleton");
         let character = Character::from_file(&path, None).expect("character");
