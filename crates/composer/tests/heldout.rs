@@ -120,7 +120,7 @@ fn held_out_clips_land_on_their_footprints() {
             );
             // Planted feet stand on the ground: the lowest sole point is on
             // average at most 15 mm above the footprint over the planted
-            // frames (these clips: at most 11.3 mm; 15.5 mm on cmu 127_09
+            // frames (these clips: at most 11.8 mm, cmu 127_09; 15.5 mm there
             // before a foot up in the air at a join stayed off its start
             // footprint, `segments::AIRBORNE_AT_JOIN_M`: the cleanup pulled
             // it back onto footprint 1 from 20 cm up; the real clips' own
@@ -336,7 +336,9 @@ fn a_plant_ends_where_its_blend_lifts_the_foot() {
 /// the cleanup pulled it down and up again (footprint 1 planted at frames
 /// 0–2 and 11–12, the planted feet 15.5 mm above their footprints on
 /// average). It stays in the air (`AIRBORNE_AT_JOIN_M`): footprint 1 is
-/// planted at frames 0–2 only, 11.3 mm.
+/// planted at frames 0–2 only, 11.3 mm (11.8 since toe-offs pivot about
+/// the toe, `PlantOptions::toe_pivot_m`, and the lead-in begins halfway
+/// through that plant's held-ankle frames: footprint 1 at frames 0–4).
 #[test]
 fn a_foot_up_in_the_air_at_a_join_is_not_planted_back() {
     let Some(h) = cmu_held_out("cmu-deepmimic/127_09.bvh") else {
@@ -358,7 +360,8 @@ fn a_foot_up_in_the_air_at_a_join_is_not_planted_back() {
 /// is past the output's end, and holding the left foot on it (a one-frame
 /// plant at the composition's last frame) carried a correction of 10 cm a
 /// frame across the last visible swing: a 131 m/s² left ankle at frame 51,
-/// 93 without cleanup. Nothing holds a foot on it: 99.
+/// 93 without cleanup. Nothing holds a foot on it: 99 (95.6 against 93.3
+/// since toe-offs pivot about the toe).
 #[test]
 fn the_lead_outs_inserted_footprint_holds_no_foot() {
     let Some(h) = cmu_held_out("cmu-deepmimic/127_10.bvh") else {
@@ -416,7 +419,8 @@ fn a_free_contact_up_in_the_air_holds_no_foot() {
 /// `plant_start_trim_s` late; its end does not move. cmu
 /// amass_ready_to_walk (a start from standing into a walk) held out: its
 /// largest join acceleration is 0.75× the real clips' p99 with the late
-/// starts and 1.56× with every plant starting at its contact. There the late
+/// starts and 1.36× with every plant starting at its contact (1.56× before
+/// toe-offs pivoted about the toe). There the late
 /// start is a free contact's (`PlantOptions::hold_free_contacts`; without
 /// them it is 0.69× either way), which the report does not list: the
 /// footprints' plants are the same. (cmu 49_02 showed it, 0.82× against
