@@ -30,7 +30,7 @@
 
 use composer::character::Character;
 use composer::compose::{ComposeOptions, Stages};
-use composer::eval::{clips_of, held_out, held_out_onto};
+use composer::eval::{Smoothness, clips_of, held_out, held_out_onto};
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -161,21 +161,21 @@ fn main() {
                 h.composed.skeleton().joints()[h.accel.joint].name,
                 h.accel.frame
             );
-            let (x1, x2) = (
-                h.accel.largest_m_s2 / source.accel.largest_m_s2,
-                h.accel.p99_m_s2 / source.accel.p99_m_s2,
-            );
-            let (s_max, s_p99, _) = over(&source.composed, shared.iter().map(|p| p.0));
-            let (t_max, t_p99, (t_frame, t_joint)) = over(&h.composed, shared.iter().map(|p| p.1));
-            let (y1, y2) = (t_max / s_max, t_p99 / s_p99);
+            let ratios = |a: &Smoothness, b: &Smoothness| {
+                (a.largest_m_s2 / b.largest_m_s2, a.p99_m_s2 / b.p99_m_s2)
+            };
+            let (x1, x2) = ratios(&h.accel, &source.accel);
+            let s = over(&source.composed, shared.iter().map(|p| p.0));
+            let t = over(&h.composed, shared.iter().map(|p| p.1));
+            let (y1, y2) = ratios(&t, &s);
             same_ok += usize::from(y1 <= 1.2 && y2 <= 1.2);
-            let (o_max, o_p99, _) = over(&own.composed, shared.iter().map(|p| p.0));
+            let o = over(&own.composed, shared.iter().map(|p| p.0));
             let shared_at = format!(
                 "{}@{}",
-                h.composed.skeleton().joints()[t_joint].name,
-                t_frame
+                h.composed.skeleton().joints()[t.joint].name,
+                t.frame
             );
-            let (z1, z2) = (t_max / o_max, t_p99 / o_p99);
+            let (z1, z2) = ratios(&t, &o);
             own_ok += usize::from(z1 <= 1.2 && z2 <= 1.2);
             n += 1;
             let ok = h.never_stood_on == 0
@@ -226,32 +226,17 @@ fn bone_change(clip: &mocap_io::Clip) -> f64 {
     worst
 }
 
-/// The largest and the 99th percentile (m/s²) of each frame's largest
-/// acceleration over `joints` of `clip`.
-/// Over `joints`: the largest and the 99th percentile of each frame's
-/// largest joint acceleration (m/s²), and the (frame, joint) of the largest.
-fn over(
-    clip: &mocap_io::Clip,
-    joints: impl Iterator<Item = usize> + Clone,
-) -> (f64, f64, (usize, usize)) {
+/// `eval::Smoothness` over `joints` of `clip` only: the largest and the 99th
+/// percentile of each frame's largest acceleration among them (m/s²), and
+/// where the largest is.
+fn over(clip: &mocap_io::Clip, joints: impl Iterator<Item = usize> + Clone) -> Smoothness {
     let p = mocap_io::fk::ClipPositions::compute(clip);
     let s2 = 1.0 / (clip.frame_time() * clip.frame_time());
-    let per_frame: Vec<(f64, usize, usize)> = (1..clip.frame_count().saturating_sub(1))
-        .map(|f| {
-            joints
-                .clone()
-                .filter_map(|j| p.acceleration(f, j).map(|a| (a * s2, f, j)))
-                .fold((0.0, f, 0), |m, x| if x.0 > m.0 { x } else { m })
-        })
-        .collect();
-    let largest = per_frame
-        .iter()
-        .copied()
-        .fold((0.0, 0, 0), |m, x| if x.0 > m.0 { x } else { m });
-    let values: Vec<f64> = per_frame.iter().map(|x| x.0).collect();
-    (
-        largest.0,
-        footskate_ik::metrics::percentile(&values, 0.99),
-        (largest.1, largest.2),
-    )
+    Smoothness::of_peaks((1..clip.frame_count().saturating_sub(1)).map(|f| {
+        let (a, joint) = joints
+            .clone()
+            .filter_map(|j| p.acceleration(f, j).map(|a| (a * s2, j)))
+            .fold((0.0, 0), |m, x| if x.0 > m.0 { x } else { m });
+        (f, a, joint)
+    }))
 }

@@ -652,24 +652,30 @@ impl Smoothness {
     /// (`frame_time` seconds apart).
     pub fn over(p: &ClipPositions, frame_time: f64, (first, last): (usize, usize)) -> Smoothness {
         let per_s2 = 1.0 / (frame_time * frame_time);
+        Smoothness::of_peaks(
+            (first.max(1)..=last.min(p.frames().saturating_sub(2))).filter_map(|f| {
+                p.peak_acceleration(f)
+                    .map(|(a, joint)| (f, a * per_s2, joint))
+            }),
+        )
+    }
+
+    /// From each frame's largest joint acceleration: `(frame, m/s², joint)`.
+    pub fn of_peaks(peaks: impl IntoIterator<Item = (usize, f64, usize)>) -> Smoothness {
         let mut out = Smoothness::default();
-        let mut peaks = Vec::new();
-        for f in first.max(1)..=last.min(p.frames().saturating_sub(2)) {
-            let Some((a, joint)) = p.peak_acceleration(f) else {
-                continue;
-            };
-            let a = a * per_s2;
+        let mut values = Vec::new();
+        for (frame, a, joint) in peaks {
             if a > out.largest_m_s2 {
                 out = Smoothness {
                     largest_m_s2: a,
-                    frame: f,
+                    frame,
                     joint,
                     ..out
                 };
             }
-            peaks.push(a);
+            values.push(a);
         }
-        out.p99_m_s2 = percentile(&peaks, 0.99);
+        out.p99_m_s2 = percentile(&values, 0.99);
         out
     }
 }

@@ -460,9 +460,7 @@ fn plants_start_once_the_landing_foot_has_slowed() {
         );
     }
     assert!(ours.max_error_m < 1e-4, "placement {} m", ours.max_error_m);
-    let steps = &db;
-    let p99 =
-        composer::eval::real_frame_accel_p99(&dir, &clips_of(steps), steps.build.fps).unwrap();
+    let p99 = composer::eval::real_frame_accel_p99(&dir, &clips_of(&db), db.build.fps).unwrap();
     let join = |h: &composer::eval::HeldOut| {
         composer::eval::largest_join_acceleration(
             &mocap_io::fk::ClipPositions::compute(&h.composed),

@@ -1013,13 +1013,6 @@ impl KovarCleaner {
                 .toe_slide_m_s
                 .filter(|_| c.toe_from.is_none())
                 .map(|v| v * clip.frame_time());
-            // The clip's horizontal ankle → toe reach: what the ankle turns
-            // toward the held toe by in a toe-off pivot.
-            let reach_at = |f: usize| {
-                (leg.toe_position(poses, f) - poses.position(f, leg.ankle))
-                    .with_y(0.0)
-                    .length()
-            };
             // (The toe point the pivot holds, set at the frame before it.)
             let mut held_toe: Option<DVec3> = None;
             let settle_frames = frames_for(self.options.settle_s, clip.frame_time());
@@ -1093,10 +1086,12 @@ impl KovarCleaner {
                 if let Some(t) = c.toe_from {
                     let h = heading.to_radians();
                     let forward = DVec3::new(h.sin(), 0.0, h.cos());
+                    // The clip's horizontal ankle → toe reach.
+                    let reach = toe.with_y(0.0).length();
                     if f + 1 == t {
-                        held_toe = Some(plan.target[f].with_y(0.0) + forward * reach_at(f));
-                    } else if let Some(toe) = held_toe.filter(|_| f >= t) {
-                        let ankle = toe - forward * reach_at(f);
+                        held_toe = Some(plan.target[f].with_y(0.0) + forward * reach);
+                    } else if let Some(held) = held_toe.filter(|_| f >= t) {
+                        let ankle = held - forward * reach;
                         plan.target[f].x = ankle.x;
                         plan.target[f].z = ankle.z;
                     }

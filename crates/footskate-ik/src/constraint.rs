@@ -112,9 +112,14 @@ impl PlantConstraint {
     /// for a pivot outside `first_frame + 1..=last_frame`, which validation
     /// refuses).
     pub fn ankle_last(&self) -> usize {
+        self.pivot().map_or(self.last_frame, |t| t - 1)
+    }
+
+    /// [`toe_from`](Self::toe_from) when it is inside the plant (in
+    /// `first_frame + 1..=last_frame`).
+    fn pivot(&self) -> Option<usize> {
         self.toe_from
             .filter(|&t| t > self.first_frame && t <= self.last_frame)
-            .map_or(self.last_frame, |t| t - 1)
     }
 
     /// The constraint that keeps the foot where the clip has it over
@@ -209,7 +214,7 @@ pub(crate) fn validate(
             });
         }
         if let Some(t) = c.toe_from
-            && !(t > c.first_frame && t <= c.last_frame)
+            && c.pivot().is_none()
         {
             return Err(ConstraintError::PivotOutside {
                 index,

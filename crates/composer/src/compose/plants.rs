@@ -13,7 +13,7 @@ use super::rules::horizontal;
 use super::segments::StitchedPath;
 use super::stitch::{self, Segment, Timed, side_index};
 use footskate_ik::PlantConstraint;
-use footskate_ik::metrics::{FootTracks, nearest_plant};
+use footskate_ik::metrics::{FootTrack, FootTracks, nearest_plant};
 use glam::DVec3;
 use mocap_io::fk::ClipPositions;
 use mocap_io::geometry::horizontal_yaw_deg;
@@ -187,7 +187,7 @@ fn trim<'c>(
         // A foot its blend lifts before the plant is over (lowest point
         // risen `plant_lift_m` above the plant's lowest).
         if let Some(h) = options.plant_lift_m {
-            let sole = |f: usize| track.toe[f].y.min(track.ankle[f].y);
+            let sole = |f: usize| lowest_y(track, f);
             let low = (c.first_frame..=c.last_frame)
                 .map(sole)
                 .fold(f64::INFINITY, f64::min);
@@ -204,6 +204,11 @@ fn trim<'c>(
             late += 1;
         }
     }
+}
+
+/// The height of the foot's lowest point (ankle or toe) at frame `f`.
+fn lowest_y(track: &FootTrack, f: usize) -> f64 {
+    track.toe[f].y.min(track.ankle[f].y)
 }
 
 /// The frame from which `c`'s toe-off pivots about the toe: the first after
@@ -255,8 +260,9 @@ fn free_contacts(
 /// Plant constraints for the runs of free contacts ([`free_contacts`]) of
 /// at least two frames in which the stitched foot's lowest point is at most
 /// `max_height_m` above the ground of its nearest plant — Kovar et al.'s
-/// plants, for contacts no footprint covers. A run right after (or before) a plant of that foot on a
-/// footprint stays on (is already on) that footprint; any other is held
+/// plants, for contacts no footprint covers. A run right after (or before)
+/// a plant of that foot on a footprint stays on (is already on) that
+/// footprint; any other is held
 /// where the stitched motion puts it (the mean ankle position and heading
 /// over the run), at the height of the foot's nearest plant in time (the
 /// highest such over the run; the other foot's when it has none).
@@ -289,9 +295,8 @@ fn free_plants(
         let track = tracks.foot(side);
         // (A contact the blend's vote keeps while the stitched foot is up
         // in the air is no contact: held, it would pull the foot down.)
-        let down = |fr: usize| {
-            free[fr][k] && track.toe[fr].y.min(track.ankle[fr].y) - ground_at(fr, k) <= max_height_m
-        };
+        let down =
+            |fr: usize| free[fr][k] && lowest_y(track, fr) - ground_at(fr, k) <= max_height_m;
         let mut fr = 0;
         while fr < n {
             if !down(fr) {

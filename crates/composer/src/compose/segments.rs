@@ -314,13 +314,15 @@ impl Stitcher<'_> {
         // Off it at the join and up in the air there (its lowest point
         // more than `AIRBORNE_AT_JOIN_M` above it, in the segment before):
         // a plant on it would pull the foot back down.
-        let up_at_join = prev.is_some_and(|p| {
-            let (ankle, toe) = self.foot_at(&p.clip, p.emit, s.action);
-            ankle.y.min(toe.y) - f[s.start].position[1] > AIRBORNE_AT_JOIN_M
-        });
+        let up_at_join = || {
+            prev.is_some_and(|p| {
+                let (ankle, toe) = self.foot_at(&p.clip, p.emit, s.action);
+                ankle.y.min(toe.y) - f[s.start].position[1] > AIRBORNE_AT_JOIN_M
+            })
+        };
         let on_start = !(airborne
             && step.liftoff > 0
-            && (up_at_join
+            && (up_at_join()
                 || self.beyond_reach(step, leg_length, (s.action, step.liftoff - 1, s.start))));
         // Likewise the other foot, when it first comes down after the
         // step's flight farther than a leg's length from its last
