@@ -28,6 +28,10 @@
 //! `HELDOUT_HALF_LIFE=S` overrides the join half-life (seconds);
 //! `HELDOUT_TIME_SCALE=LO,HI` and `HELDOUT_RUN_TIME_SCALE=LO,HI` override
 //! the time-scaling ranges (`SpeedOptions::time_scale`, `run_time_scale`);
+//! `HELDOUT_REACH_SCALE=X` (1 for none) and `HELDOUT_REACH_SLACK=X`
+//! override `SpeedOptions::reach_time_scale` and `reach_slack`;
+//! `HELDOUT_SETTLE_SPEED` (m/s, 0 for none) overrides
+//! `footskate_ik::CleanupOptions::settle_speed_m_s`;
 //! `HELDOUT_KEEP_SKIPPED=1` keeps the examples a blend's key times would
 //! skip through (`blend::BlendOptions::drop_skipped` off);
 //! `HELDOUT_KEEP_SOURCE_HEIGHT=1` keeps the source's vertical foot motion in
@@ -131,6 +135,15 @@ fn settings(no_cleanup: bool) -> (ComposeOptions, MousasSolver, bool) {
     }
     if std::env::var_os("HELDOUT_KEEP_SOURCE_HEIGHT").is_some() {
         options.cleanup.footskate.plant_height = footskate_ik::PlantHeight::KeepSourceMotion;
+    }
+    if let Some(v) = setting("HELDOUT_REACH_SCALE") {
+        options.speeds.reach_time_scale = v;
+    }
+    if let Some(v) = setting("HELDOUT_SETTLE_SPEED") {
+        options.cleanup.footskate.settle_speed_m_s = (v > 0.0).then_some(v);
+    }
+    if let Some(v) = setting("HELDOUT_REACH_SLACK") {
+        options.speeds.reach_slack = v;
     }
     if let Some(v) = setting("HELDOUT_PLANT_SPEED") {
         options.plants.plant_speed_m_s = v;

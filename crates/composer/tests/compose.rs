@@ -1696,6 +1696,39 @@ fn steps_rough_at_their_joins_are_not_blended() {
     );
 }
 
+/// The reach time scale's settings are checked: a scale below 1 (which
+/// would quicken a step for its reach) or not a number, and a slack below 1.
+#[test]
+fn reach_time_scale_settings_are_checked() {
+    for reach_time_scale in [0.9, f64::NAN, 5.0] {
+        rejects(
+            ComposeOptions {
+                speeds: SpeedOptions {
+                    reach_time_scale,
+                    ..SpeedOptions::default()
+                },
+                ..ComposeOptions::default()
+            },
+            "reach_time_scale",
+        );
+    }
+    for reach_slack in [0.9, f64::NAN] {
+        rejects(
+            ComposeOptions {
+                speeds: SpeedOptions {
+                    reach_slack,
+                    ..SpeedOptions::default()
+                },
+                ..ComposeOptions::default()
+            },
+            "reach_slack",
+        );
+    }
+    let mut off = ComposeOptions::default();
+    off.speeds.reach_time_scale = 1.0;
+    assert!(off.validate().is_ok(), "1 (never) is refused");
+}
+
 /// Running steps in a transition window are slowed towards the planned
 /// speed but never played faster (`run_time_scale`); walking steps still
 /// are. The paths: the example files, and the footprints of cmu 127_21

@@ -59,8 +59,8 @@ fn cmu_held_out(clip: &str) -> Option<composer::eval::HeldOut> {
 }
 
 /// The counts `held_out_clips_land_on_their_footprints` guards (see there).
-const MEASURED_WITHIN: usize = 21;
-const MEASURED_NO_WORSE: usize = 24;
+const MEASURED_WITHIN: usize = 22;
+const MEASURED_NO_WORSE: usize = 25;
 const MEASURED_SKATING: usize = 24;
 const MEASURED_JOINS: usize = 24;
 
@@ -189,7 +189,9 @@ fn held_out_clips_land_on_their_footprints() {
     // folders; `cargo run --release -p composer --example heldout` prints
     // every clip and says which miss): the largest and the 99th percentile
     // of each frame's largest joint acceleration within 1.2× the real
-    // clip's over the frames its footprints describe on 21 of 25 (17 with
+    // clip's over the frames its footprints describe on 22 of 25 (21 before
+    // steps were slowed for their reach, `SpeedOptions::reach_time_scale`,
+    // which brought 06_09 in; 17 with
     // the extrapolating completion, `mousas2014`, before
     // docs/decisions/compose-convex-blends.md; 16 with
     // the swing's correction as a Hermite curve and the root's flat-topped
@@ -199,7 +201,8 @@ fn held_out_clips_land_on_their_footprints() {
     // stretched up to `soften`, `extension_slack` None; 17 without the
     // lead-in, which leaves 6 of these clips' first footprints unstood),
     // and the others within 1.1× of their own composition without cleanup
-    // on 24 of 25 (23 with free contacts held in the air, before
+    // on 25 of 25 (24 before the reach time scale; 23 with free contacts
+    // held in the air, before
     // `PlantOptions::free_contact_height_m`: 16_40's p99 1.47× real, 1.26×
     // without cleanup; 22 with `mousas2014`, 21 before the calm swing);
     // skating
@@ -509,6 +512,49 @@ fn a_toe_off_pivots_about_the_toe() {
         "holding the ankle: {:.3}",
         ratio(&without)
     );
+    assert!(with.max_error_m < 1e-4, "placement {} m", with.max_error_m);
+    assert_eq!(with.never_stood_on, 0);
+}
+
+/// cmu 06_09 (side steps), held out: the database has no side steps then,
+/// and the side-step blends (odd steps of walks and runs) carry the
+/// action foot 0.41–0.69 m where its footprints ask 0.73–0.97 m, in 8–21
+/// frames. The cleanup then moved the right foot 0.87 m in 7 frames (the
+/// real clip's side-step swings take 11–12): the output's largest joint
+/// acceleration 1.78× the real clip's (p99 1.57×) and 2.2× the
+/// composition's without cleanup. Each such step is played longer for its
+/// reach (`SpeedOptions::reach_time_scale`): 0.99× (p99 0.86×) the real
+/// clip's.
+#[test]
+fn a_step_whose_foot_must_travel_farther_is_given_the_time() {
+    let Some((dir, db)) = cmu_deepmimic() else {
+        return;
+    };
+    let clip = "cmu-deepmimic/06_09.bvh";
+    let with = held_out(&dir, &db, clip, &ComposeOptions::default()).unwrap();
+    let mut options = ComposeOptions::default();
+    options.speeds.reach_time_scale = 1.0;
+    let without = held_out(&dir, &db, clip, &options).unwrap();
+    let ratio = |h: &composer::eval::HeldOut| {
+        (
+            h.accel.largest_m_s2 / h.accel_real.largest_m_s2,
+            h.accel.p99_m_s2 / h.accel_real.p99_m_s2,
+        )
+    };
+    let (w, wo) = (ratio(&with), ratio(&without));
+    println!("largest, p99 ÷ the real clip's: {w:.2?} given the time, {wo:.2?} without");
+    assert!(w.0 <= 1.2 && w.1 <= 1.2, "given the time: {w:.2?}");
+    assert!(wo.0 > 1.2 && wo.1 > 1.2, "without: {wo:.2?}");
+    let max = ComposeOptions::default().speeds.reach_time_scale;
+    let scaled: Vec<f64> = with
+        .report
+        .steps
+        .iter()
+        .map(|st| st.reach_time_scale)
+        .filter(|&r| r > 1.0)
+        .collect();
+    assert!(!scaled.is_empty(), "no step was given more time");
+    assert!(scaled.iter().all(|&r| r <= max + 1e-9), "{scaled:?}");
     assert!(with.max_error_m < 1e-4, "placement {} m", with.max_error_m);
     assert_eq!(with.never_stood_on, 0);
 }

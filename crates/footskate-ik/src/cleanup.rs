@@ -22,7 +22,8 @@
 //!    the toe in the plants' flat stance), so a foot pitched up at its heel
 //!    strike lands on its heel, not with its ankle on the ground (why:
 //!    `docs/decisions/footskate-ik-heel.md`). The settling comes in over the plant's first
-//!    `settle_s` (a landing settles onto the ground instead of being pulled
+//!    `settle_s`, or longer for a landing that would come down faster than
+//!    `settle_speed_m_s` (a landing settles onto the ground instead of being pulled
 //!    down before it touches; a plant at the clip's first frame has no
 //!    landing) and, at a lift-off, fades out over the plant's last
 //!    `unsettle_s`, so a foot the source is already lifting rises with it
@@ -169,6 +170,13 @@ pub struct CleanupOptions {
     /// plant at the clip's last frame has no lift-off).
     #[serde(default = "default_unsettle_s")]
     pub unsettle_s: f64,
+    /// With [`PlantHeight::OnGround`], the mean speed (m/s) a landing foot
+    /// settles at, at most, on top of the source's own motion: one whose
+    /// sole lands farther above the plant's ground than `settle_s` covers
+    /// at this speed settles over as many frames as it takes at it, at
+    /// most half its plant (`None`: always over `settle_s`).
+    #[serde(default)]
+    pub settle_speed_m_s: Option<f64>,
     /// The root is moved to keep a planted leg at most this fraction of its
     /// length (thigh + shank) farther from its hip than the source has it,
     /// or 0.9 of its length when that is more (and never beyond the reach
@@ -222,6 +230,7 @@ impl Default for CleanupOptions {
             plant_height: PlantHeight::KeepSourceMotion,
             settle_s: default_settle_s(),
             unsettle_s: default_unsettle_s(),
+            settle_speed_m_s: None,
             extension_slack: None,
         }
     }
@@ -353,6 +362,9 @@ impl CleanupOptions {
         )?;
         check("settle_s", self.settle_s, self.settle_s >= 0.0, "≥ 0")?;
         check("unsettle_s", self.unsettle_s, self.unsettle_s >= 0.0, "≥ 0")?;
+        if let Some(v) = self.settle_speed_m_s {
+            check("settle_speed_m_s", v, v > 0.0, "> 0")?;
+        }
         if let Some(v) = self.extension_slack {
             check("extension_slack", v, v >= 0.0, "≥ 0")?;
         }
@@ -425,6 +437,24 @@ fn kernel(x: usize, half: usize) -> f64 {
 
 fn frames_for(seconds: f64, frame_time: f64) -> usize {
     (seconds / frame_time).round().max(0.0) as usize
+}
+
+/// The frames a landing settles over: `frames` (`settle_s`), or as many
+/// as `drop` (m, the sole's height above the plant's ground at its first
+/// frame) takes at `speed` (m/s, `settle_speed_m_s`) when that is more, at
+/// most half the plant's `span` (last − first frame).
+fn settle_frames(
+    frames: usize,
+    drop: f64,
+    speed: Option<f64>,
+    frame_time: f64,
+    span: usize,
+) -> usize {
+    let Some(v) = speed else { return frames };
+    let need = (drop.max(0.0) / (v * frame_time)).ceil();
+    // (A NaN drop, a sole without a height, needs nothing.)
+    let need = if need.is_finite() { need as usize } else { 0 };
+    frames.max(need.min(span / 2))
 }
 
 /// Shortest-path slerp.
@@ -1015,7 +1045,13 @@ impl KovarCleaner {
                 .map(|v| v * clip.frame_time());
             // (The toe point the pivot holds, set at the frame before it.)
             let mut held_toe: Option<DVec3> = None;
-            let settle_frames = frames_for(self.options.settle_s, clip.frame_time());
+            let settle_frames = settle_frames(
+                frames_for(self.options.settle_s, clip.frame_time()),
+                leg.sole_height(poses, c.first_frame) - ground,
+                self.options.settle_speed_m_s,
+                clip.frame_time(),
+                c.last_frame - c.first_frame,
+            );
             let unsettle_frames = frames_for(self.options.unsettle_s, clip.frame_time());
             // (horizontal ankle → toe distance, pitch) of the previous frame.
             let mut previous: Option<(f64, f64)> = None;

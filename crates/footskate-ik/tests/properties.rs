@@ -541,3 +541,83 @@ fn a_heel_strike_settles_on_the_heel_not_the_ankle() {
         above(first)
     );
 }
+
+/// A landing whose sole comes down farther than `settle_s` covers at
+/// `settle_speed_m_s` settles over more frames. The left foot here lands
+/// flat at frame 10 and sinks 6 cm through its plant (to frame 25), so on
+/// the ground (`PlantHeight::OnGround`) it must come down 6 cm as it
+/// lands: over `settle_s` (0.07 s, 2 frames at 30 fps) it drops 3.1 cm in
+/// one frame; at 0.5 m/s it takes 4 frames, at most 1.9 cm in one.
+#[test]
+fn a_high_landing_settles_no_faster_than_settle_speed() {
+    let (mut clip, feet) = clip_of(&Motion::fixed(0.0), false);
+    let (ankle, first, last, sink) = (4, 10, 25, 0.06);
+    let poses = WorldPoses::compute(&clip);
+    for f in first..clip.frame_count() {
+        let knee = poses.rotation(f, 3);
+        let (tr, rot) = clip.frame_mut(f);
+        // Flat in the world, and the body sunk by up to `sink`.
+        rot[ankle] = knee.inverse().normalize();
+        tr[0].y -= sink * ((f - first) as f64 / (last - first) as f64).min(1.0);
+    }
+    let poses = WorldPoses::compute(&clip);
+    let legs = Legs::with_poses(clip.skeleton(), &feet, &poses).unwrap();
+    let c = constraint_near(&poses, &legs, Side::Left, first, last, (0.0, 0.0), 0.0);
+    let settled = |speed: Option<f64>| {
+        let cleaner = KovarCleaner::new(CleanupOptions {
+            plant_height: PlantHeight::OnGround,
+            settle_speed_m_s: speed,
+            ..CleanupOptions::default()
+        });
+        let out = WorldPoses::compute(&cleaner.clean(&clip, &feet, &[c]).unwrap().clip);
+        // The ankle's height above where it stands once settled (the flat
+        // foot's ankle is 7 cm above the ground).
+        let above: Vec<f64> = (first..=last)
+            .map(|f| out.position(f, ankle).y - c.position.y - 0.07)
+            .collect();
+        let fastest = above.windows(2).map(|w| w[0] - w[1]).fold(0.0, f64::max);
+        (above, fastest)
+    };
+    let (at_once, fastest_at_once) = settled(None);
+    let (capped, fastest_capped) = settled(Some(0.5));
+    println!("settle_s alone: {at_once:.4?}, fastest {fastest_at_once:.4} m/frame");
+    println!("0.5 m/s: {capped:.4?}, fastest {fastest_capped:.4} m/frame");
+    assert!(at_once[0] > 0.04, "lands {:.4} m high", at_once[0]);
+    // (Measured: 2.9 mm up at +2 over `settle_s` alone; 23 mm at +2 and
+    // 1 mm at +4 at 0.5 m/s; the fastest drop 31 and 19 mm in a frame.)
+    assert!(
+        at_once[2] < 0.005,
+        "settle_s alone: {:.4} m up at +2",
+        at_once[2]
+    );
+    assert!(capped[2] > 0.015, "0.5 m/s: {:.4} m up at +2", capped[2]);
+    assert!(capped[4] < 0.002, "0.5 m/s: {:.4} m up at +4", capped[4]);
+    assert!(
+        fastest_capped < 0.7 * fastest_at_once,
+        "fastest drop {fastest_capped:.4} against {fastest_at_once:.4} m/frame"
+    );
+}
+
+#[test]
+fn settle_speed_must_be_a_positive_speed() {
+    for (speed, ok) in [
+        (None, true),
+        (Some(0.5), true),
+        (Some(0.0), false),
+        (Some(-1.0), false),
+        (Some(f64::NAN), false),
+        (Some(f64::INFINITY), false),
+    ] {
+        let options = CleanupOptions {
+            settle_speed_m_s: speed,
+            ..CleanupOptions::default()
+        };
+        match options.validate() {
+            Ok(()) => assert!(ok, "{speed:?} accepted"),
+            Err(e) => {
+                assert!(!ok, "{speed:?} refused: {e}");
+                assert!(e.to_string().contains("settle_speed_m_s"), "{e}");
+            }
+        }
+    }
+}

@@ -14,7 +14,9 @@
 //!    share of the landing miss ([`StepBlender::refine`]);
 //! 4. places it in the world by its support footprint, raising the pelvis
 //!    over an adapted step's height change ([`StepBlender::place`]);
-//! 5. time-scales it towards its planned speed ([`SpeedPlan::time_scale`]).
+//! 5. time-scales it towards its planned speed ([`SpeedPlan::time_scale`])
+//!    and, where its action foot must travel farther than the blend
+//!    carries it, by that reach ([`reach_scale`]).
 //!
 //! Why the last resorts: docs/decisions/compose-stance-last-resort.md.
 
@@ -25,8 +27,8 @@ use super::options::{BlendingOptions, SpeedOptions};
 use super::plan::PlannedStep;
 use super::report::{SourceStep, StepReport};
 use super::rules::has_flight;
-use super::speeds::SpeedPlan;
-use super::stitch::Timed;
+use super::speeds::{SpeedPlan, reach_scale};
+use super::stitch::{Timed, retime};
 use super::{clearance, warp};
 use blend::{BlendError, BlendJob, BlendResult, BlendSolver, CandidateSet, TargetStep};
 use mocap_io::Side;
@@ -60,6 +62,9 @@ pub(crate) struct StepBlender<'a> {
     speed_options: &'a SpeedOptions,
     /// `PlantOptions::landing_stance_s`.
     landing_stance: f64,
+    /// The lead-out's inserted footprint (the output ends before a foot
+    /// lands on it): its step is never slowed for its reach.
+    unplayed: Option<usize>,
     /// The database has stair steps.
     stair_data: bool,
     /// Height change from which a walking or running step is adapted.
@@ -76,6 +81,9 @@ pub(crate) struct StepBlender<'a> {
     /// push-off, which running steps (they start in the flight) do not
     /// have.
     stood: bool,
+    /// The previous step ended with its support foot still down (or there
+    /// was none): this step's action foot swings within it alone.
+    swing_own: bool,
     out: BlendedSteps,
 }
 
@@ -110,11 +118,13 @@ impl<'a> StepBlender<'a> {
             speeds,
             speed_options,
             landing_stance,
+            unplayed: None,
             stair_data,
             stair_min,
             landed_candidates: OnceCell::new(),
             landed_on: [None, None],
             stood: false,
+            swing_own: true,
             out: BlendedSteps {
                 timed: Vec::new(),
                 labels: Vec::new(),
@@ -122,6 +132,12 @@ impl<'a> StepBlender<'a> {
                 notes: Vec::new(),
             },
         }
+    }
+
+    /// The same blender, for a path whose footprint `unplayed` is the
+    /// lead-out's inserted one (the output ends before a foot lands on it).
+    pub fn with_unplayed(self, unplayed: Option<usize>) -> StepBlender<'a> {
+        StepBlender { unplayed, ..self }
     }
 
     /// Blends every step of `steps`, in order.
@@ -162,9 +178,33 @@ impl<'a> StepBlender<'a> {
         let carried = self.refine(&mut result, s);
         let step = self.place(&result, &target, adapted, rise);
         let carrier = self.composer.candidates.rig().carrier();
-        let (step, scale) = self
+        let speed = self
             .speeds
-            .time_scale(step, s, label, carrier, self.speed_options)?;
+            .time_scale(&step, s, label, carrier, self.speed_options);
+        // A foot that must travel farther than its blend carries it gets
+        // the time to (not when its swing began in the previous step, nor
+        // on the lead-out's unplayed step).
+        let reach = if self.swing_own && self.unplayed != Some(s.end) {
+            let ankle = self.composer.candidates.rig().feet.side(s.action).ankle;
+            reach_scale(
+                &step,
+                (f[s.start].position(), f[s.end].position()),
+                (ankle, usize::from(s.action == Side::Right)),
+                label,
+                self.speed_options,
+            )
+        } else {
+            1.0
+        };
+        let step = retime(&step, speed * reach).map_err(|m| ComposeError::Stage {
+            stage: "time scaling",
+            message: format!("step to footprint {}: {m}", s.end),
+        })?;
+        let support_index = usize::from(support.foot == Side::Right);
+        self.swing_own = step
+            .contact
+            .get(step.touchdown.min(step.contact.len().saturating_sub(1)))
+            .is_some_and(|c| c[support_index]);
         self.out.reports.push(StepReport {
             footprint: s.end,
             also: s.also,
@@ -181,7 +221,8 @@ impl<'a> StepBlender<'a> {
             blend_heading_error_deg: result.residual.heading_deg,
             carried_m: carried,
             target_speed_m_s: self.speeds.target(s.end),
-            time_scale: scale,
+            time_scale: speed * reach,
+            reach_time_scale: reach,
             first_frame: 0,
             frames: step.touchdown,
         });

@@ -283,7 +283,8 @@ impl ComposeJob<'_> {
         timings.push(("plan_speeds", ms(t)));
 
         let t = Instant::now();
-        let mut blended = self.blend(f, &recognition.steps, &speeds)?;
+        let unplayed = lead_out.as_ref().map(|_| f.len() - 1);
+        let mut blended = self.blend(f, &recognition.steps, &speeds, unplayed)?;
         timings.push(("blend", ms(t)));
 
         let t = Instant::now();
@@ -453,6 +454,7 @@ impl ComposeJob<'_> {
         f: &[Footprint],
         steps: &[PlannedStep],
         speeds: &SpeedPlan,
+        unplayed: Option<usize>,
     ) -> Result<BlendedSteps, ComposeError> {
         let options = &self.options;
         let named: Box<dyn BlendSolver + Send + Sync>;
@@ -476,6 +478,7 @@ impl ComposeJob<'_> {
             &options.speeds,
             options.plants.landing_stance_s,
         )
+        .with_unplayed(unplayed)
         .run(steps)
     }
 }

@@ -59,6 +59,15 @@ pub struct SpeedOptions {
     /// The same for running steps. Default (1.0, 1.25): runs are slowed but
     /// never played faster. Why: docs/decisions/compose-run-time-scale.md.
     pub run_time_scale: (f64, f64),
+    /// A step without a flight whose footprints ask its action foot to
+    /// travel more than `reach_slack`× as far as its blend carries it is
+    /// played (required ÷ blended ÷ `reach_slack`)× as long, up to this
+    /// (1: never), so the foot keeps about the blend's swing speed. Default
+    /// 1.5. Why: docs/decisions/compose-reach-time-scale.md.
+    pub reach_time_scale: f64,
+    /// How much farther than its blend (≥ 1×) a step's action foot may
+    /// travel before the step is slowed for it. Default 1.2.
+    pub reach_slack: f64,
 }
 
 impl Default for SpeedOptions {
@@ -66,6 +75,8 @@ impl Default for SpeedOptions {
         SpeedOptions {
             time_scale: (0.8, 1.25),
             run_time_scale: (1.0, 1.25),
+            reach_time_scale: 1.5,
+            reach_slack: 1.2,
         }
     }
 }
@@ -241,10 +252,12 @@ pub struct CleanupOptions {
     /// [`Stages::cleaner`] is set). Default: footskate-ik's, except
     /// `blend_s` = 0.5 s, `plant_height` = `PlantHeight::OnGround`,
     /// `settle_s` = 0.1 s (a landing foot settles onto the ground over its
-    /// plant's first 0.1 s) and `extension_slack` = `Some(0.0)` (a planted
+    /// plant's first 0.1 s), `settle_speed_m_s` = `Some(0.5)` (and no
+    /// faster than 0.5 m/s) and `extension_slack` = `Some(0.0)` (a planted
     /// leg is never stretched beyond the blend's own extension).
-    /// Why: docs/decisions/compose-footskate-settings.md and
-    /// docs/decisions/footskate-ik-calm-swing.md.
+    /// Why: docs/decisions/compose-footskate-settings.md,
+    /// docs/decisions/footskate-ik-calm-swing.md and
+    /// docs/decisions/footskate-ik-settling.md.
     pub footskate: footskate_ik::CleanupOptions,
     /// A footprint whose planted ankle stays farther than this (m,
     /// horizontally, at any planted frame) from it, or that its foot never
@@ -264,6 +277,7 @@ impl Default for CleanupOptions {
                 blend_s: 0.5,
                 plant_height: footskate_ik::PlantHeight::OnGround,
                 settle_s: 0.1,
+                settle_speed_m_s: Some(0.5),
                 extension_slack: Some(0.0),
                 ..footskate_ik::CleanupOptions::default()
             },
@@ -311,6 +325,19 @@ impl ComposeOptions {
                     "{name} = ({lo}, {hi}) must satisfy 0.25 ≤ lo ≤ 1 ≤ hi ≤ 4"
                 )));
             }
+        }
+        if !(speeds.reach_time_scale.is_finite() && (1.0..=4.0).contains(&speeds.reach_time_scale))
+        {
+            return Err(bad(format!(
+                "reach_time_scale = {} must be in 1–4",
+                speeds.reach_time_scale
+            )));
+        }
+        if !(speeds.reach_slack.is_finite() && speeds.reach_slack >= 1.0) {
+            return Err(bad(format!(
+                "reach_slack = {} must be ≥ 1",
+                speeds.reach_slack
+            )));
         }
         if !(blending.substitute_miss_m.is_finite() && blending.substitute_miss_m >= 0.0) {
             return Err(bad(format!(

@@ -219,13 +219,23 @@ pub struct StepReport {
     pub carried_m: f64,
     /// The speed plan's root speed for the step (m/s; `None` without a plan).
     pub target_speed_m_s: Option<f64>,
-    /// Duration factor applied (1 = as blended).
+    /// Duration factor applied (1 = as blended): the speed plan's times
+    /// `reach_time_scale`.
     pub time_scale: f64,
+    /// The part of `time_scale` that gives the action foot the time to
+    /// travel farther than its blend carries it
+    /// (`SpeedOptions::reach_time_scale`; 1 = none).
+    #[serde(default = "one")]
+    pub reach_time_scale: f64,
     /// First output frame of the step and the number of output frames it
     /// plays (from the previous touch-down to the frame before its own).
     pub first_frame: usize,
     /// The number of output frames it plays.
     pub frames: usize,
+}
+
+fn one() -> f64 {
+    1.0
 }
 
 /// One captured step of a blend.

@@ -6,11 +6,11 @@
 //! Why the first two footprints plan as standing and footprint times are not
 //! used: docs/decisions/compose-speed-plan.md.
 
-use super::error::ComposeError;
 use super::options::SpeedOptions;
 use super::plan::PlannedStep;
 use super::rules::has_flight;
-use super::stitch::{Timed, retime};
+use super::stitch::Timed;
+use glam::DVec3;
 use patterns::Classification;
 use step_db::steps::{Family, StepLabel};
 use transitions::{Behaviour, TransitionGraphs, TransitionModel, speed_profile};
@@ -78,42 +78,71 @@ impl SpeedPlan {
         self.profile.as_ref().map(|p| p[end])
     }
 
-    /// `step` (blended as `label`) time-scaled towards its target speed
-    /// when it is inside a transition window, and the scale (1: unchanged).
-    /// Only steps without a flight, with a target above 0.05 m/s and a
-    /// touch-down after their first frame are scaled: by the blended root
-    /// speed over the target, clamped to `options.run_time_scale` for
+    /// The time scale (1: unchanged) that plays `step` (blended as
+    /// `label`) towards its target speed when it is inside a transition
+    /// window. Only steps without a flight, with a target above 0.05 m/s
+    /// and a touch-down after their first frame are scaled: by the blended
+    /// root speed over the target, clamped to `options.run_time_scale` for
     /// running steps and `options.time_scale` for the others.
     pub fn time_scale(
         &self,
-        step: Timed,
+        step: &Timed,
         s: &PlannedStep,
         label: StepLabel,
         carrier: usize,
         options: &SpeedOptions,
-    ) -> Result<(Timed, f64), ComposeError> {
-        let mut step = step;
-        let mut scale = 1.0;
-        if let Some(p) = &self.profile {
-            let (target_v, own_v) = (p[s.end], self.base[s.end]);
-            let in_window = (target_v - own_v).abs() > 1e-6;
-            if in_window && !has_flight(label) && target_v > 0.05 && step.touchdown > 0 {
-                let c0 = step.clip.frame_translations(0)[carrier];
-                let c1 = step.clip.frame_translations(step.touchdown)[carrier];
-                let d = (c1 - c0).with_y(0.0).length();
-                let blended_v = d / (step.touchdown as f64 * step.clip.frame_time());
-                let (lo, hi) = if label.family() == Family::Running {
-                    options.run_time_scale
-                } else {
-                    options.time_scale
-                };
-                scale = (blended_v / target_v).clamp(lo, hi);
-                step = retime(&step, scale).map_err(|m| ComposeError::Stage {
-                    stage: "time scaling",
-                    message: format!("step to footprint {}: {m}", s.end),
-                })?;
-            }
+    ) -> f64 {
+        let Some(p) = &self.profile else { return 1.0 };
+        let (target_v, own_v) = (p[s.end], self.base[s.end]);
+        let in_window = (target_v - own_v).abs() > 1e-6;
+        if !(in_window && !has_flight(label) && target_v > 0.05 && step.touchdown > 0) {
+            return 1.0;
         }
-        Ok((step, scale))
+        let c0 = step.clip.frame_translations(0)[carrier];
+        let c1 = step.clip.frame_translations(step.touchdown)[carrier];
+        let d = (c1 - c0).with_y(0.0).length();
+        let blended_v = d / (step.touchdown as f64 * step.clip.frame_time());
+        let (lo, hi) = if label.family() == Family::Running {
+            options.run_time_scale
+        } else {
+            options.time_scale
+        };
+        (blended_v / target_v).clamp(lo, hi)
     }
+}
+
+/// The time scale (1: unchanged) that gives a step's action foot the time
+/// its footprints ask for (`SpeedOptions::reach_time_scale`): the
+/// horizontal distance from footprint `start` to `end` over the blended
+/// foot's (ankle joint `ankle`, on `side`: 0 left, 1 right) travel from
+/// frame 0 to the touch-down, divided by `options.reach_slack` and clamped
+/// to 1..=`options.reach_time_scale`, so that the cleanup's correction
+/// rides on a swing of the blend's own speed. A step with a flight (its
+/// label's or its blend's: a ballistic flight has one duration), or whose
+/// action foot is not down at frame 0, is never scaled.
+pub(crate) fn reach_scale(
+    step: &Timed,
+    (start, end): (DVec3, DVec3),
+    (ankle, side): (usize, usize),
+    label: StepLabel,
+    options: &SpeedOptions,
+) -> f64 {
+    let frames = step.clip.frame_count();
+    if has_flight(label)
+        || !step.flights.is_empty()
+        || options.reach_time_scale <= 1.0
+        || step.touchdown == 0
+        || frames == 0
+        || !step.contact.first().is_some_and(|c| c[side])
+    {
+        return 1.0;
+    }
+    let mut pose = mocap_io::fk::Pose::for_skeleton(step.clip.skeleton());
+    let mut at = |f: usize| {
+        pose.compute(&step.clip, f.min(frames - 1));
+        pose.positions[ankle].with_y(0.0)
+    };
+    let blended = (at(step.touchdown) - at(0)).length();
+    let required = (end - start).with_y(0.0).length();
+    (required / blended.max(1e-3) / options.reach_slack).clamp(1.0, options.reach_time_scale)
 }
