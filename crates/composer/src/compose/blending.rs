@@ -196,6 +196,8 @@ impl<'a> StepBlender<'a> {
         } else {
             1.0
         };
+        // Together at most `reach_time_scale` (or the speed plan's own).
+        let reach = reach.min((self.speed_options.reach_time_scale / speed).max(1.0));
         let step = retime(&step, speed * reach).map_err(|m| ComposeError::Stage {
             stage: "time scaling",
             message: format!("step to footprint {}: {m}", s.end),

@@ -62,8 +62,9 @@ pub struct SpeedOptions {
     /// A step without a flight whose footprints ask its action foot to
     /// travel more than `reach_slack`× as far as its blend carries it is
     /// played (required ÷ blended ÷ `reach_slack`)× as long, up to this
-    /// (1: never), so the foot keeps about the blend's swing speed. Default
-    /// 1.5. Why: docs/decisions/compose-reach-time-scale.md.
+    /// with the speed plan's time scale included (1: never), so the foot
+    /// keeps about the blend's swing speed. Default 1.5.
+    /// Why: docs/decisions/compose-reach-time-scale.md.
     pub reach_time_scale: f64,
     /// How much farther than its blend (≥ 1×) a step's action foot may
     /// travel before the step is slowed for it. Default 1.2.
