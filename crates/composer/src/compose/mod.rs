@@ -35,7 +35,9 @@
 //!    a stair step without stair data or a walking or running step that
 //!    changes height by the stair threshold (the report marks it
 //!    `adapted`), placed in the world by its support footprint, and
-//!    time-scaled towards its target speed inside a transition window.
+//!    time-scaled towards its target speed inside a transition window and,
+//!    where its action foot must travel much farther than the blend carries
+//!    it, for that reach ([`SpeedOptions::reach_time_scale`]).
 //! 5. **Stitching** (`segments`, `stitch`; [`StitchOptions`]):
 //!    the standing pose from the data ([`standing`]) on the first two
 //!    footprints, the steps, and the standing pose on the last footprint

@@ -63,7 +63,9 @@ pub struct SpeedOptions {
     /// travel more than `reach_slack`× as far as its blend carries it is
     /// played (required ÷ blended ÷ `reach_slack`)× as long, up to this
     /// with the speed plan's time scale included (1: never), so the foot
-    /// keeps about the blend's swing speed. Default 1.5.
+    /// keeps about the blend's swing speed. Not a step whose action foot
+    /// is up at its blend's first frame or left the ground in the previous
+    /// step, nor the lead-out's. Default 1.5.
     /// Why: docs/decisions/compose-reach-time-scale.md.
     pub reach_time_scale: f64,
     /// How much farther than its blend (≥ 1×) a step's action foot may
@@ -253,8 +255,9 @@ pub struct CleanupOptions {
     /// [`Stages::cleaner`] is set). Default: footskate-ik's, except
     /// `blend_s` = 0.5 s, `plant_height` = `PlantHeight::OnGround`,
     /// `settle_s` = 0.1 s (a landing foot settles onto the ground over its
-    /// plant's first 0.1 s), `settle_speed_m_s` = `Some(0.5)` (and no
-    /// faster than 0.5 m/s) and `extension_slack` = `Some(0.0)` (a planted
+    /// plant's first 0.1 s, or longer where it would come down faster
+    /// than `settle_speed_m_s` = `Some(0.5)` m/s on average) and
+    /// `extension_slack` = `Some(0.0)` (a planted
     /// leg is never stretched beyond the blend's own extension).
     /// Why: docs/decisions/compose-footskate-settings.md,
     /// docs/decisions/footskate-ik-calm-swing.md and
