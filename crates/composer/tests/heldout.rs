@@ -279,13 +279,13 @@ fn a_run_after_a_two_feet_landing_sets_off_from_the_landed_foot() {
 /// before footprint 23's plant ends (the stitched ankle 25–34 cm up and
 /// slower than `plant_speed_m_s`), so the plant held it down and the
 /// settling's release threw the ankle up: 92 m/s² within 5 frames of the
-/// plant's last frame (433). With `plant_lift_m` (0.08 m) the plant ends
-/// where the foot rises (frame 421), and the largest there is 56 m/s²
-/// (64 with 0.1 m) — still above the 29 of the composition without
-/// cleanup: the swing after the earlier end carries the correction. (Until
-/// `blend::BlendOptions::drop_skipped` this was the output's largest; now
-/// a knee at a lift-off, frame 21, is.) Composed with `mousas2014`, whose
-/// blends these are.
+/// plant's last frame (433) when this test was written, against 56 m/s²
+/// with `plant_lift_m` (0.08 m), whose plant ends where the foot rises
+/// (frame 421). Measured again on 2026-12-24 (at 4d098ac): the plant
+/// ends at 442 without
+/// `plant_lift_m`, 430 with it, and the largest within 5 frames of 442 is
+/// 76.7 m/s² without, 29.8 with. Composed with `mousas2014`, whose blends
+/// these are.
 #[test]
 fn a_plant_ends_where_its_blend_lifts_the_foot() {
     let Some((dir, db)) = cmu_deepmimic() else {
@@ -321,7 +321,10 @@ fn a_plant_ends_where_its_blend_lifts_the_foot() {
             * s2
     };
     let (a, b) = (near(&with), near(&without));
-    println!("near frame {end}: {a:.1} m/s² with, {b:.1} without");
+    println!(
+        "footprint 23's plant ends at {} with, {end} without; near frame {end}: {a:.1} m/s² with, {b:.1} without",
+        plant_end(&with)
+    );
     assert!(
         a < 0.8 * b,
         "largest near frame {end}: {a:.1} m/s² with, {b:.1} without"
