@@ -1696,6 +1696,46 @@ fn steps_rough_at_their_joins_are_not_blended() {
     );
 }
 
+/// A step whose action foot was already up as the previous step touched
+/// down began its swing in that step, and is not slowed for its reach
+/// (`SpeedOptions::reach_time_scale`). In examples/hop.json the right foot
+/// is held up through three hops; the walk that puts it down (to footprint
+/// 8, from footprint 3) asks it to travel far beyond its blend, which
+/// starts with that foot on the ground. Counted as its own swing (the
+/// previous step's support foot, the hopping one, was down), that walk was
+/// played 1.5× as long.
+#[test]
+fn a_swing_begun_in_an_earlier_step_is_not_slowed_for_its_reach() {
+    let Some(s) = shared() else { return };
+    let c = compose(&example("hop.json").footprints, &s.composer);
+    let steps = &c.report.steps;
+    let after_hops = (1..steps.len())
+        .find(|&i| steps[i - 1].behaviour == "hop" && steps[i].behaviour != "hop")
+        .expect("a step after the hops");
+    let st = &steps[after_hops];
+    assert!(
+        st.start + 1 < st.footprint,
+        "the step to footprint {} starts from footprint {}, not from before the hops",
+        st.footprint,
+        st.start
+    );
+    assert_eq!(
+        st.reach_time_scale, 1.0,
+        "the step to footprint {} (from {}) is slowed for its reach",
+        st.footprint, st.start
+    );
+    // Every other step stays within the cap, speed plan included.
+    let cap = ComposeOptions::default().speeds.reach_time_scale;
+    for st in steps {
+        assert!(
+            st.reach_time_scale == 1.0 || st.time_scale <= cap + 1e-9,
+            "step to footprint {}: {} in all",
+            st.footprint,
+            st.time_scale
+        );
+    }
+}
+
 /// The reach time scale's settings are checked: a scale below 1 (which
 /// would quicken a step for its reach) or not a number, and a slack below 1.
 #[test]

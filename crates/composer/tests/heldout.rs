@@ -549,15 +549,16 @@ fn a_step_whose_foot_must_travel_farther_is_given_the_time() {
     assert!(w.0 <= 1.2 && w.1 <= 1.2, "given the time: {w:.2?}");
     assert!(wo.0 > 1.2 && wo.1 > 1.2, "without: {wo:.2?}");
     let max = ComposeOptions::default().speeds.reach_time_scale;
-    let scaled: Vec<f64> = with
+    // (reach part, whole time scale) of the steps given more time.
+    let scaled: Vec<(f64, f64)> = with
         .report
         .steps
         .iter()
-        .map(|st| st.reach_time_scale)
-        .filter(|&r| r > 1.0)
+        .map(|st| (st.reach_time_scale, st.time_scale))
+        .filter(|&(r, _)| r > 1.0)
         .collect();
-    assert!(!scaled.is_empty(), "no step was given more time");
-    assert!(scaled.iter().all(|&r| r <= max + 1e-9), "{scaled:?}");
+    assert!(scaled.len() >= 3, "only {scaled:?} given more time");
+    assert!(scaled.iter().all(|&(_, t)| t <= max + 1e-9), "{scaled:?}");
     assert!(with.max_error_m < 1e-4, "placement {} m", with.max_error_m);
     assert_eq!(with.never_stood_on, 0);
 }

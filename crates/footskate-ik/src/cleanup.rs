@@ -173,8 +173,9 @@ pub struct CleanupOptions {
     /// With [`PlantHeight::OnGround`], the mean speed (m/s) a landing foot
     /// settles at, at most, on top of the source's own motion: one whose
     /// sole lands farther above the plant's ground than `settle_s` covers
-    /// at this speed settles over as many frames as it takes at it, at
-    /// most half its plant (`None`: always over `settle_s`).
+    /// at this speed settles over as many frames as it takes at it, but
+    /// over no more than half its plant unless `settle_s` alone is longer
+    /// (`None`: always over `settle_s`).
     #[serde(default)]
     pub settle_speed_m_s: Option<f64>,
     /// The root is moved to keep a planted leg at most this fraction of its
@@ -441,8 +442,8 @@ fn frames_for(seconds: f64, frame_time: f64) -> usize {
 
 /// The frames a landing settles over: `frames` (`settle_s`), or as many
 /// as `drop` (m, the sole's height above the plant's ground at its first
-/// frame) takes at `speed` (m/s, `settle_speed_m_s`) when that is more, at
-/// most half the plant's `span` (last − first frame).
+/// frame) takes at `speed` (m/s, `settle_speed_m_s`) when that is more,
+/// those at most half the plant's `span` (last − first frame).
 fn settle_frames(
     frames: usize,
     drop: f64,

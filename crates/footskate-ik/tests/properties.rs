@@ -549,7 +549,7 @@ fn a_heel_strike_settles_on_the_heel_not_the_ankle() {
 /// lands: over `settle_s` (0.07 s, 2 frames at 30 fps) it drops 3.1 cm in
 /// one frame; at 0.5 m/s it takes 4 frames, at most 1.9 cm in one.
 #[test]
-fn a_high_landing_settles_no_faster_than_settle_speed() {
+fn a_high_landing_settles_over_more_frames_at_settle_speed() {
     let (mut clip, feet) = clip_of(&Motion::fixed(0.0), false);
     let (ankle, first, last, sink) = (4, 10, 25, 0.06);
     let poses = WorldPoses::compute(&clip);
@@ -595,6 +595,15 @@ fn a_high_landing_settles_no_faster_than_settle_speed() {
     assert!(
         fastest_capped < 0.7 * fastest_at_once,
         "fastest drop {fastest_capped:.4} against {fastest_at_once:.4} m/frame"
+    );
+    // On average no faster than 0.5 m/s: from landing to within 2 mm of
+    // the ground (measured: 59.6 mm over 4 frames, against 16.7 mm a frame).
+    let frames = capped.iter().position(|&h| h < 0.002).unwrap();
+    let mean = capped[0] / frames as f64;
+    assert!(
+        mean <= 0.5 / 30.0,
+        "{:.4} m over {frames} frames: {mean:.4} m/frame",
+        capped[0]
     );
 }
 

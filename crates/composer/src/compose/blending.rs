@@ -28,7 +28,7 @@ use super::plan::PlannedStep;
 use super::report::{SourceStep, StepReport};
 use super::rules::has_flight;
 use super::speeds::{SpeedPlan, reach_scale};
-use super::stitch::{Timed, retime};
+use super::stitch::{Timed, retime, side_index};
 use super::{clearance, warp};
 use blend::{BlendError, BlendJob, BlendResult, BlendSolver, CandidateSet, TargetStep};
 use mocap_io::Side;
@@ -81,9 +81,10 @@ pub(crate) struct StepBlender<'a> {
     /// push-off, which running steps (they start in the flight) do not
     /// have.
     stood: bool,
-    /// The previous step ended with its support foot still down (or there
-    /// was none): this step's action foot swings within it alone.
-    swing_own: bool,
+    /// Which feet (left, right) were down at the previous step's touch-down
+    /// (`None` before the first step): a step whose action foot was already
+    /// up then began its swing in that step.
+    down_at_touchdown: Option<[bool; 2]>,
     out: BlendedSteps,
 }
 
@@ -124,7 +125,7 @@ impl<'a> StepBlender<'a> {
             landed_candidates: OnceCell::new(),
             landed_on: [None, None],
             stood: false,
-            swing_own: true,
+            down_at_touchdown: None,
             out: BlendedSteps {
                 timed: Vec::new(),
                 labels: Vec::new(),
@@ -182,31 +183,39 @@ impl<'a> StepBlender<'a> {
             .speeds
             .time_scale(&step, s, label, carrier, self.speed_options);
         // A foot that must travel farther than its blend carries it gets
-        // the time to (not when its swing began in the previous step, nor
-        // on the lead-out's unplayed step).
-        let reach = if self.swing_own && self.unplayed != Some(s.end) {
+        // the time to: not when it was already up as the previous step
+        // touched down (its swing began there), nor on the lead-out's
+        // unplayed step. The speed plan's slowing counts towards that time;
+        // together at most `reach_time_scale` (or the speed plan's own).
+        let action_down_before = self
+            .down_at_touchdown
+            .is_none_or(|row| row[side_index(s.action)]);
+        let needed = if action_down_before && self.unplayed != Some(s.end) {
             let ankle = self.composer.candidates.rig().feet.side(s.action).ankle;
             reach_scale(
                 &step,
                 (f[s.start].position(), f[s.end].position()),
-                (ankle, usize::from(s.action == Side::Right)),
+                (ankle, s.action),
                 label,
                 self.speed_options,
             )
         } else {
-            1.0
+            None
         };
-        // Together at most `reach_time_scale` (or the speed plan's own).
-        let reach = reach.min((self.speed_options.reach_time_scale / speed).max(1.0));
-        let step = retime(&step, speed * reach).map_err(|m| ComposeError::Stage {
-            stage: "time scaling",
-            message: format!("step to footprint {}: {m}", s.end),
-        })?;
-        let support_index = usize::from(support.foot == Side::Right);
-        self.swing_own = step
+        let cap = self.speed_options.reach_time_scale.max(speed);
+        let total = needed.map_or(speed, |n| speed.max(n).min(cap));
+        let step = if (total - 1.0).abs() > 1e-12 {
+            retime(&step, total).map_err(|m| ComposeError::Stage {
+                stage: "time scaling",
+                message: format!("step to footprint {}: {m}", s.end),
+            })?
+        } else {
+            step
+        };
+        self.down_at_touchdown = step
             .contact
             .get(step.touchdown.min(step.contact.len().saturating_sub(1)))
-            .is_some_and(|c| c[support_index]);
+            .copied();
         self.out.reports.push(StepReport {
             footprint: s.end,
             also: s.also,
@@ -223,8 +232,8 @@ impl<'a> StepBlender<'a> {
             blend_heading_error_deg: result.residual.heading_deg,
             carried_m: carried,
             target_speed_m_s: self.speeds.target(s.end),
-            time_scale: speed * reach,
-            reach_time_scale: reach,
+            time_scale: total,
+            reach_time_scale: total / speed,
             first_frame: 0,
             frames: step.touchdown,
         });

@@ -57,15 +57,19 @@ pub struct SpeedOptions {
     /// docs/decisions/compose-speed-plan.md.
     pub time_scale: (f64, f64),
     /// The same for running steps. Default (1.0, 1.25): runs are slowed but
-    /// never played faster. Why: docs/decisions/compose-run-time-scale.md.
+    /// never played faster (a run without a flight may be slowed further
+    /// for its reach, `reach_time_scale`).
+    /// Why: docs/decisions/compose-run-time-scale.md.
     pub run_time_scale: (f64, f64),
     /// A step without a flight whose footprints ask its action foot to
-    /// travel more than `reach_slack`× as far as its blend carries it is
-    /// played (required ÷ blended ÷ `reach_slack`)× as long, up to this
-    /// with the speed plan's time scale included (1: never), so the foot
-    /// keeps about the blend's swing speed. Not a step whose action foot
-    /// is up at its blend's first frame or left the ground in the previous
-    /// step, nor the lead-out's. Default 1.5.
+    /// travel more than `reach_slack`× as far as its blend carries it (and
+    /// at least 5 cm more) is played at least (required ÷ blended ÷
+    /// `reach_slack`)× as long, the speed plan's slowing counted towards
+    /// it, and at most this long in all (1: never; the speed plan's own
+    /// scale when that is more), so the foot keeps about the blend's swing
+    /// speed. Not a step whose action foot is up at its blend's first frame
+    /// or was already up as the previous step touched down, nor the
+    /// lead-out's. Default 1.5.
     /// Why: docs/decisions/compose-reach-time-scale.md.
     pub reach_time_scale: f64,
     /// How much farther than its blend (≥ 1×) a step's action foot may

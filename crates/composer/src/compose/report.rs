@@ -222,9 +222,9 @@ pub struct StepReport {
     /// Duration factor applied (1 = as blended): the speed plan's times
     /// `reach_time_scale`.
     pub time_scale: f64,
-    /// The part of `time_scale` that gives the action foot the time to
-    /// travel farther than its blend carries it
-    /// (`SpeedOptions::reach_time_scale`; 1 = none).
+    /// How much longer than the speed plan alone asks the step is played,
+    /// to give its action foot the time to travel farther than its blend
+    /// carries it (`SpeedOptions::reach_time_scale`; 1 = no longer).
     #[serde(default = "one")]
     pub reach_time_scale: f64,
     /// First output frame of the step and the number of output frames it

@@ -9,8 +9,9 @@
 use super::options::SpeedOptions;
 use super::plan::PlannedStep;
 use super::rules::has_flight;
-use super::stitch::Timed;
+use super::stitch::{Timed, side_index};
 use glam::DVec3;
+use mocap_io::Side;
 use patterns::Classification;
 use step_db::steps::{Family, StepLabel};
 use transitions::{Behaviour, TransitionGraphs, TransitionModel, speed_profile};
@@ -111,31 +112,38 @@ impl SpeedPlan {
     }
 }
 
-/// The time scale (1: unchanged) that gives a step's action foot the time
-/// its footprints ask for (`SpeedOptions::reach_time_scale`): the
-/// horizontal distance from footprint `start` to `end` over the blended
-/// foot's (ankle joint `ankle`, on `side`: 0 left, 1 right) travel from
-/// frame 0 to the touch-down, divided by `options.reach_slack` and clamped
-/// to 1..=`options.reach_time_scale`, so that the cleanup's correction
-/// rides on a swing of the blend's own speed. A step with a flight (its
-/// label's or its blend's: a ballistic flight has one duration), or whose
-/// action foot is not down at frame 0, is never scaled.
+/// The least distance (m) by which the footprints must ask an action foot
+/// to travel farther than `reach_slack` × its blend's travel before its
+/// step is slowed for it: a foot the blend barely moves (a turn on the
+/// spot) is not slowed for a few centimetres.
+pub(crate) const REACH_MIN_EXCESS_M: f64 = 0.05;
+
+/// The time (as a factor of the blended step's, above 1) that a step's
+/// action foot needs for its footprints (`SpeedOptions::reach_time_scale`):
+/// the horizontal distance from footprint `start` to `end` over the blended
+/// foot's travel (ankle joint `ankle`, foot `side`) from frame 0 to the
+/// touch-down, divided by `options.reach_slack`, at most
+/// `options.reach_time_scale`. `None` (no need) when the footprints ask
+/// less than [`REACH_MIN_EXCESS_M`] more than `reach_slack` × that travel,
+/// for a step with a flight (its label's or its blend's: a ballistic
+/// flight has one duration), one whose action foot is not down at frame
+/// 0, and one whose travel is not a number.
 pub(crate) fn reach_scale(
     step: &Timed,
     (start, end): (DVec3, DVec3),
-    (ankle, side): (usize, usize),
+    (ankle, side): (usize, Side),
     label: StepLabel,
     options: &SpeedOptions,
-) -> f64 {
+) -> Option<f64> {
     let frames = step.clip.frame_count();
     if has_flight(label)
         || !step.flights.is_empty()
         || options.reach_time_scale <= 1.0
         || step.touchdown == 0
         || frames == 0
-        || !step.contact.first().is_some_and(|c| c[side])
+        || !step.contact.first().is_some_and(|c| c[side_index(side)])
     {
-        return 1.0;
+        return None;
     }
     let mut pose = mocap_io::fk::Pose::for_skeleton(step.clip.skeleton());
     let mut at = |f: usize| {
@@ -144,5 +152,105 @@ pub(crate) fn reach_scale(
     };
     let blended = (at(step.touchdown) - at(0)).length();
     let required = (end - start).with_y(0.0).length();
-    (required / blended.max(1e-3) / options.reach_slack).clamp(1.0, options.reach_time_scale)
+    let allowed = options.reach_slack * blended;
+    if !(required.is_finite() && allowed.is_finite()) || required - allowed < REACH_MIN_EXCESS_M {
+        return None;
+    }
+    Some((required / allowed.max(1e-3)).clamp(1.0, options.reach_time_scale))
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, clippy::expect_used)]
+    use super::*;
+    use mocap_io::Clip;
+    use step_db::contact::Interval;
+
+    /// A hip with one leg whose foot (joint 1, 0.9 m below) travels `d`
+    /// metres forward from frame 0 to frame 10 (the touch-down), the left
+    /// foot down at frame 0 when `down`.
+    fn step(d: f64, down: bool) -> Timed {
+        let bvh = "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n  JOINT LeftFoot\n  {\n    OFFSET 0 -0.9 0\n    CHANNELS 3 Zrotation Xrotation Yrotation\n    End Site\n    {\n      OFFSET 0 0 0.1\n    }\n  }\n}\nMOTION\nFrames: 1\nFrame Time: 0.0333333\n0 0.9 0 0 0 0 0 0 0\n";
+        let skeleton = mocap_io::bvh::read_str(bvh)
+            .unwrap()
+            .clip
+            .skeleton()
+            .clone();
+        let frames = 11;
+        let mut t = Vec::new();
+        let mut r = Vec::new();
+        for f in 0..frames {
+            t.push(DVec3::new(0.0, 0.9, d * f as f64 / 10.0));
+            t.push(DVec3::new(0.0, -0.9, 0.0));
+            r.extend([glam::DQuat::IDENTITY; 2]);
+        }
+        let clip = Clip::from_poses(skeleton, 1.0 / 30.0, frames, t, r).unwrap();
+        let mut contact = vec![[false, true]; frames];
+        contact[0][0] = down;
+        Timed {
+            clip,
+            contact,
+            liftoff: 1,
+            touchdown: 10,
+            flights: Vec::new(),
+        }
+    }
+
+    fn need(step: &Timed, required: f64, label: StepLabel) -> Option<f64> {
+        reach_scale(
+            step,
+            (DVec3::ZERO, DVec3::new(0.0, 0.0, required)),
+            (1, Side::Left),
+            label,
+            &SpeedOptions::default(),
+        )
+    }
+
+    #[test]
+    fn the_reach_scale_is_the_travel_asked_over_the_blends() {
+        let s = step(0.5, true);
+        // 0.7 m asked, 0.5 × 1.2 = 0.6 allowed: 0.7 / 0.6.
+        let n = need(&s, 0.7, StepLabel::Walk).expect("slowed");
+        assert!((n - 0.7 / 0.6).abs() < 1e-9, "{n}");
+        // Capped at `reach_time_scale`.
+        assert_eq!(need(&s, 2.0, StepLabel::SideStep), Some(1.5));
+        // Within the slack, or under `REACH_MIN_EXCESS_M` beyond it: none.
+        assert_eq!(need(&s, 0.6, StepLabel::Walk), None);
+        assert_eq!(need(&s, 0.64, StepLabel::Walk), None);
+        // A foot the blend barely moves is not slowed for a few centimetres.
+        assert_eq!(need(&step(0.005, true), 0.05, StepLabel::WalkTurn), None);
+    }
+
+    #[test]
+    fn steps_with_a_flight_or_a_foot_already_up_are_not_slowed() {
+        let s = step(0.5, true);
+        assert_eq!(need(&s, 1.0, StepLabel::JumpOneFoot), None, "a jump");
+        let mut flying = s.clone();
+        flying.flights = vec![Interval { start: 4, end: 6 }];
+        assert_eq!(need(&flying, 1.0, StepLabel::Run), None, "a run's flight");
+        assert_eq!(
+            need(&step(0.5, false), 1.0, StepLabel::Walk),
+            None,
+            "foot up"
+        );
+        let mut none = s.clone();
+        none.touchdown = 0;
+        assert_eq!(need(&none, 1.0, StepLabel::Walk), None, "touch-down at 0");
+        let mut empty = s.clone();
+        empty.contact.clear();
+        assert_eq!(need(&empty, 1.0, StepLabel::Walk), None, "no contacts");
+        assert_eq!(need(&s, f64::NAN, StepLabel::Walk), None, "NaN");
+        let off = SpeedOptions {
+            reach_time_scale: 1.0,
+            ..SpeedOptions::default()
+        };
+        let r = reach_scale(
+            &s,
+            (DVec3::ZERO, DVec3::new(0.0, 0.0, 1.0)),
+            (1, Side::Left),
+            StepLabel::Walk,
+            &off,
+        );
+        assert_eq!(r, None, "turned off");
+    }
 }
