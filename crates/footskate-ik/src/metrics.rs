@@ -284,9 +284,13 @@ impl FootTracks {
 /// Horizontal drift of the ankle over `first..=last`, mm per frame.
 pub fn plant_drift(track: &FootTrack, first: usize, last: usize) -> Result<Stat, MetricsError> {
     check_frames(track.ankle.len(), first, last)?;
-    Ok(Stat::of((first..last).map(|f| {
-        horizontal(track.ankle[f + 1] - track.ankle[f]) * 1000.0
-    })))
+    Ok(drift(&track.ankle, first, last))
+}
+
+/// Horizontal displacement of `points` between consecutive frames of
+/// `first..=last` (in range), mm per frame.
+fn drift(points: &[DVec3], first: usize, last: usize) -> Stat {
+    Stat::of((first..last).map(|f| horizontal(points[f + 1] - points[f]) * 1000.0))
 }
 
 fn check_frames(frames: usize, first: usize, last: usize) -> Result<(), MetricsError> {
@@ -308,13 +312,11 @@ pub fn plant_metrics(
 ) -> Result<PlantMetrics, MetricsError> {
     let track = tracks.foot(c.foot);
     check_frames(tracks.frames(), c.first_frame, c.last_frame)?;
+    // (`ankle_last` is within the plant's frames.)
     let (first, last) = (c.first_frame, c.ankle_last());
-    check_frames(tracks.frames(), first, last)?;
     Ok(PlantMetrics {
-        toe_drift_mm_per_frame: Stat::of(
-            (last..c.last_frame).map(|f| horizontal(track.toe[f + 1] - track.toe[f]) * 1000.0),
-        ),
-        drift_mm_per_frame: plant_drift(track, first, last)?,
+        toe_drift_mm_per_frame: drift(&track.toe, last, c.last_frame),
+        drift_mm_per_frame: drift(&track.ankle, first, last),
         target_distance_mm: Stat::of(
             (first..=last).map(|f| horizontal(track.ankle[f] - c.position) * 1000.0),
         ),
