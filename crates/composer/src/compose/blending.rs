@@ -81,10 +81,6 @@ pub(crate) struct StepBlender<'a> {
     /// push-off, which running steps (they start in the flight) do not
     /// have.
     stood: bool,
-    /// Which feet (left, right) were down at the previous step's touch-down
-    /// (`None` before the first step): a step whose action foot was already
-    /// up then began its swing in that step.
-    down_at_touchdown: Option<[bool; 2]>,
     out: BlendedSteps,
 }
 
@@ -125,7 +121,6 @@ impl<'a> StepBlender<'a> {
             landed_candidates: OnceCell::new(),
             landed_on: [None, None],
             stood: false,
-            down_at_touchdown: None,
             out: BlendedSteps {
                 timed: Vec::new(),
                 labels: Vec::new(),
@@ -187,9 +182,11 @@ impl<'a> StepBlender<'a> {
         // touched down (its swing began there), nor on the lead-out's
         // unplayed step. The speed plan's slowing counts towards that time;
         // together at most `reach_time_scale` (or the speed plan's own).
-        let action_down_before = self
-            .down_at_touchdown
-            .is_none_or(|row| row[side_index(s.action)]);
+        let action_down_before = self.out.timed.last().is_none_or(|prev| {
+            prev.contact
+                .get(prev.touchdown.min(prev.contact.len().saturating_sub(1)))
+                .is_none_or(|row| row[side_index(s.action)])
+        });
         let needed = if action_down_before && self.unplayed != Some(s.end) {
             let ankle = self.composer.candidates.rig().feet.side(s.action).ankle;
             reach_scale(
@@ -212,10 +209,6 @@ impl<'a> StepBlender<'a> {
         } else {
             step
         };
-        self.down_at_touchdown = step
-            .contact
-            .get(step.touchdown.min(step.contact.len().saturating_sub(1)))
-            .copied();
         self.out.reports.push(StepReport {
             footprint: s.end,
             also: s.also,
