@@ -32,6 +32,7 @@
 //! override `SpeedOptions::reach_time_scale` and `reach_slack`;
 //! `HELDOUT_SETTLE_SPEED` (m/s, 0 for none) overrides
 //! `footskate_ik::CleanupOptions::settle_speed_m_s`;
+//! `HELDOUT_ROOT_FOR_LANDING=0|1` overrides its `root_for_landing`;
 //! `HELDOUT_KEEP_SKIPPED=1` keeps the examples a blend's key times would
 //! skip through (`blend::BlendOptions::drop_skipped` off);
 //! `HELDOUT_KEEP_SOURCE_HEIGHT=1` keeps the source's vertical foot motion in
@@ -166,6 +167,9 @@ fn settings(no_cleanup: bool) -> (ComposeOptions, MousasSolver, bool) {
     }
     if let Some(v) = setting("HELDOUT_EXTENSION_SLACK") {
         f.extension_slack = (v >= 0.0).then_some(v);
+    }
+    if let Some(v) = setting("HELDOUT_ROOT_FOR_LANDING") {
+        f.root_for_landing = v != 0.0;
     }
     if let Some(v) = setting("HELDOUT_UNSETTLE") {
         f.unsettle_s = v;

@@ -562,3 +562,40 @@ fn a_step_whose_foot_must_travel_farther_is_given_the_time() {
     assert!(with.max_error_m < 1e-4, "placement {} m", with.max_error_m);
     assert_eq!(with.never_stood_on, 0);
 }
+
+/// cmu 07_06 (a walk), held out. Before the left foot lands (footprint 3,
+/// frame 39) its correction, fading in, stretches the left leg beyond the
+/// blend's own extension, and the right foot lifts off two frames later.
+/// With the root moved only for planted frames, the left knee opens to
+/// 165° and the right knee snaps to 175° at its lift-off: 75 m/s² at
+/// frame 41, against 52 without cleanup. With the root also serving the
+/// landing leg (`footskate_ik::CleanupOptions::root_for_landing`) the hips
+/// are 8 mm lower there, the knees 160° and 163°, and the output's largest
+/// anywhere is 43 m/s² (0.82× without cleanup, 1.44× with the option off).
+#[test]
+fn a_leg_reaching_for_its_footprint_lowers_the_hips_first() {
+    let Some((dir, db)) = cmu_deepmimic() else {
+        return;
+    };
+    let clip = "cmu-deepmimic/07_06.bvh";
+    let run = |f: &dyn Fn(&mut ComposeOptions)| {
+        let mut options = ComposeOptions::default();
+        f(&mut options);
+        held_out(&dir, &db, clip, &options).unwrap()
+    };
+    let with = run(&|_| {});
+    let without = run(&|o| o.cleanup.footskate.root_for_landing = false);
+    let raw = run(&|o| o.cleanup.enabled = false);
+    let ratio = |h: &composer::eval::HeldOut| {
+        (
+            h.accel.largest_m_s2 / raw.accel.largest_m_s2,
+            h.accel.p99_m_s2 / raw.accel.p99_m_s2,
+        )
+    };
+    let (w, wo) = (ratio(&with), ratio(&without));
+    println!("largest, p99 ÷ without cleanup: {w:.2?} with, {wo:.2?} without root_for_landing");
+    assert!(w.0 <= 1.1 && w.1 <= 1.1, "with: {w:.2?}");
+    assert!(wo.0 > 1.2, "without: {wo:.2?}");
+    assert!(with.max_error_m < 1e-4, "placement {} m", with.max_error_m);
+    assert_eq!(with.never_stood_on, 0);
+}

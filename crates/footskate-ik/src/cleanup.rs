@@ -58,8 +58,11 @@
 //!    `root_smoothing_s`, iterated until every planted frame is feasible,
 //!    smoothed by the same kernel and made feasible again (then projected
 //!    exactly), so the root never jumps and eases in and out of a run of
-//!    plants over up to twice that half-width. A root without position
-//!    channels is not moved.
+//!    plants over up to twice that half-width. With `root_for_landing`
+//!    a leg about to land counts too, over the `blend_s` before its plant
+//!    while the other foot is planted (its target: the source ankle plus
+//!    the correction fading in). A root without position channels is not
+//!    moved.
 //! 4. **Reach.** A leg reaches exactly up to `max(soften · (L1 + L2),
 //!    source hip–ankle distance)` and is softened beyond (see [`crate::ik`]):
 //!    softening never pulls in a leg the source already had more extended.
@@ -188,6 +191,14 @@ pub struct CleanupOptions {
     /// `soften`. `None`: the root only keeps targets within that reach.
     #[serde(default)]
     pub extension_slack: Option<f64>,
+    /// The root also keeps a leg about to land within that reach: over the
+    /// `blend_s` before each plant, while the other foot is planted, the
+    /// swinging ankle's target (the source's, plus the correction fading
+    /// in) counts as a planted one does. A leg reaching out to its
+    /// footprint otherwise straightens towards full extension, where the
+    /// knee swings fast. Off: only planted frames move the root (Kovar's).
+    #[serde(default)]
+    pub root_for_landing: bool,
 }
 
 fn default_settle_s() -> f64 {
@@ -233,6 +244,7 @@ impl Default for CleanupOptions {
             unsettle_s: default_unsettle_s(),
             settle_speed_m_s: None,
             extension_slack: None,
+            root_for_landing: false,
         }
     }
 }
@@ -1194,45 +1206,7 @@ impl FootskateCleaner for KovarCleaner {
         let chains = [&legs.left, &legs.right];
         let mut plans = chains.map(|leg| self.plan_leg(clip, &poses, leg, constraints));
 
-        // Root offsets.
-        let root_movable = skeleton.joint(0).is_some_and(|j| j.has_position_channels());
-        let balls: Vec<Vec<(DVec3, f64)>> = (0..n)
-            .map(|f| {
-                chains
-                    .iter()
-                    .zip(&plans)
-                    .filter(|(_, p)| p.planted[f].is_some())
-                    .map(|(leg, p)| (p.target[f] - poses.position(f, leg.hip), p.root_reach[f]))
-                    .collect()
-            })
-            .collect();
-        let root = if root_movable {
-            solve_root(&balls, root_half)
-        } else {
-            vec![DVec3::ZERO; n]
-        };
-
         for (leg, plan) in chains.iter().zip(plans.iter_mut()) {
-            // Optional length scale for plants still out of reach.
-            if self.options.max_length_change > 0.0 {
-                let mut need = vec![0.0; n];
-                for f in 0..n {
-                    if plan.planted[f].is_some() {
-                        let d = (plan.target[f] - poses.position(f, leg.hip) - root[f]).length();
-                        if d > plan.reach[f] {
-                            need[f] = (d / plan.reach[f] - 1.0).min(self.options.max_length_change);
-                        }
-                    }
-                }
-                for (f, &v) in need.iter().enumerate() {
-                    if v > 0.0 {
-                        for g in f.saturating_sub(window)..=(f + window).min(n - 1) {
-                            let s = 1.0 + v * kernel(f.abs_diff(g), window);
-                            plan.scale[g] = plan.scale[g].max(s);
-                        }
-                    }
-                }
-            }
             // The offset without the settling: its constant height part is
             // spread like the horizontal one, the settling only over the
             // lift window (added back below).
@@ -1287,6 +1261,65 @@ impl FootskateCleaner for KovarCleaner {
                 DQuat::IDENTITY,
                 slerp,
             );
+        }
+
+        // Root offsets.
+        let root_movable = skeleton.joint(0).is_some_and(|j| j.has_position_channels());
+        // A leg about to land: not planted, planted within the `blend_s`
+        // that the correction fades in over, while the other foot is
+        // planted (in a flight the root's path is ballistic).
+        let landing = |p: &LegPlan, other: &LegPlan, f: usize| {
+            self.options.root_for_landing
+                && p.planted[f].is_none()
+                && other.planted[f].is_some()
+                && (f + 1..=(f + window).min(n - 1)).any(|g| p.planted[g].is_some())
+        };
+        let balls: Vec<Vec<(DVec3, f64)>> = (0..n)
+            .map(|f| {
+                chains
+                    .iter()
+                    .zip(&plans)
+                    .zip(plans.iter().rev())
+                    .filter_map(|((leg, p), other)| {
+                        let target = if p.planted[f].is_some() {
+                            p.target[f]
+                        } else if landing(p, other, f) {
+                            poses.position(f, leg.ankle) + p.offset[f] + DVec3::Y * p.lift[f]
+                        } else {
+                            return None;
+                        };
+                        Some((target - poses.position(f, leg.hip), p.root_reach[f]))
+                    })
+                    .collect()
+            })
+            .collect();
+        let root = if root_movable {
+            solve_root(&balls, root_half)
+        } else {
+            vec![DVec3::ZERO; n]
+        };
+
+        for (leg, plan) in chains.iter().zip(plans.iter_mut()) {
+            // Optional length scale for plants still out of reach.
+            if self.options.max_length_change > 0.0 {
+                let mut need = vec![0.0; n];
+                for f in 0..n {
+                    if plan.planted[f].is_some() {
+                        let d = (plan.target[f] - poses.position(f, leg.hip) - root[f]).length();
+                        if d > plan.reach[f] {
+                            need[f] = (d / plan.reach[f] - 1.0).min(self.options.max_length_change);
+                        }
+                    }
+                }
+                for (f, &v) in need.iter().enumerate() {
+                    if v > 0.0 {
+                        for g in f.saturating_sub(window)..=(f + window).min(n - 1) {
+                            let s = 1.0 + v * kernel(f.abs_diff(g), window);
+                            plan.scale[g] = plan.scale[g].max(s);
+                        }
+                    }
+                }
+            }
         }
 
         // Solve frame by frame.

@@ -190,6 +190,7 @@ cleaner_properties! {
         settle_s: 0.1,
         settle_speed_m_s: Some(0.5),
         extension_slack: Some(0.0),
+        root_for_landing: true,
         ..CleanupOptions::default()
     }), SETTLING;
 }
@@ -434,6 +435,7 @@ fn print_measured_bounds() {
                 plant_height: PlantHeight::OnGround,
                 settle_s: 0.1,
                 extension_slack: Some(0.0),
+                root_for_landing: true,
                 ..CleanupOptions::default()
             }),
         ),

@@ -630,3 +630,87 @@ fn settle_speed_must_be_a_positive_speed() {
         }
     }
 }
+
+/// A leg that must reach farther than its source to land on its plant
+/// (`root_for_landing`). The clip stands still on a straight right leg;
+/// the left is held forward (hip 1.1 rad, knee 1.0 rad: 0.88 of its
+/// length from the hip) up to frame 40, then planted below the hip (knee
+/// 0.8 rad: 0.92) to frame 50, the plant moved 13 cm forward. The plant's
+/// own frames are within reach (0.92 against 0.92), but the correction
+/// fading in before it carries the forward foot 13 cm farther too. Without the option the root answers only to planted frames and
+/// the landing leg straightens in the frames before its plant; with it
+/// the root comes down first and keeps the leg within
+/// `extension_slack`'s reach (0.9 of its length, or the source's extension
+/// where that is more). With the right foot in the air too (a flight) the
+/// root is left alone. (Measured: 0.066 of the leg's length beyond without
+/// the option, 0 with it, the root 4.4 cm lower three frames before.)
+#[test]
+fn a_leg_about_to_land_lowers_the_root_while_the_other_foot_stands() {
+    let (mut clip, feet) = clip_of(
+        &Motion {
+            frames: 60,
+            ..Motion::fixed(0.0)
+        },
+        false,
+    );
+    let (hip, knee, ankle, first) = (2, 3, 4, 40);
+    let shift = 0.13;
+    for f in 0..clip.frame_count() {
+        let (tr, rot) = clip.frame_mut(f);
+        tr[0] = DVec3::new(0.0, 0.86, 0.0);
+        rot[0] = DQuat::IDENTITY;
+        rot[1] = DQuat::IDENTITY;
+        let (flex, bend) = if f < first { (-1.1, 1.0) } else { (-0.3, 0.8) };
+        rot[hip] = DQuat::from_rotation_x(flex);
+        rot[knee] = DQuat::from_rotation_x(bend);
+        rot[ankle] = DQuat::from_rotation_x(-flex - bend);
+        rot[6] = DQuat::from_rotation_x(-0.1);
+        rot[7] = DQuat::from_rotation_x(0.2);
+        rot[8] = DQuat::from_rotation_x(-0.1);
+    }
+    let poses = WorldPoses::compute(&clip);
+    let legs = Legs::with_poses(clip.skeleton(), &feet, &poses).unwrap();
+    let landing = constraint_near(&poses, &legs, Side::Left, first, 50, (0.0, shift), 0.0);
+    let standing = constraint_near(&poses, &legs, Side::Right, 0, 59, (0.0, 0.0), 0.0);
+    let chain = 0.45 + 0.42;
+    // (Largest extension over the frames before the plant, beyond the
+    // larger of the source's and 0.9; root height at frame `first` - 3.)
+    let run = |on: bool, constraints: &[PlantConstraint]| {
+        let cleaner = KovarCleaner::new(CleanupOptions {
+            plant_height: PlantHeight::OnGround,
+            extension_slack: Some(0.0),
+            root_for_landing: on,
+            ..CleanupOptions::default()
+        });
+        let out = WorldPoses::compute(&cleaner.clean(&clip, &feet, constraints).unwrap().clip);
+        let ext =
+            |p: &WorldPoses, f: usize| (p.position(f, ankle) - p.position(f, hip)).length() / chain;
+        let beyond = (first - 7..first)
+            .map(|f| ext(&out, f) - ext(&poses, f).max(0.9))
+            .fold(f64::NEG_INFINITY, f64::max);
+        let root = out.position(first - 3, 0).y - poses.position(first - 3, 0).y;
+        (beyond, root)
+    };
+    let both = [landing, standing];
+    let (off, on) = (run(false, &both), run(true, &both));
+    println!("standing foot: off {off:.4?}, on {on:.4?} (extension beyond, root)");
+    assert!(off.0 > 0.01, "off: the landing leg is {:.4} beyond", off.0);
+    assert!(on.0 < 1e-3, "on: the landing leg is {:.4} beyond", on.0);
+    assert!(
+        on.1 < off.1 - 0.005,
+        "root {:.4} against {:.4} m",
+        on.1,
+        off.1
+    );
+    // A flight: the right foot stands only up to frame 15.
+    let mut short = standing;
+    short.last_frame = 15;
+    let flight = [landing, short];
+    let (off, on) = (run(false, &flight), run(true, &flight));
+    println!("in a flight: off {off:.4?}, on {on:.4?}");
+    assert_eq!(
+        off.1.to_bits(),
+        on.1.to_bits(),
+        "the root moved in a flight"
+    );
+}

@@ -260,12 +260,15 @@ pub struct CleanupOptions {
     /// `blend_s` = 0.5 s, `plant_height` = `PlantHeight::OnGround`,
     /// `settle_s` = 0.1 s (a landing foot settles onto the ground over its
     /// plant's first 0.1 s, or longer where it would come down faster
-    /// than `settle_speed_m_s` = `Some(0.5)` m/s on average) and
-    /// `extension_slack` = `Some(0.0)` (a planted
-    /// leg is never stretched beyond the blend's own extension).
+    /// than `settle_speed_m_s` = `Some(0.5)` m/s on average),
+    /// `extension_slack` = `Some(0.0)` (the root keeps a planted leg
+    /// within the blend's own extension, or 0.9 of its length) and
+    /// `root_for_landing` = `true` (and a leg about to land, while the
+    /// other foot stands).
     /// Why: docs/decisions/compose-footskate-settings.md,
-    /// docs/decisions/footskate-ik-calm-swing.md and
-    /// docs/decisions/footskate-ik-settling.md.
+    /// docs/decisions/footskate-ik-calm-swing.md,
+    /// docs/decisions/footskate-ik-settling.md and
+    /// docs/decisions/footskate-ik-landing-root.md.
     pub footskate: footskate_ik::CleanupOptions,
     /// A footprint whose planted ankle stays farther than this (m,
     /// horizontally, at any planted frame) from it, or that its foot never
@@ -287,6 +290,7 @@ impl Default for CleanupOptions {
                 settle_s: 0.1,
                 settle_speed_m_s: Some(0.5),
                 extension_slack: Some(0.0),
+                root_for_landing: true,
                 ..footskate_ik::CleanupOptions::default()
             },
             placement_tolerance_m: 0.01,
