@@ -15,7 +15,8 @@ use mocap_io::{Clip, Side, Skeleton};
 /// - the pelvis and the chest: the rotation that takes the target's rest
 ///   frame of two directions to the source's (pelvis: to the chest and from
 ///   the right upper leg to the left; chest: to the neck and from the right
-///   upper arm to the left);
+///   upper arm to the left, where a neck bone of no length at rest, as
+///   CMU's `Neck` on `Spine1`, gives way to the first point above it);
 /// - an upper leg: its bone where the source's points, turned about it so
 ///   that the leg bends about the target's rest lateral axis (the knee is
 ///   then a hinge in its own frame; see `limb_root`);
@@ -79,6 +80,14 @@ impl Retargeter for BoneDirections {
         let rest = rest_pose(target);
         let at_rest = |p: Point| point_of(&rest.positions, &rest.end_sites, p);
         let positions = ClipPositions::compute(source);
+        // The points the chest aims at in place of the neck (see
+        // `neck_point`).
+        let neck_t = neck_point(target, &rest, target_roles);
+        let neck_s = neck_point(
+            source.skeleton(),
+            &rest_pose(source.skeleton()),
+            source_roles,
+        );
         let n = target.joint_count();
         let frames = source.frame_count();
         let mut translations = Vec::with_capacity(frames * n);
@@ -95,14 +104,20 @@ impl Retargeter for BoneDirections {
         // Per leg, the previous frame's bend normal (see `limb_root`).
         let mut bends: [Option<DVec3>; 2] = [None, None];
         for f in 0..frames {
-            let src = |r: Role| -> Option<DVec3> {
-                let p = source_roles.get(r)?;
-                Some(match p {
-                    Point::Joint(j) => positions.joint(f, j),
-                    Point::EndSite(e) => positions.end_site(f, e),
-                })
+            let src_at = |p: Point| match p {
+                Point::Joint(j) => positions.joint(f, j),
+                Point::EndSite(e) => positions.end_site(f, e),
             };
+            let src = |r: Role| source_roles.get(r).map(src_at);
             let tgt = |r: Role| target_roles.get(r).map(at_rest);
+            let chest_src = |r: Role| match r {
+                Role::Neck => neck_s.map(src_at),
+                _ => src(r),
+            };
+            let chest_tgt = |r: Role| match r {
+                Role::Neck => neck_t.map(at_rest),
+                _ => tgt(r),
+            };
             for (j, joint) in target.joints().iter().enumerate() {
                 let parent = joint.parent.map_or(DQuat::IDENTITY, |p| world[p]);
                 let w = match target_role[j] {
@@ -113,8 +128,8 @@ impl Retargeter for BoneDirections {
                         (Role::UpperLeg(Side::Right), Role::UpperLeg(Side::Left)),
                     ),
                     Some(Role::Chest) => two_directions(
-                        &tgt,
-                        &src,
+                        &chest_tgt,
+                        &chest_src,
                         (Role::Chest, Role::Neck),
                         (Role::UpperArm(Side::Right), Role::UpperArm(Side::Left)),
                     ),
@@ -157,6 +172,38 @@ impl Retargeter for BoneDirections {
         )
         .map_err(|e| RetargetError::Target(e.to_string()))
     }
+}
+
+/// The point the chest aims at: the neck, or where the neck's bone has no
+/// length at rest (CMU's `Neck` sits on `Spine1`), the first point below it
+/// on the way to the head (else its first child) that does not: a
+/// zero-length bone has no direction to align. `None` without a chest or
+/// a neck.
+fn neck_point(s: &Skeleton, rest: &Pose, roles: &Roles) -> Option<Point> {
+    let at = |p: Point| point_of(&rest.positions, &rest.end_sites, p);
+    let chest = at(roles.get(Role::Chest)?);
+    let head = roles.get(Role::Head).map(|h| match h {
+        Point::Joint(j) => j,
+        Point::EndSite(e) => s.end_sites()[e].parent,
+    });
+    let neck = roles.get(Role::Neck)?;
+    let mut p = neck;
+    while at(p).distance(chest) <= 1e-9 {
+        let Point::Joint(j) = p else {
+            return Some(neck);
+        };
+        let next = s
+            .children(j)
+            .find(|&c| head.is_some_and(|h| c == h || s.is_ancestor(c, h)))
+            .or_else(|| s.children(j).next())
+            .map(Point::Joint)
+            .or_else(|| s.end_sites_of(j).next().map(Point::EndSite));
+        match next {
+            Some(n) => p = n,
+            None => return Some(neck),
+        }
+    }
+    Some(p)
 }
 
 /// The midpoint of the two upper-leg joints, from `at`.

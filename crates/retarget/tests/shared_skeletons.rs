@@ -121,14 +121,16 @@ fn round_trip(from: &str, via: &str) -> Option<(f64, String)> {
     Some(worst)
 }
 
-/// Measured: 76 mm through a skeleton without clavicles and back (cmu
-/// 01_01's shoulders, Bandai's: the humanoid3d has none, so the clavicle
-/// stays at its rest pose on the chest and the arm below it is offset),
-/// 0.0 mm from the humanoid3d through Bandai and back.
+/// Measured: 37 mm from the humanoid3d through cmu 01_01 and back (76 mm
+/// while 01_01's chest stayed at its rest orientation, its neck bone having
+/// no length), 77 mm from Bandai through the humanoid3d and back (the
+/// humanoid3d has no clavicles, so the clavicle stays at its rest pose on
+/// the chest and the arm below it is offset), 0.0 mm from the humanoid3d
+/// through Bandai and back.
 #[test]
 fn a_round_trip_keeps_the_joints_within_a_measured_bound() {
     for (from, via, bound_m) in [
-        ("cmu-deepmimic/02_02.bvh", "cmu-hahne/01_01.bvh", 0.1),
+        ("cmu-deepmimic/02_02.bvh", "cmu-hahne/01_01.bvh", 0.05),
         (
             "cmu-deepmimic/02_02.bvh",
             "bandai-namco/dataset-2_walk_normal_001.bvh",
@@ -233,5 +235,51 @@ fn a_retargeted_walk_keeps_its_feet_at_the_sources_height() {
             (a - b).abs() <= 0.03,
             "{from} → {onto}: {b:.3} against {a:.3} m"
         );
+    }
+}
+
+/// The chest turns with the source's even where the target's neck bone
+/// has no length: cmu 01_01's `Neck` sits on `Spine1` (its chest), so the
+/// chest → neck direction the chest is aligned by does not exist at rest,
+/// and the chest aims at the first point above it instead (`Neck1`).
+/// The line from the right to the left upper arm, seen from above, keeps
+/// within 0.7° of the source's over 02_02 and within 2.1° over 127_09 (a
+/// walk that turns 47°). With the chest left at its rest orientation, as it
+/// was, it was 96° off over 02_02.
+#[test]
+fn the_chest_turns_with_the_source_where_the_neck_has_no_length() {
+    for from in ["cmu-deepmimic/02_02.bvh", "cmu-deepmimic/127_09.bvh"] {
+        let (Some(source), Some(target)) = (load(from), load("cmu-hahne/01_01.bvh")) else {
+            return;
+        };
+        let sr = Roles::guess(source.skeleton()).unwrap();
+        let tr = Roles::guess(target.skeleton()).unwrap();
+        let out = BoneDirections
+            .retarget(&source, &sr, target.skeleton(), &tr)
+            .unwrap();
+        let (ps, pt) = (
+            mocap_io::fk::ClipPositions::compute(&source),
+            mocap_io::fk::ClipPositions::compute(&out),
+        );
+        let line = |p: &mocap_io::fk::ClipPositions, r: &Roles, f: usize| {
+            let at = |side| match r.get(Role::UpperArm(side)).unwrap() {
+                retarget::Point::Joint(j) => p.joint(f, j),
+                retarget::Point::EndSite(e) => p.end_site(f, e),
+            };
+            let d = at(mocap_io::Side::Left) - at(mocap_io::Side::Right);
+            d.z.atan2(d.x).to_degrees()
+        };
+        let (mut worst, mut turn) = (0.0f64, 0.0f64);
+        let first = line(&ps, &sr, 0);
+        for f in 0..source.frame_count() {
+            let s = line(&ps, &sr, f);
+            let d = (line(&pt, &tr, f) - s + 540.0).rem_euclid(360.0) - 180.0;
+            worst = worst.max(d.abs());
+            turn = turn.max(((s - first + 540.0).rem_euclid(360.0) - 180.0).abs());
+        }
+        eprintln!(
+            "{from} onto 01_01: shoulder line within {worst:.2}° of the source's (the source turns up to {turn:.1}°)"
+        );
+        assert!(worst < 3.0, "{from}: {worst:.2}°");
     }
 }
