@@ -594,6 +594,15 @@ fn a_leg_reaching_for_its_footprint_lowers_the_hips_first() {
     };
     let (w, wo) = (ratio(&with), ratio(&without));
     println!("largest, p99 ÷ without cleanup: {w:.2?} with, {wo:.2?} without root_for_landing");
+    // The hips at the right foot's lift-off (frame 41).
+    let hips = |h: &composer::eval::HeldOut| {
+        mocap_io::fk::ClipPositions::compute(&h.composed)
+            .joint(41, 0)
+            .y
+    };
+    let lower = hips(&without) - hips(&with);
+    println!("the hips {:.1} mm lower at frame 41", lower * 1e3);
+    assert!(lower > 0.005, "the hips {lower:.4} m lower");
     assert!(w.0 <= 1.1 && w.1 <= 1.1, "with: {w:.2?}");
     assert!(wo.0 > 1.2, "without: {wo:.2?}");
     assert!(with.max_error_m < 1e-4, "placement {} m", with.max_error_m);

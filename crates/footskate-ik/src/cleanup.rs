@@ -61,7 +61,8 @@
 //!    plants over up to twice that half-width. With `root_for_landing`
 //!    a leg about to land counts too, over the `blend_s` before its plant
 //!    while the other foot is planted (its target: the source ankle plus
-//!    the correction fading in). A root without position channels is not
+//!    the correction fading in; its ball is left out where it does not
+//!    meet the planted foot's). A root without position channels is not
 //!    moved.
 //! 4. **Reach.** A leg reaches exactly up to `max(soften · (L1 + L2),
 //!    source hip–ankle distance)` and is softened beyond (see [`crate::ik`]):
@@ -192,11 +193,13 @@ pub struct CleanupOptions {
     #[serde(default)]
     pub extension_slack: Option<f64>,
     /// The root also keeps a leg about to land within that reach: over the
-    /// `blend_s` before each plant, while the other foot is planted, the
-    /// swinging ankle's target (the source's, plus the correction fading
-    /// in) counts as a planted one does. A leg reaching out to its
-    /// footprint otherwise straightens towards full extension, where the
-    /// knee swings fast. Off: only planted frames move the root (Kovar's).
+    /// `blend_s` before each plant (for a walk, most of its swing), while
+    /// the other foot is planted, the swinging ankle's target (the
+    /// source's, plus the correction fading in) counts for the root as a
+    /// planted one does, where that does not take the planted foot out of
+    /// reach. A leg reaching out to its footprint otherwise straightens
+    /// towards full extension, where the knee swings fast. Off: only
+    /// planted frames move the root (Kovar's).
     #[serde(default)]
     pub root_for_landing: bool,
 }
@@ -1265,34 +1268,48 @@ impl FootskateCleaner for KovarCleaner {
 
         // Root offsets.
         let root_movable = skeleton.joint(0).is_some_and(|j| j.has_position_channels());
+        // Per leg and frame, the frames to the leg's next planted frame
+        // (`None`: there is none).
+        let ahead = plans.each_ref().map(|p| {
+            let mut ahead: Vec<Option<usize>> = vec![None; n];
+            for f in (0..n.saturating_sub(1)).rev() {
+                ahead[f] = match p.planted[f + 1] {
+                    Some(_) => Some(1),
+                    None => ahead[f + 1].map(|k| k + 1),
+                };
+            }
+            ahead
+        });
         // A leg about to land: not planted, planted within the `blend_s`
-        // that the correction fades in over, while the other foot is
-        // planted (in a flight the root's path is ballistic).
-        let landing = |p: &LegPlan, other: &LegPlan, f: usize| {
+        // that the correction fades in over (for a walk, most of its
+        // swing), while the other foot is planted (in a flight the root's
+        // path is ballistic).
+        let landing = |i: usize, f: usize| {
             self.options.root_for_landing
-                && p.planted[f].is_none()
-                && other.planted[f].is_some()
-                && (f + 1..=(f + window).min(n - 1)).any(|g| p.planted[g].is_some())
+                && plans[i].planted[f].is_none()
+                && plans[1 - i].planted[f].is_some()
+                && ahead[i][f].is_some_and(|k| k <= window)
         };
-        let balls: Vec<Vec<(DVec3, f64)>> = (0..n)
-            .map(|f| {
-                chains
-                    .iter()
-                    .zip(&plans)
-                    .zip(plans.iter().rev())
-                    .filter_map(|((leg, p), other)| {
-                        let target = if p.planted[f].is_some() {
-                            p.target[f]
-                        } else if landing(p, other, f) {
-                            poses.position(f, leg.ankle) + p.offset[f] + DVec3::Y * p.lift[f]
-                        } else {
-                            return None;
-                        };
-                        Some((target - poses.position(f, leg.hip), p.root_reach[f]))
-                    })
-                    .collect()
-            })
-            .collect();
+        let mut balls: Vec<Vec<(DVec3, f64)>> = vec![Vec::with_capacity(2); n];
+        for (f, frame) in balls.iter_mut().enumerate() {
+            for (leg, p) in chains.iter().zip(&plans) {
+                if p.planted[f].is_some() {
+                    frame.push((p.target[f] - poses.position(f, leg.hip), p.root_reach[f]));
+                }
+            }
+            for (i, (leg, p)) in chains.iter().zip(&plans).enumerate() {
+                if !landing(i, f) {
+                    continue;
+                }
+                let target = poses.position(f, leg.ankle) + p.offset[f] + DVec3::Y * p.lift[f];
+                let ball = (target - poses.position(f, leg.hip), p.root_reach[f]);
+                // Never at the planted foot's expense: kept only where both
+                // balls meet.
+                if frame.iter().all(|&(c, r)| c.distance(ball.0) <= r + ball.1) {
+                    frame.push(ball);
+                }
+            }
+        }
         let root = if root_movable {
             solve_root(&balls, root_half)
         } else {

@@ -633,17 +633,19 @@ fn settle_speed_must_be_a_positive_speed() {
 
 /// A leg that must reach farther than its source to land on its plant
 /// (`root_for_landing`). The clip stands still on a straight right leg;
-/// the left is held forward (hip 1.1 rad, knee 1.0 rad: 0.88 of its
-/// length from the hip) up to frame 40, then planted below the hip (knee
-/// 0.8 rad: 0.92) to frame 50, the plant moved 13 cm forward. The plant's
-/// own frames are within reach (0.92 against 0.92), but the correction
-/// fading in before it carries the forward foot 13 cm farther too. Without the option the root answers only to planted frames and
-/// the landing leg straightens in the frames before its plant; with it
-/// the root comes down first and keeps the leg within
-/// `extension_slack`'s reach (0.9 of its length, or the source's extension
-/// where that is more). With the right foot in the air too (a flight) the
-/// root is left alone. (Measured: 0.066 of the leg's length beyond without
-/// the option, 0 with it, the root 4.4 cm lower three frames before.)
+/// the left is held forward (hip 1.1 rad, knee 1.0 rad: the ankle 0.88 of
+/// the leg's length from the hip) up to frame 40, then planted below the
+/// hip (knee 0.8 rad: 0.92) to frame 50, the plant moved 13 cm forward.
+/// Moved so, the plant's own frames still need no more than the 0.92 the
+/// source has there, but the correction fading in before the plant
+/// carries the forward foot 13 cm farther too. Without the option the root
+/// answers only to planted frames, and the landing leg straightens in the
+/// frames before its plant. With it, the root comes down first and keeps
+/// the leg within `extension_slack`'s reach (the source's hip–ankle
+/// distance, or 0.9 of the leg's length where that is more). With the
+/// right foot in the air too (a flight) the output is the same either way.
+/// (Measured: 0.066 of the leg's length beyond without the option, 0 with
+/// it, the root 4.4 cm lower three frames before.)
 #[test]
 fn a_leg_about_to_land_lowers_the_root_while_the_other_foot_stands() {
     let (mut clip, feet) = clip_of(
@@ -674,7 +676,8 @@ fn a_leg_about_to_land_lowers_the_root_while_the_other_foot_stands() {
     let standing = constraint_near(&poses, &legs, Side::Right, 0, 59, (0.0, 0.0), 0.0);
     let chain = 0.45 + 0.42;
     // (Largest extension over the frames before the plant, beyond the
-    // larger of the source's and 0.9; root height at frame `first` - 3.)
+    // larger of the source's and 0.9; root height at frame `first` - 3;
+    // the output.)
     let run = |on: bool, constraints: &[PlantConstraint]| {
         let cleaner = KovarCleaner::new(CleanupOptions {
             plant_height: PlantHeight::OnGround,
@@ -682,18 +685,22 @@ fn a_leg_about_to_land_lowers_the_root_while_the_other_foot_stands() {
             root_for_landing: on,
             ..CleanupOptions::default()
         });
-        let out = WorldPoses::compute(&cleaner.clean(&clip, &feet, constraints).unwrap().clip);
+        let cleaned = cleaner.clean(&clip, &feet, constraints).unwrap().clip;
+        let out = WorldPoses::compute(&cleaned);
         let ext =
             |p: &WorldPoses, f: usize| (p.position(f, ankle) - p.position(f, hip)).length() / chain;
         let beyond = (first - 7..first)
             .map(|f| ext(&out, f) - ext(&poses, f).max(0.9))
             .fold(f64::NEG_INFINITY, f64::max);
         let root = out.position(first - 3, 0).y - poses.position(first - 3, 0).y;
-        (beyond, root)
+        (beyond, root, cleaned)
     };
     let both = [landing, standing];
     let (off, on) = (run(false, &both), run(true, &both));
-    println!("standing foot: off {off:.4?}, on {on:.4?} (extension beyond, root)");
+    println!(
+        "standing foot: extension beyond {:.4} off, {:.4} on; root {:.4} off, {:.4} on",
+        off.0, on.0, off.1, on.1
+    );
     assert!(off.0 > 0.01, "off: the landing leg is {:.4} beyond", off.0);
     assert!(on.0 < 1e-3, "on: the landing leg is {:.4} beyond", on.0);
     assert!(
@@ -707,10 +714,15 @@ fn a_leg_about_to_land_lowers_the_root_while_the_other_foot_stands() {
     short.last_frame = 15;
     let flight = [landing, short];
     let (off, on) = (run(false, &flight), run(true, &flight));
-    println!("in a flight: off {off:.4?}, on {on:.4?}");
-    assert_eq!(
-        off.1.to_bits(),
-        on.1.to_bits(),
-        "the root moved in a flight"
+    assert!(
+        off.0 > 0.01,
+        "flight: the landing leg is {:.4} beyond",
+        off.0
+    );
+    assert!(
+        off.2 == on.2,
+        "in a flight the option changed the output (root {:.4} against {:.4} m)",
+        on.1,
+        off.1
     );
 }

@@ -15,8 +15,9 @@ use mocap_io::{Clip, Side, Skeleton};
 /// - the pelvis and the chest: the rotation that takes the target's rest
 ///   frame of two directions to the source's (pelvis: to the chest and from
 ///   the right upper leg to the left; chest: to the neck and from the right
-///   upper arm to the left, where a neck bone of no length at rest, as
-///   CMU's `Neck` on `Spine1`, gives way to the first point above it);
+///   upper arm to the left; where the neck sits on the chest at rest, as
+///   CMU's `Neck` on `Spine1` does, the chest aims at the first point
+///   after it on the way to the head instead);
 /// - an upper leg: its bone where the source's points, turned about it so
 ///   that the leg bends about the target's rest lateral axis (the knee is
 ///   then a hinge in its own frame; see `limb_root`);
@@ -174,30 +175,33 @@ impl Retargeter for BoneDirections {
     }
 }
 
-/// The point the chest aims at: the neck, or where the neck's bone has no
-/// length at rest (CMU's `Neck` sits on `Spine1`), the first point below it
-/// on the way to the head (else its first child) that does not: a
-/// zero-length bone has no direction to align. `None` without a chest or
-/// a neck.
+/// The point the chest aims at: the neck, or where the neck sits on the
+/// chest at rest (CMU's `Neck` on `Spine1`), the first point after it on
+/// the way to the head that does not: a bone of no length has no
+/// direction to align. The neck itself without a head to walk to; `None`
+/// without a chest or a neck.
 fn neck_point(s: &Skeleton, rest: &Pose, roles: &Roles) -> Option<Point> {
     let at = |p: Point| point_of(&rest.positions, &rest.end_sites, p);
     let chest = at(roles.get(Role::Chest)?);
-    let head = roles.get(Role::Head).map(|h| match h {
+    let neck = roles.get(Role::Neck)?;
+    let Some(head) = roles.get(Role::Head) else {
+        return Some(neck);
+    };
+    // (The joint at or above the head.)
+    let head_joint = match head {
         Point::Joint(j) => j,
         Point::EndSite(e) => s.end_sites()[e].parent,
-    });
-    let neck = roles.get(Role::Neck)?;
+    };
     let mut p = neck;
-    while at(p).distance(chest) <= 1e-9 {
-        let Point::Joint(j) = p else {
-            return Some(neck);
+    while at(p).distance(chest) <= 1e-9 && p != head {
+        let Point::Joint(j) = p else { break };
+        let next = if j == head_joint {
+            Some(head)
+        } else {
+            s.children(j)
+                .find(|&c| c == head_joint || s.is_ancestor(c, head_joint))
+                .map(Point::Joint)
         };
-        let next = s
-            .children(j)
-            .find(|&c| head.is_some_and(|h| c == h || s.is_ancestor(c, h)))
-            .or_else(|| s.children(j).next())
-            .map(Point::Joint)
-            .or_else(|| s.end_sites_of(j).next().map(Point::EndSite));
         match next {
             Some(n) => p = n,
             None => return Some(neck),

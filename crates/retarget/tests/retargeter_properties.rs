@@ -272,3 +272,82 @@ fn roles_of_another_skeleton_are_an_error_not_a_panic() {
     let e = BoneDirections.retarget(&src, &sr, &small, &tr).unwrap_err();
     assert!(matches!(e, RetargetError::Target(_)), "{e}");
 }
+
+/// The target of `target()` with its neck moved onto its chest (offset 0),
+/// as CMU's `Neck` sits on `Spine1` (and with `head_site`, no head joint:
+/// the head is the neck's End Site), and the angle (degrees) between its
+/// upper arms' line and the source's over random poses. Both skeletons'
+/// arm lines are square to their chest → neck bones at rest, so they stay
+/// parallel when the chest turns as the source's does.
+fn arm_line_gap_with_the_neck_on_the_chest(seeds: &[(f64, f64, f64)], head_site: bool) -> f64 {
+    let t = target();
+    let neck = t.find("mixamorig:Neck").unwrap();
+    let head = t.find("mixamorig:Head").unwrap();
+    let mut joints = t.joints().to_vec();
+    let mut sites = t.end_sites().to_vec();
+    joints[neck].offset = DVec3::ZERO;
+    if head_site {
+        // The head joint dropped; its End Site hangs from the neck, at the
+        // same place.
+        let head_offset = joints[head].offset;
+        joints.remove(head);
+        let shift = |j: usize| if j > head { j - 1 } else { j };
+        for jt in &mut joints {
+            jt.parent = jt.parent.map(shift);
+        }
+        for site in &mut sites {
+            if site.parent == head {
+                site.parent = neck;
+                site.offset += head_offset;
+            } else {
+                site.parent = shift(site.parent);
+            }
+        }
+    }
+    let t = Skeleton::new(joints, sites).unwrap();
+    let s = source();
+    let (sr, tr) = (Roles::guess(&s).unwrap(), Roles::guess(&t).unwrap());
+    assert_eq!(
+        tr.get(retarget::Role::Neck),
+        Some(retarget::Point::Joint(neck))
+    );
+    let src = clip(&s, seeds, 0.6);
+    let out = BoneDirections.retarget(&src, &sr, &t, &tr).unwrap();
+    let (ps, pt) = (
+        mocap_io::fk::ClipPositions::compute(&src),
+        mocap_io::fk::ClipPositions::compute(&out),
+    );
+    let line = |p: &mocap_io::fk::ClipPositions, r: &Roles, f: usize| {
+        let at = |side| {
+            let j = r
+                .get(retarget::Role::UpperArm(side))
+                .unwrap()
+                .joint()
+                .unwrap();
+            p.joint(f, j)
+        };
+        at(mocap_io::Side::Left) - at(mocap_io::Side::Right)
+    };
+    (0..src.frame_count())
+        .map(|f| {
+            line(&ps, &sr, f)
+                .angle_between(line(&pt, &tr, f))
+                .to_degrees()
+        })
+        .fold(0.0, f64::max)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+    #[test]
+    fn a_chest_whose_neck_sits_on_it_turns_as_the_source_chest_does(
+        seeds in proptest::collection::vec((-3.0f64..3.0, -3.0f64..3.0, -3.0f64..3.0), 1..6)
+    ) {
+        // (Measured: at most 1.2e-6°; 47.5° with the chest left at its rest
+        // orientation, as it was.)
+        for head_site in [false, true] {
+            let gap = arm_line_gap_with_the_neck_on_the_chest(&seeds, head_site);
+            prop_assert!(gap < 1e-4, "head site {head_site}: the arm lines are {gap}° apart");
+        }
+    }
+}

@@ -281,5 +281,8 @@ fn the_chest_turns_with_the_source_where_the_neck_has_no_length() {
             "{from} onto 01_01: shoulder line within {worst:.2}° of the source's (the source turns up to {turn:.1}°)"
         );
         assert!(worst < 3.0, "{from}: {worst:.2}°");
+        if from.contains("127_09") {
+            assert!(turn > 30.0, "{from} turns only {turn:.1}°");
+        }
     }
 }

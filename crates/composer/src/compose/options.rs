@@ -261,10 +261,11 @@ pub struct CleanupOptions {
     /// `settle_s` = 0.1 s (a landing foot settles onto the ground over its
     /// plant's first 0.1 s, or longer where it would come down faster
     /// than `settle_speed_m_s` = `Some(0.5)` m/s on average),
-    /// `extension_slack` = `Some(0.0)` (the root keeps a planted leg
-    /// within the blend's own extension, or 0.9 of its length) and
-    /// `root_for_landing` = `true` (and a leg about to land, while the
-    /// other foot stands).
+    /// `extension_slack` = `Some(0.0)` (the root keeps a planted leg no
+    /// farther from its hip than the blend has it, or than 0.9 of its
+    /// length, whichever is more) and `root_for_landing` = `true` (the root
+    /// does the same for a leg about to land while the other foot is
+    /// planted).
     /// Why: docs/decisions/compose-footskate-settings.md,
     /// docs/decisions/footskate-ik-calm-swing.md,
     /// docs/decisions/footskate-ik-settling.md and
