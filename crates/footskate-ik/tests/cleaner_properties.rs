@@ -188,7 +188,7 @@ cleaner_properties! {
         blend_s: 0.5,
         plant_height: PlantHeight::OnGround,
         settle_s: 0.1,
-        settle_speed_m_s: Some(0.5),
+        settle_speed_m_s: Some(0.3),
         extension_slack: Some(0.0),
         root_for_landing: true,
         ..CleanupOptions::default()

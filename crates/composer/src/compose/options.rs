@@ -260,7 +260,7 @@ pub struct CleanupOptions {
     /// `blend_s` = 0.5 s, `plant_height` = `PlantHeight::OnGround`,
     /// `settle_s` = 0.1 s (a landing foot settles onto the ground over its
     /// plant's first 0.1 s, or longer where it would come down faster
-    /// than `settle_speed_m_s` = `Some(0.5)` m/s on average),
+    /// than `settle_speed_m_s` = `Some(0.3)` m/s on average),
     /// `extension_slack` = `Some(0.0)` (the root keeps a planted leg no
     /// farther from its hip than the blend has it, or than 0.9 of its
     /// length, whichever is more) and `root_for_landing` = `true` (the root
@@ -289,7 +289,7 @@ impl Default for CleanupOptions {
                 blend_s: 0.5,
                 plant_height: footskate_ik::PlantHeight::OnGround,
                 settle_s: 0.1,
-                settle_speed_m_s: Some(0.5),
+                settle_speed_m_s: Some(0.3),
                 extension_slack: Some(0.0),
                 root_for_landing: true,
                 ..footskate_ik::CleanupOptions::default()
