@@ -13,11 +13,15 @@ use mocap_io::{Clip, Side, Skeleton};
 /// first), each joint's world rotation is:
 ///
 /// - the pelvis and the chest: the rotation that takes the target's rest
-///   frame of two directions to the source's (pelvis: to the chest and from
-///   the right upper leg to the left; chest: to the neck and from the right
-///   upper arm to the left; where the neck sits on the chest at rest, as
-///   CMU's `Neck` on `Spine1` does, the chest aims at the first point
-///   after it on the way to the head instead);
+///   frame of two directions to the source's.
+///   - Pelvis: to the chest, and from the right upper leg to the left. The
+///     source's chest is taken where its rest offset from the pelvis puts
+///     it, so that a source whose spine bends between the two does not tilt
+///     the target's pelvis.
+///   - Chest: to the neck, and from the right upper arm to the left. Where
+///     the neck sits on the chest at rest, as CMU's `Neck` on `Spine1`
+///     does, the chest aims at the first point after it on the way to the
+///     head instead;
 /// - an upper leg: its bone where the source's points, turned about it so
 ///   that the leg bends about the target's rest lateral axis (the knee is
 ///   then a hinge in its own frame; see `limb_root`);
@@ -25,12 +29,16 @@ use mocap_io::{Clip, Side, Skeleton};
 ///   foot) and the neck: the parent's, turned by the shortest arc that
 ///   points the bone to the next role down the limb ([`Role::aim`]) where
 ///   the source's does; the twist about the bone is the parent's;
-/// - every other joint (hands, toes, fingers, the head, spine joints
-///   between the pelvis and the chest, and the target's joints the source
-///   has no role for): its parent's (the rest pose relative to it). A role
-///   the source lacks (a clavicle, a toe joint) is such a joint; joints the
-///   target lacks are folded into the bones that span them (the target's
-///   chest points where the source's neck is, whatever lies between).
+/// - the target's spine joints between the pelvis and the chest: equal
+///   shares of the chest's turn from the pelvis (the k-th of m joints
+///   turned k / (m + 1) of the way, by slerp), so the spine bends along its
+///   length and not only at the chest;
+/// - every other joint (hands, toes, fingers, the head, and the target's
+///   joints the source has no role for): its parent's (the rest pose
+///   relative to it). A role the source lacks (a clavicle, a toe joint) is
+///   such a joint; joints the target lacks are folded into the bones that
+///   span them (the target's chest points where the source's neck is,
+///   whatever lies between).
 ///
 /// The root translation puts the hips (the midpoint of the two upper-leg
 /// joints) where the source's are, scaled by the ratio of leg lengths
@@ -100,6 +108,33 @@ impl Retargeter for BoneDirections {
         });
         let mut world = vec![DQuat::IDENTITY; n];
         let mut local = vec![DQuat::IDENTITY; n];
+        // The target's joints between its pelvis and its chest, pelvis
+        // side first (see `spine`).
+        let spine_t = spine(target, target_roles);
+        let pelvis_chest_t = (
+            target_roles.get(Role::Pelvis).and_then(Point::joint),
+            target_roles.get(Role::Chest).and_then(Point::joint),
+        );
+        // The source's pelvis and its chest's rest offset from it, and the
+        // pelvis's ancestors, root first (see `pelvis_src` below).
+        let rest_s = rest_pose(source.skeleton());
+        let pelvis_s = source_roles.get(Role::Pelvis).and_then(Point::joint);
+        let chest_rest_s = match (pelvis_s, source_roles.get(Role::Chest)) {
+            (Some(p), Some(c)) => {
+                Some(point_of(&rest_s.positions, &rest_s.end_sites, c) - rest_s.positions[p])
+            }
+            _ => None,
+        };
+        let pelvis_chain_s: Vec<usize> = {
+            let mut chain = Vec::new();
+            let mut j = pelvis_s;
+            while let Some(k) = j {
+                chain.push(k);
+                j = source.skeleton().joint(k).and_then(|x| x.parent);
+            }
+            chain.reverse();
+            chain
+        };
         let mut pose = Pose::for_skeleton(target);
         let target_role: Vec<Option<Role>> = (0..n).map(|j| target_roles.role_of(j)).collect();
         // Per leg, the previous frame's bend normal (see `limb_root`).
@@ -111,6 +146,19 @@ impl Retargeter for BoneDirections {
             };
             let src = |r: Role| source_roles.get(r).map(src_at);
             let tgt = |r: Role| target_roles.get(r).map(at_rest);
+            // The pelvis is turned by the direction to where the chest would
+            // be if the spine did not bend (its rest offset, carried by the
+            // pelvis), so a source whose spine bends between the two (Bandai's
+            // `Spine`) does not tilt the target's pelvis.
+            let pelvis_src = |r: Role| match (r, pelvis_s, chest_rest_s) {
+                (Role::Chest, Some(p), Some(offset)) => {
+                    let turn = pelvis_chain_s
+                        .iter()
+                        .fold(DQuat::IDENTITY, |q, &j| q * source.frame_rotations(f)[j]);
+                    Some(positions.joint(f, p) + turn * offset)
+                }
+                _ => src(r),
+            };
             let chest_src = |r: Role| match r {
                 Role::Neck => neck_s.map(src_at),
                 _ => src(r),
@@ -124,7 +172,7 @@ impl Retargeter for BoneDirections {
                 let w = match target_role[j] {
                     Some(Role::Pelvis) => two_directions(
                         &tgt,
-                        &src,
+                        &pelvis_src,
                         (Role::Pelvis, Role::Chest),
                         (Role::UpperLeg(Side::Right), Role::UpperLeg(Side::Left)),
                     ),
@@ -150,6 +198,23 @@ impl Retargeter for BoneDirections {
                 .unwrap_or(parent);
                 world[j] = w.normalize();
                 local[j] = (parent.inverse() * world[j]).normalize();
+            }
+            // The spine between the pelvis and the chest bends by equal
+            // shares of the chest's turn from the pelvis.
+            if let (Some(p), Some(c)) = pelvis_chest_t
+                && !spine_t.is_empty()
+            {
+                let (wp, wc) = (world[p], world[c]);
+                let m = spine_t.len() as f64 + 1.0;
+                for (i, &j) in spine_t.iter().enumerate() {
+                    world[j] = wp.slerp(wc, (i + 1) as f64 / m).normalize();
+                }
+                for &j in spine_t.iter().chain([&c]) {
+                    let parent = target.joints()[j]
+                        .parent
+                        .map_or(DQuat::IDENTITY, |q| world[q]);
+                    local[j] = (parent.inverse() * world[j]).normalize();
+                }
             }
             // Root translation: the hips where the source's are, scaled.
             let mut t: Vec<DVec3> = target.joints().iter().map(|j| j.offset).collect();
@@ -208,6 +273,28 @@ fn neck_point(s: &Skeleton, rest: &Pose, roles: &Roles) -> Option<Point> {
         }
     }
     Some(p)
+}
+
+/// The joints of `s` strictly between the pelvis and the chest, pelvis side
+/// first; empty when the chest is not below the pelvis.
+fn spine(s: &Skeleton, roles: &Roles) -> Vec<usize> {
+    let (Some(p), Some(c)) = (
+        roles.get(Role::Pelvis).and_then(Point::joint),
+        roles.get(Role::Chest).and_then(Point::joint),
+    ) else {
+        return Vec::new();
+    };
+    let mut between = Vec::new();
+    let mut j = s.joint(c).and_then(|x| x.parent);
+    while let Some(k) = j {
+        if k == p {
+            between.reverse();
+            return between;
+        }
+        between.push(k);
+        j = s.joint(k).and_then(|x| x.parent);
+    }
+    Vec::new()
 }
 
 /// The midpoint of the two upper-leg joints, from `at`.

@@ -351,3 +351,37 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+    /// The target's spine joints between its pelvis and its chest
+    /// (`mixamorig:Spine`, `Spine1` below the chest `Spine2`) bend by equal
+    /// shares of the chest's turn from the pelvis: 1/3 and 2/3 of its angle,
+    /// about the same axis.
+    #[test]
+    fn the_spine_bends_by_equal_shares_of_the_chest_turn(
+        seeds in proptest::collection::vec((-3.0f64..3.0, -3.0f64..3.0, -3.0f64..3.0), 1..6)
+    ) {
+        let (s, t) = (source(), target());
+        let (sr, tr) = (Roles::guess(&s).unwrap(), Roles::guess(&t).unwrap());
+        let out = BoneDirections.retarget(&clip(&s, &seeds, 0.6), &sr, &t, &tr).unwrap();
+        let j = |name: &str| t.find(name).unwrap();
+        let (hips, spine, spine1, chest) = (
+            j("mixamorig:Hips"),
+            j("mixamorig:Spine"),
+            j("mixamorig:Spine1"),
+            j("mixamorig:Spine2"),
+        );
+        let mut pose = mocap_io::Pose::for_skeleton(&t);
+        for f in 0..out.frame_count() {
+            pose.compute(&out, f);
+            let from_pelvis = |k: usize| (pose.rotations[hips].inverse() * pose.rotations[k]).normalize();
+            let whole = from_pelvis(chest);
+            for (k, share) in [(spine, 1.0 / 3.0), (spine1, 2.0 / 3.0)] {
+                let want = DQuat::IDENTITY.slerp(whole, share);
+                let gap = from_pelvis(k).angle_between(want).to_degrees();
+                prop_assert!(gap < 1e-4, "frame {f}: {} is {gap}° off its share", t.joints()[k].name);
+            }
+        }
+    }
+}
