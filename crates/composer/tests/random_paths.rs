@@ -54,6 +54,18 @@ static COMPOSERS: LazyLock<Option<Vec<Composer>>> = LazyLock::new(|| {
     Some(vec![composer("cmu-deepmimic"), composer("bandai-namco")])
 });
 
+/// The footprint patterns and look-ahead of both sets, or `None` without
+/// the shared captures.
+static PATTERNS: LazyLock<Option<Vec<(Patterns, usize)>>> = LazyLock::new(|| {
+    let dir = mocap_io::data::mocap_dir(None).ok()?;
+    let learn = |set: &str| {
+        let (steps, _) = build_database(&BuildOptions::new(&dir, set).unwrap()).unwrap();
+        let db = Database::from_steps(steps).unwrap();
+        (db.patterns, composer::compose::lookahead(&db.transitions))
+    };
+    Some(vec![learn("cmu-deepmimic"), learn("bandai-namco")])
+});
+
 /// A small deterministic generator, so that one proptest case (a seed) is
 /// one path.
 struct Rng(u64);
@@ -429,6 +441,56 @@ proptest! {
         match job.run() {
             Ok(c) => prop_assert!(is_finite(&c)),
             Err(e) => prop_assert!(!e.to_string().is_empty()),
+        }
+    }
+}
+
+/// The footprints `f` made `k` times as large.
+fn times(f: &[Footprint], k: f64) -> Vec<Footprint> {
+    f.iter()
+        .map(|x| Footprint {
+            position: x.position.map(|v| v * k),
+            ..x.clone()
+        })
+        .collect()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+
+    /// Issue 30: footprints meant for a character whose legs are `k` times
+    /// the database's (0.8–1.25), classified at its proportions
+    /// (`composer::classify::classify_scaled`, as a composition onto a
+    /// character classifies them), get the labels that footprints `k`
+    /// times smaller get at the database's, on plausible and arbitrary
+    /// paths; a path that fails fails at the same footprint.
+    #[test]
+    fn a_character_k_times_as_large_gets_the_same_labels(
+        seed in any::<u64>(),
+        steps in 3usize..25,
+        k in 0.8f64..1.25,
+        set in 0usize..2,
+        plausible_path in any::<bool>(),
+    ) {
+        let Some(sets) = PATTERNS.as_ref() else { return Ok(()) };
+        let (patterns, lookahead) = &sets[set];
+        let f = if plausible_path { plausible(seed, steps, false) } else { arbitrary(seed, steps) };
+        let mode = CorrectionMode::Correct;
+        let base = composer::classify::classify(&f, patterns, mode, *lookahead);
+        let scaled = composer::classify::classify_scaled(&times(&f, k), patterns, mode, *lookahead, k);
+        match (base, scaled) {
+            (Ok(a), Ok(b)) => {
+                prop_assert_eq!(a.labels.len(), b.labels.len());
+                for (i, (x, y)) in a.labels.iter().zip(&b.labels).enumerate() {
+                    prop_assert_eq!(
+                        (x.label, x.takeoff, x.landing, x.unreachable),
+                        (y.label, y.takeoff, y.landing, y.unreachable),
+                        "footprint {} at ×{}", i, k
+                    );
+                }
+            }
+            (Err(a), Err(b)) => prop_assert_eq!(a.footprint, b.footprint),
+            (a, b) => prop_assert!(false, "×{}: {:?} against {:?}", k, a.map(|_| ()), b.map(|_| ())),
         }
     }
 }
