@@ -54,18 +54,6 @@ static COMPOSERS: LazyLock<Option<Vec<Composer>>> = LazyLock::new(|| {
     Some(vec![composer("cmu-deepmimic"), composer("bandai-namco")])
 });
 
-/// The footprint patterns and look-ahead of both sets, or `None` without
-/// the shared captures.
-static PATTERNS: LazyLock<Option<Vec<(Patterns, usize)>>> = LazyLock::new(|| {
-    let dir = mocap_io::data::mocap_dir(None).ok()?;
-    let learn = |set: &str| {
-        let (steps, _) = build_database(&BuildOptions::new(&dir, set).unwrap()).unwrap();
-        let db = Database::from_steps(steps).unwrap();
-        (db.patterns, composer::compose::lookahead(&db.transitions))
-    };
-    Some(vec![learn("cmu-deepmimic"), learn("bandai-namco")])
-});
-
 /// A small deterministic generator, so that one proptest case (a seed) is
 /// one path.
 struct Rng(u64);
@@ -460,10 +448,11 @@ proptest! {
 
     /// Issue 30: footprints meant for a character whose legs are `k` times
     /// the database's (0.8–1.25), classified at its proportions
-    /// (`composer::classify::classify_scaled`, as a composition onto a
-    /// character classifies them), get the labels that footprints `k`
-    /// times smaller get at the database's, on plausible and arbitrary
-    /// paths; a path that fails fails at the same footprint.
+    /// (`composer::classify::classify_scaled`, as `stepwise classify
+    /// --character` does), get the labels that footprints `k` times smaller
+    /// get at the database's, and their corrected positions are `k` times
+    /// those, on plausible and arbitrary paths; a path that fails fails at
+    /// the same footprint.
     #[test]
     fn a_character_k_times_as_large_gets_the_same_labels(
         seed in any::<u64>(),
@@ -472,8 +461,8 @@ proptest! {
         set in 0usize..2,
         plausible_path in any::<bool>(),
     ) {
-        let Some(sets) = PATTERNS.as_ref() else { return Ok(()) };
-        let (patterns, lookahead) = &sets[set];
+        let Some(composers) = COMPOSERS.as_ref() else { return Ok(()) };
+        let (patterns, lookahead) = (&composers[set].database().patterns, &composers[set].lookahead());
         let f = if plausible_path { plausible(seed, steps, false) } else { arbitrary(seed, steps) };
         let mode = CorrectionMode::Correct;
         let base = composer::classify::classify(&f, patterns, mode, *lookahead);
@@ -487,6 +476,10 @@ proptest! {
                         (y.label, y.takeoff, y.landing, y.unreachable),
                         "footprint {} at ×{}", i, k
                     );
+                }
+                for (i, (x, y)) in a.corrected.footprints.iter().zip(&b.corrected.footprints).enumerate() {
+                    let gap = (DVec3::from(x.position) * k - DVec3::from(y.position)).length();
+                    prop_assert!(gap < 1e-9, "footprint {} at ×{}: {} m off", i, k, gap);
                 }
             }
             (Err(a), Err(b)) => prop_assert_eq!(a.footprint, b.footprint),

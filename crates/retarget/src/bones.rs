@@ -15,9 +15,9 @@ use mocap_io::{Clip, Side, Skeleton};
 /// - the pelvis and the chest: the rotation that takes the target's rest
 ///   frame of two directions to the source's.
 ///   - Pelvis: to the chest, and from the right upper leg to the left. The
-///     source's chest is taken where its rest offset from the pelvis puts
-///     it, so that a source whose spine bends between the two does not tilt
-///     the target's pelvis.
+///     source's chest is taken where its rest offset from the pelvis,
+///     turned by the pelvis's rotation, puts it, so that a source whose
+///     spine bends between the two does not tilt the target's pelvis.
 ///   - Chest: to the neck, and from the right upper arm to the left. Where
 ///     the neck sits on the chest at rest, as CMU's `Neck` on `Spine1`
 ///     does, the chest aims at the first point after it on the way to the
@@ -108,15 +108,17 @@ impl Retargeter for BoneDirections {
         });
         let mut world = vec![DQuat::IDENTITY; n];
         let mut local = vec![DQuat::IDENTITY; n];
-        // The target's joints between its pelvis and its chest, pelvis
-        // side first (see `spine`).
+        // Per target joint, its share of the chest's turn from the pelvis:
+        // the k-th of the m joints between them (`spine`) turns
+        // k / (m + 1) of the way.
+        let pelvis_t = target_roles.get(Role::Pelvis).and_then(Point::joint);
+        let mut spine_share = vec![None; n];
         let spine_t = spine(target, target_roles);
-        let pelvis_chest_t = (
-            target_roles.get(Role::Pelvis).and_then(Point::joint),
-            target_roles.get(Role::Chest).and_then(Point::joint),
-        );
+        for (i, &j) in spine_t.iter().enumerate() {
+            spine_share[j] = Some((i + 1) as f64 / (spine_t.len() + 1) as f64);
+        }
         // The source's pelvis and its chest's rest offset from it, and the
-        // pelvis's ancestors, root first (see `pelvis_src` below).
+        // pelvis and its ancestors, root first (see `pelvis_src` below).
         let rest_s = rest_pose(source.skeleton());
         let pelvis_s = source_roles.get(Role::Pelvis).and_then(Point::joint);
         let chest_rest_s = match (pelvis_s, source_roles.get(Role::Chest)) {
@@ -147,9 +149,9 @@ impl Retargeter for BoneDirections {
             let src = |r: Role| source_roles.get(r).map(src_at);
             let tgt = |r: Role| target_roles.get(r).map(at_rest);
             // The pelvis is turned by the direction to where the chest would
-            // be if the spine did not bend (its rest offset, carried by the
-            // pelvis), so a source whose spine bends between the two (Bandai's
-            // `Spine`) does not tilt the target's pelvis.
+            // be if the spine did not bend (its rest offset, turned by the
+            // pelvis's rotation), so a source whose spine bends between the
+            // two (Bandai's `Spine`) does not tilt the target's pelvis.
             let pelvis_src = |r: Role| match (r, pelvis_s, chest_rest_s) {
                 (Role::Chest, Some(p), Some(offset)) => {
                     let turn = pelvis_chain_s
@@ -167,21 +169,29 @@ impl Retargeter for BoneDirections {
                 Role::Neck => neck_t.map(at_rest),
                 _ => tgt(r),
             };
+            // (Before the joints: the spine below the chest turns by shares
+            // of it.)
+            let chest_w = two_directions(
+                &chest_tgt,
+                &chest_src,
+                (Role::Chest, Role::Neck),
+                (Role::UpperArm(Side::Right), Role::UpperArm(Side::Left)),
+            );
             for (j, joint) in target.joints().iter().enumerate() {
                 let parent = joint.parent.map_or(DQuat::IDENTITY, |p| world[p]);
+                let shared = match (spine_share[j], pelvis_t, chest_w) {
+                    (Some(k), Some(p), Some(wc)) => Some(world[p].slerp(wc, k)),
+                    _ => None,
+                };
                 let w = match target_role[j] {
+                    _ if shared.is_some() => shared,
                     Some(Role::Pelvis) => two_directions(
                         &tgt,
                         &pelvis_src,
                         (Role::Pelvis, Role::Chest),
                         (Role::UpperLeg(Side::Right), Role::UpperLeg(Side::Left)),
                     ),
-                    Some(Role::Chest) => two_directions(
-                        &chest_tgt,
-                        &chest_src,
-                        (Role::Chest, Role::Neck),
-                        (Role::UpperArm(Side::Right), Role::UpperArm(Side::Left)),
-                    ),
+                    Some(Role::Chest) => chest_w,
                     Some(r @ Role::UpperLeg(side)) => {
                         let previous = &mut bends[usize::from(side == Side::Right)];
                         match limb_root(&tgt, &src, r, side, *previous) {
@@ -198,23 +208,6 @@ impl Retargeter for BoneDirections {
                 .unwrap_or(parent);
                 world[j] = w.normalize();
                 local[j] = (parent.inverse() * world[j]).normalize();
-            }
-            // The spine between the pelvis and the chest bends by equal
-            // shares of the chest's turn from the pelvis.
-            if let (Some(p), Some(c)) = pelvis_chest_t
-                && !spine_t.is_empty()
-            {
-                let (wp, wc) = (world[p], world[c]);
-                let m = spine_t.len() as f64 + 1.0;
-                for (i, &j) in spine_t.iter().enumerate() {
-                    world[j] = wp.slerp(wc, (i + 1) as f64 / m).normalize();
-                }
-                for &j in spine_t.iter().chain([&c]) {
-                    let parent = target.joints()[j]
-                        .parent
-                        .map_or(DQuat::IDENTITY, |q| world[q]);
-                    local[j] = (parent.inverse() * world[j]).normalize();
-                }
             }
             // Root translation: the hips where the source's are, scaled.
             let mut t: Vec<DVec3> = target.joints().iter().map(|j| j.offset).collect();

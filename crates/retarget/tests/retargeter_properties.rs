@@ -385,3 +385,29 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+    /// A source whose spine bends between its pelvis and its chest (the
+    /// Mixamo-like skeleton, every joint turned at random) retargeted onto
+    /// itself: the pelvis turns as the source's pelvis does, whatever its
+    /// spine does. The pelvis is aimed at where the source's chest would be
+    /// without the bend; aimed at the chest itself, it tilted with it.
+    #[test]
+    fn the_pelvis_turns_with_the_source_pelvis_not_its_spine(
+        seeds in proptest::collection::vec((-3.0f64..3.0, -3.0f64..3.0, -3.0f64..3.0), 1..6)
+    ) {
+        let t = target();
+        let r = Roles::guess(&t).unwrap();
+        let src = clip(&t, &seeds, 0.6);
+        let out = BoneDirections.retarget(&src, &r, &t, &r).unwrap();
+        let hips = t.find("mixamorig:Hips").unwrap();
+        let (mut a, mut b) = (mocap_io::Pose::for_skeleton(&t), mocap_io::Pose::for_skeleton(&t));
+        for f in 0..src.frame_count() {
+            a.compute(&src, f);
+            b.compute(&out, f);
+            let gap = a.rotations[hips].angle_between(b.rotations[hips]).to_degrees();
+            prop_assert!(gap < 1e-4, "frame {f}: the pelvis is {gap}° off the source's");
+        }
+    }
+}
