@@ -439,6 +439,14 @@ struct LegPlan {
     scale: Vec<f64>,
 }
 
+impl LegPlan {
+    /// The ankle's IK target at frame `f`: the source ankle moved by the
+    /// blended offset and lowered by the heel-lift lag.
+    fn ik_target(&self, poses: &WorldPoses, leg: &LegChain, f: usize) -> DVec3 {
+        poses.position(f, leg.ankle) + self.offset[f] + DVec3::new(0.0, self.lift[f], 0.0)
+    }
+}
+
 /// The share of a leg's length (thigh + shank) below which
 /// `extension_slack` never asks the root to pull a hip in: the knee swings
 /// fast only near full extension (about 4.6 rad per unit of extension at
@@ -1268,27 +1276,30 @@ impl FootskateCleaner for KovarCleaner {
 
         // Root offsets.
         let root_movable = skeleton.joint(0).is_some_and(|j| j.has_position_channels());
-        // Per leg and frame, the frames to the leg's next planted frame
-        // (`None`: there is none).
-        let ahead = plans.each_ref().map(|p| {
-            let mut ahead: Vec<Option<usize>> = vec![None; n];
-            for f in (0..n.saturating_sub(1)).rev() {
-                ahead[f] = match p.planted[f + 1] {
-                    Some(_) => Some(1),
-                    None => ahead[f + 1].map(|k| k + 1),
-                };
-            }
-            ahead
+        // With `root_for_landing`, per leg and frame, the frames to the
+        // leg's next planted frame (`None`: there is none).
+        let ahead = self.options.root_for_landing.then(|| {
+            plans.each_ref().map(|p| {
+                let mut ahead: Vec<Option<usize>> = vec![None; n];
+                for f in (0..n.saturating_sub(1)).rev() {
+                    ahead[f] = match p.planted[f + 1] {
+                        Some(_) => Some(1),
+                        None => ahead[f + 1].map(|k| k + 1),
+                    };
+                }
+                ahead
+            })
         });
         // A leg about to land: not planted, planted within the `blend_s`
         // that the correction fades in over (for a walk, most of its
         // swing), while the other foot is planted (in a flight the root's
         // path is ballistic).
         let landing = |i: usize, f: usize| {
-            self.options.root_for_landing
-                && plans[i].planted[f].is_none()
+            plans[i].planted[f].is_none()
                 && plans[1 - i].planted[f].is_some()
-                && ahead[i][f].is_some_and(|k| k <= window)
+                && ahead
+                    .as_ref()
+                    .is_some_and(|a| a[i][f].is_some_and(|k| k <= window))
         };
         let mut balls: Vec<Vec<(DVec3, f64)>> = vec![Vec::with_capacity(2); n];
         for (f, frame) in balls.iter_mut().enumerate() {
@@ -1301,8 +1312,10 @@ impl FootskateCleaner for KovarCleaner {
                 if !landing(i, f) {
                     continue;
                 }
-                let target = poses.position(f, leg.ankle) + p.offset[f] + DVec3::Y * p.lift[f];
-                let ball = (target - poses.position(f, leg.hip), p.root_reach[f]);
+                let ball = (
+                    p.ik_target(&poses, leg, f) - poses.position(f, leg.hip),
+                    p.root_reach[f],
+                );
                 // Never at the planted foot's expense: kept only where both
                 // balls meet.
                 if frame.iter().all(|&(c, r)| c.distance(ball.0) <= r + ball.1) {
@@ -1392,9 +1405,7 @@ impl FootskateCleaner for KovarCleaner {
                     )
                 };
                 let job = TwoBoneIkJob {
-                    target: poses.position(f, leg.ankle)
-                        + plan.offset[f]
-                        + DVec3::new(0.0, plan.lift[f], 0.0),
+                    target: plan.ik_target(&poses, leg, f),
                     mid_axis: leg.hinge_axis,
                     pole_vector: None,
                     soften: (plan.reach[f] / plan.chain[f]).clamp(f64::MIN_POSITIVE, 1.0),

@@ -92,11 +92,8 @@ impl Retargeter for BoneDirections {
         // The points the chest aims at in place of the neck (see
         // `neck_point`).
         let neck_t = neck_point(target, &rest, target_roles);
-        let neck_s = neck_point(
-            source.skeleton(),
-            &rest_pose(source.skeleton()),
-            source_roles,
-        );
+        let rest_s = rest_pose(source.skeleton());
+        let neck_s = neck_point(source.skeleton(), &rest_s, source_roles);
         let n = target.joint_count();
         let frames = source.frame_count();
         let mut translations = Vec::with_capacity(frames * n);
@@ -119,7 +116,6 @@ impl Retargeter for BoneDirections {
         }
         // The source's pelvis and its chest's rest offset from it, and the
         // pelvis and its ancestors, root first (see `pelvis_src` below).
-        let rest_s = rest_pose(source.skeleton());
         let pelvis_s = source_roles.get(Role::Pelvis).and_then(Point::joint);
         let chest_rest_s = match (pelvis_s, source_roles.get(Role::Chest)) {
             (Some(p), Some(c)) => {
@@ -127,16 +123,14 @@ impl Retargeter for BoneDirections {
             }
             _ => None,
         };
-        let pelvis_chain_s: Vec<usize> = {
-            let mut chain = Vec::new();
-            let mut j = pelvis_s;
-            while let Some(k) = j {
-                chain.push(k);
-                j = source.skeleton().joint(k).and_then(|x| x.parent);
-            }
-            chain.reverse();
-            chain
-        };
+        let mut pelvis_chain_s: Vec<usize> = pelvis_s
+            .map(|p| {
+                std::iter::once(p)
+                    .chain(ancestors(source.skeleton(), p))
+                    .collect()
+            })
+            .unwrap_or_default();
+        pelvis_chain_s.reverse();
         let mut pose = Pose::for_skeleton(target);
         let target_role: Vec<Option<Role>> = (0..n).map(|j| target_roles.role_of(j)).collect();
         // Per leg, the previous frame's bend normal (see `limb_root`).
@@ -277,17 +271,19 @@ fn spine(s: &Skeleton, roles: &Roles) -> Vec<usize> {
     ) else {
         return Vec::new();
     };
-    let mut between = Vec::new();
-    let mut j = s.joint(c).and_then(|x| x.parent);
-    while let Some(k) = j {
-        if k == p {
-            between.reverse();
-            return between;
-        }
-        between.push(k);
-        j = s.joint(k).and_then(|x| x.parent);
+    if c == p || !s.is_ancestor(p, c) {
+        return Vec::new();
     }
-    Vec::new()
+    let mut between: Vec<usize> = ancestors(s, c).take_while(|&k| k != p).collect();
+    between.reverse();
+    between
+}
+
+/// The ancestors of joint `j` of `s`, its parent first.
+fn ancestors(s: &Skeleton, j: usize) -> impl Iterator<Item = usize> + '_ {
+    std::iter::successors(s.joint(j).and_then(|x| x.parent), |&k| {
+        s.joint(k).and_then(|x| x.parent)
+    })
 }
 
 /// The midpoint of the two upper-leg joints, from `at`.

@@ -45,6 +45,19 @@ fn names(c: &Clip, r: &Roles) -> String {
         .join(", ")
 }
 
+/// The clip `from` retargeted onto the skeleton of `onto`, both in metres,
+/// with the roles guessed: (source, its roles, target, its roles, result).
+/// `None` (with a message) without the shared data.
+fn retargeted(from: &str, onto: &str) -> Option<(Clip, Roles, Clip, Roles, Clip)> {
+    let (source, target) = (load(from)?, load(onto)?);
+    let sr = Roles::guess(source.skeleton()).unwrap();
+    let tr = Roles::guess(target.skeleton()).unwrap();
+    let out = BoneDirections
+        .retarget(&source, &sr, target.skeleton(), &tr)
+        .unwrap();
+    Some((source, sr, target, tr, out))
+}
+
 /// The three pairs: (source clip, target skeleton).
 const PAIRS: [(&str, &str); 3] = [
     ("cmu-deepmimic/02_02.bvh", "cmu-hahne/01_01.bvh"),
@@ -61,16 +74,11 @@ const PAIRS: [(&str, &str); 3] = [
 #[test]
 fn the_three_pairs_keep_bone_lengths_and_follow_the_source() {
     for (from, onto) in PAIRS {
-        let (Some(source), Some(target)) = (load(from), load(onto)) else {
+        let Some((source, sr, target, tr, out)) = retargeted(from, onto) else {
             return;
         };
-        let sr = Roles::guess(source.skeleton()).unwrap();
-        let tr = Roles::guess(target.skeleton()).unwrap();
         eprintln!("{from}: {}", names(&source, &sr));
         eprintln!("{onto}: {}", names(&target, &tr));
-        let out = BoneDirections
-            .retarget(&source, &sr, target.skeleton(), &tr)
-            .unwrap();
         assert_eq!(out.frame_count(), source.frame_count());
         keeps_bone_lengths(&out, 1e-6).unwrap();
         let worst = follows_bones(&source, &sr, &out, &tr, 1e-3).unwrap();
@@ -249,14 +257,9 @@ fn a_retargeted_walk_keeps_its_feet_at_the_sources_height() {
 #[test]
 fn the_chest_turns_with_the_source_where_the_neck_has_no_length() {
     for from in ["cmu-deepmimic/02_02.bvh", "cmu-deepmimic/127_09.bvh"] {
-        let (Some(source), Some(target)) = (load(from), load("cmu-hahne/01_01.bvh")) else {
+        let Some((source, sr, _, tr, out)) = retargeted(from, "cmu-hahne/01_01.bvh") else {
             return;
         };
-        let sr = Roles::guess(source.skeleton()).unwrap();
-        let tr = Roles::guess(target.skeleton()).unwrap();
-        let out = BoneDirections
-            .retarget(&source, &sr, target.skeleton(), &tr)
-            .unwrap();
         let (ps, pt) = (
             mocap_io::fk::ClipPositions::compute(&source),
             mocap_io::fk::ClipPositions::compute(&out),
