@@ -59,9 +59,9 @@ fn cmu_held_out(clip: &str) -> Option<composer::eval::HeldOut> {
 }
 
 /// The counts `held_out_clips_land_on_their_footprints` guards (see there).
-const MEASURED_WITHIN: usize = 22;
+const MEASURED_WITHIN: usize = 23;
 const MEASURED_NO_WORSE: usize = 25;
-const MEASURED_SKATING: usize = 24;
+const MEASURED_SKATING: usize = 25;
 const MEASURED_JOINS: usize = 24;
 
 #[test]
@@ -189,7 +189,9 @@ fn held_out_clips_land_on_their_footprints() {
     // folders; `cargo run --release -p composer --example heldout` prints
     // every clip and says which miss): the largest and the 99th percentile
     // of each frame's largest joint acceleration within 1.2× the real
-    // clip's over the frames its footprints describe on 22 of 25 (21 before
+    // clip's over the frames its footprints describe on 23 of 25 (22 before
+    // a swing carried its join's height difference, which brought 127_27's
+    // p99 in, 21 before
     // steps were slowed for their reach, `SpeedOptions::reach_time_scale`,
     // which brought 06_09 in; 17 with
     // the extrapolating completion, `mousas2014`, before
@@ -206,7 +208,9 @@ fn held_out_clips_land_on_their_footprints() {
     // `PlantOptions::free_contact_height_m`: 16_40's p99 1.47× real, 1.26×
     // without cleanup; 22 with `mousas2014`, 21 before the calm swing);
     // skating
-    // ≤ the real clip's over those frames on 24.
+    // ≤ the real clip's over those frames on 25 (24 before a swing carried
+    // its join's height difference, `clearance::keep_swing_heights`: 127_04
+    // skated 0.151 against 0.143).
     // Joins ≤ 1.2× the set's p99 (the older yardstick): 24 of 25 (20 with
     // `mousas2014`, 21
     // without the lead-out, which puts the last touch-down's join inside

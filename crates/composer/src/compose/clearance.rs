@@ -28,10 +28,15 @@
 //! planted, its lowest point is raised back to its own step's height at
 //! that frame (the step's clip before the offsets, which already has the
 //! examples' clearance), by the same leg IK, faded in over [`FADE_S`]
-//! after a plant and out before one, and over `JOIN_FADE_S` on both
-//! sides of every join (the output there is the previous step's pose,
-//! which the inertialization keeps). The result restores the steps' own
-//! swings; it does not make new ones.
+//! after a plant and out before one, and out over `JOIN_FADE_S` before
+//! every join. A swing that a join falls in is raised to its own step's
+//! height less the join's own difference in height, which decays as the
+//! inertialization's offsets do (same spring, rate and initial velocity:
+//! the lift is zero at the join and leaves it at rest, so the foot rises
+//! without first dipping); a swing that starts after a join fades in over
+//! `JOIN_FADE_S` from it (the output there is still mostly the previous
+//! step's pose, which the inertialization keeps). The result restores the
+//! steps' own swings; it does not make new ones.
 //!
 //! Why (with what was measured, and the fades):
 //! docs/decisions/compose-swing-clearance.md.
@@ -51,8 +56,9 @@ use mocap_io::{Clip, FootJoints, Side};
 pub const FADE_S: f64 = 0.05;
 
 /// Seconds over which the lift after a join ([`keep_swing_heights`]) fades
-/// in after the join's frame and out before it: there the output is the
-/// previous step's pose, which the inertialization keeps.
+/// out before the join's frame, and in after it for a swing that starts
+/// after the join: there the output is the previous step's pose, which
+/// the inertialization keeps.
 pub(crate) const JOIN_FADE_S: f64 = 0.2;
 
 /// The step's clip with the action foot raised, during its swing, to the
@@ -179,53 +185,76 @@ pub(crate) fn keep_swing_heights(
     }
     let (legs, poses) = Legs::with_leg_poses(clip, feet).map_err(|e| e.to_string())?;
     // Per output frame and foot (left, right): the height of the foot's
-    // lowest point in the step played there, before the join's offsets;
-    // `None` where the foot is planted.
-    let mut own: Vec<[Option<f64>; 2]> = vec![[None, None]; frames];
+    // lowest point in the step played there, before the join's offsets,
+    // and whether the foot is planted there.
+    let mut own: Vec<[f64; 2]> = vec![[0.0; 2]; frames];
+    // Per segment and foot: the own height one frame after its first.
+    let mut own_next: Vec<[f64; 2]> = vec![[0.0; 2]; segments.len()];
     let (joints, sites) = (legs.joints_used(), legs.sites_used());
     for (si, seg) in segments.iter().enumerate() {
         let seg_poses = WorldPoses::compute_for(&seg.clip, &joints, &sites);
+        let count = seg.clip.frame_count();
         for (o, f) in stitched.frames_of(si).zip(seg.first..) {
-            if f >= seg.clip.frame_count() {
+            if f >= count {
                 return Err(format!("segment {si} has no frame {f}"));
             }
             for (k, side) in [Side::Left, Side::Right].into_iter().enumerate() {
-                if stitched.planted[o][k].is_none() {
-                    own[o][k] = Some(lowest(legs.side(side), &seg_poses, f));
-                }
+                own[o][k] = lowest(legs.side(side), &seg_poses, f);
             }
         }
-    }
-    // Per output frame, the distance in frames to the nearest join.
-    let mut at_join: Vec<Option<()>> = vec![None; frames];
-    for &j in stitched.starts.get(1..).unwrap_or_default() {
-        if let Some(x) = at_join.get_mut(j) {
-            *x = Some(());
+        let next = (seg.first + 1).min(count.saturating_sub(1));
+        for (k, side) in [Side::Left, Side::Right].into_iter().enumerate() {
+            own_next[si][k] = lowest(legs.side(side), &seg_poses, next);
         }
     }
-    let from_join = nearest_plant(&at_join);
-    let plant_fade = (FADE_S / clip.frame_time()).max(1.0);
-    let join_fade = (JOIN_FADE_S / clip.frame_time()).max(1.0);
+    let dt = clip.frame_time();
+    let plant_fade = (FADE_S / dt).max(1.0);
+    let join_fade = (JOIN_FADE_S / dt).max(1.0);
     let mut out: Option<Clip> = None;
     let mut most: f64 = 0.0;
-    for (si, side) in [Side::Left, Side::Right].into_iter().enumerate() {
+    for (k, side) in [Side::Left, Side::Right].into_iter().enumerate() {
         let leg = legs.side(side);
-        // Plants: where the foot has no swing height.
-        let planted: Vec<Option<()>> = own
-            .iter()
-            .map(|o| if o[si].is_none() { Some(()) } else { None })
-            .collect();
+        let height = |f: usize| lowest(leg, &poses, f);
+        let planted: Vec<Option<()>> = stitched.planted.iter().map(|p| p[k].map(|_| ())).collect();
         let near = nearest_plant(&planted);
-        for (f, o) in own.iter().enumerate() {
-            let Some(wanted) = o[si] else { continue };
-            let from_plant = near[f].map_or(f64::INFINITY, |(d, ())| d as f64);
-            let from_join = from_join[f].map_or(f64::INFINITY, |(d, ())| d as f64);
-            let lift = (wanted - lowest(leg, &poses, f))
-                * smoothstep(from_plant / plant_fade)
-                * smoothstep(from_join / join_fade);
-            if lift.is_finite() && lift > 1e-6 {
-                let c = out.get_or_insert_with(|| clip.clone());
-                most = most.max(raise(c, &poses, leg, f, lift)?);
+        for (si, own_next) in own_next.iter().enumerate() {
+            let range = stitched.frames_of(si);
+            let j = range.start;
+            // The join's own difference in height and its rate, which
+            // decay as the inertialization's offsets do.
+            let join = (si > 0 && j > 0).then(|| {
+                let deficit = own[j][k] - height(j);
+                let own_rate = (own_next[k] - own[j][k]) / dt;
+                let out_rate = (height(j) - height(j - 1)) / dt;
+                (deficit, own_rate - out_rate, stitched.decay_rates[si])
+            });
+            let next_join = (si + 1 < segments.len()).then_some(range.end);
+            // Only the swing the join falls in carries its difference: a
+            // plant after the join starts the next swing from the plant.
+            let mut join = join.filter(|_| stitched.planted[j][k].is_none());
+            for f in range {
+                if stitched.planted[f][k].is_some() {
+                    join = None;
+                    continue;
+                }
+                let carried = join.map_or(0.0, |(x0, v0, y)| {
+                    crate::compose::stitch::decay(x0, v0, y, (f - j) as f64 * dt)
+                });
+                let from_plant = near[f].map_or(f64::INFINITY, |(d, ())| d as f64);
+                let to_join = next_join.map_or(f64::INFINITY, |n| (n - f) as f64);
+                // A swing that starts after the join fades in from it.
+                let since_join = if join.is_some() || si == 0 {
+                    f64::INFINITY
+                } else {
+                    (f - j) as f64
+                };
+                let lift = (own[f][k] - height(f) - carried)
+                    * smoothstep(from_plant / plant_fade)
+                    * smoothstep(since_join.min(to_join) / join_fade);
+                if lift.is_finite() && lift > 1e-6 {
+                    let c = out.get_or_insert_with(|| clip.clone());
+                    most = most.max(raise(c, &poses, leg, f, lift)?);
+                }
             }
         }
     }
@@ -328,22 +357,44 @@ mod tests {
         assert!(most > 0.01, "largest lift {most} m");
         let own = right_sole(&b.clip, 0);
         let join = stitched.starts[1];
-        let fade = (JOIN_FADE_S / DT).ceil() as usize;
-        let mut lowered = 0;
+        // The join's height difference decays at the segment's half-life
+        // (0.1 s): five half-lives later it is 0.1 % of what it was.
+        let decayed = join + (0.5 / DT).ceil() as usize;
+        let (mut lowered, mut dipped) = (0, false);
         for f in 0..lifted.frame_count() {
             let (before, after) = (right_sole(&stitched.clip, f), right_sole(&lifted, f));
             assert!(after >= before - 1e-9, "frame {f} lowered");
             if f <= join {
                 // The standing frames and the join's own pose are kept.
                 assert!((after - before).abs() < 1e-12, "frame {f} moved");
-            } else if f >= join + fade {
+            } else if f < decayed {
+                // The foot rises from the join to its step's height
+                // without first dipping, as the joined clip does.
+                let prev = right_sole(&lifted, f - 1);
+                assert!(after >= prev - 1e-9, "frame {f}: {after} m after {prev} m");
+                // At least as high as its step's height less the join's
+                // difference decaying like the offsets (both clips are
+                // still: no velocity to carry).
+                let (x0, y, t) = (
+                    own - right_sole(&stitched.clip, join),
+                    2.0 * std::f64::consts::LN_2 / 0.1,
+                    (f - join) as f64 * DT,
+                );
+                let wanted = own - (-y * t).exp() * x0 * (1.0 + y * t);
+                assert!(
+                    after >= wanted - 1e-4,
+                    "frame {f}: sole {after} m, wanted {wanted} m"
+                );
+                dipped |= before < right_sole(&stitched.clip, join) - 1e-3;
+            } else if f >= decayed {
                 lowered += usize::from(before < own - 1e-3);
                 assert!(
-                    after >= own - 1e-6,
+                    after >= own - 1e-3,
                     "frame {f}: sole {after} m, its step's {own} m"
                 );
             }
         }
         assert!(lowered > 0, "the join never lowered the swinging foot");
+        assert!(dipped, "the joined clip never dipped after the join");
     }
 }

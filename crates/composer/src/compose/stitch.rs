@@ -63,6 +63,10 @@ pub struct Stitched {
     pub planted: Vec<[Option<usize>; 2]>,
     /// First output frame of each segment.
     pub starts: Vec<usize>,
+    /// Per segment, the rate `y` of the critically damped decay of the
+    /// join into it (`x(t) = e^{−y t} (x₀ + (v₀ + y x₀) t)`; 0 for the
+    /// first segment, which has no join).
+    pub decay_rates: Vec<f64>,
 }
 
 impl Stitched {
@@ -88,8 +92,12 @@ fn rotvec(q: DQuat) -> DVec3 {
     q.to_scaled_axis()
 }
 
-/// The critically damped decay of an offset `x0` with velocity `v0`.
-fn decay(x0: DVec3, v0: DVec3, y: f64, t: f64) -> DVec3 {
+/// The critically damped decay of an offset `x0` with velocity `v0`
+/// (per second) at rate `y`, `t` seconds after the join.
+pub(crate) fn decay<T>(x0: T, v0: T, y: f64, t: f64) -> T
+where
+    T: Copy + std::ops::Add<Output = T> + std::ops::Mul<f64, Output = T>,
+{
     (x0 + (v0 + x0 * y) * t) * (-y * t).exp()
 }
 
@@ -121,6 +129,7 @@ pub fn stitch(segments: &[Segment]) -> Result<Stitched, String> {
     let mut out_r: Vec<DQuat> = Vec::with_capacity(total * n);
     let mut planted = Vec::with_capacity(total);
     let mut starts = Vec::with_capacity(segments.len());
+    let mut decay_rates = Vec::with_capacity(segments.len());
     // The pose the previous segment would have had at the join, and the
     // frame before it (both with that segment's offsets applied).
     let mut prev: Option<[(Vec<DVec3>, Vec<DQuat>); 2]> = None;
@@ -203,6 +212,7 @@ pub fn stitch(segments: &[Segment]) -> Result<Stitched, String> {
             Offsets { rot, pos, y }
         });
         starts.push(planted.len());
+        decay_rates.push(offsets.as_ref().map_or(0.0, |o| o.y));
         let upto = if last { frames } else { seg.emit + 1 };
         let mut before_join: Option<(Vec<DVec3>, Vec<DQuat>)> = None;
         for f in seg.first..upto {
@@ -240,6 +250,7 @@ pub fn stitch(segments: &[Segment]) -> Result<Stitched, String> {
         clip,
         planted,
         starts,
+        decay_rates,
     })
 }
 
