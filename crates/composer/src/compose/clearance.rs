@@ -25,23 +25,28 @@
 //! difference (say a straight standing leg against a bent swinging one)
 //! straightens the leg while it decays, and the foot swings lower than its
 //! own step carries it, down to the floor. So after stitching, wherever a foot is not
-//! planted, its lowest point is raised back to its own step's height at
+//! planted, its lowest point is raised back towards its own step's height at
 //! that frame (the step's clip before the offsets, which already has the
 //! examples' clearance), by the same leg IK, faded in over [`FADE_S`]
 //! after a plant and out before one, and out over `JOIN_FADE_S` before
-//! every join. A swing that a join falls in is raised to its own step's
-//! height less the join's own difference in height, which decays as the
-//! inertialization's offsets do (same spring, rate and initial velocity:
-//! the lift is zero at the join and leaves it at rest, so the foot rises
-//! without first dipping); a swing that starts after a join fades in over
-//! `JOIN_FADE_S` from it (the output there is still mostly the previous
-//! step's pose, which the inertialization keeps). The result restores the
-//! steps' own swings; it does not make new ones.
+//! every join (the next step starts from the unlifted pose). A foot that
+//! is in the air at a join is raised to its own step's height less the
+//! join's difference in that height, decayed on the inertialization's
+//! critically damped spring (same rate, and the difference of the two
+//! heights' rates as its initial velocity): the lift is zero at the join
+//! and leaves it at rest, so the foot follows its step's rise from the
+//! join's height and speed. Where the joined foot was the higher one at
+//! the join, that target is above the step's own height until the
+//! difference has decayed. A swing that starts after a join (after a plant
+//! that follows it) fades in over `JOIN_FADE_S` from the join: the output
+//! there is still mostly the previous step's pose, which the
+//! inertialization keeps. The result restores the steps' own swings; it
+//! does not make new ones.
 //!
 //! Why (with what was measured, and the fades):
 //! docs/decisions/compose-swing-clearance.md.
 
-use super::stitch::{Segment, Stitched};
+use super::stitch::{Segment, Stitched, decay};
 use blend::BlendedStep;
 use footskate_ik::ik::corrected_local_rotation;
 use footskate_ik::leg::{LegChain, WorldPoses};
@@ -55,10 +60,12 @@ use mocap_io::{Clip, FootJoints, Side};
 /// touch-down. Why: docs/decisions/compose-swing-clearance.md.
 pub const FADE_S: f64 = 0.05;
 
-/// Seconds over which the lift after a join ([`keep_swing_heights`]) fades
-/// out before the join's frame, and in after it for a swing that starts
-/// after the join: there the output is the previous step's pose, which
-/// the inertialization keeps.
+/// Seconds over which the lift of [`keep_swing_heights`] fades out before
+/// each join's frame (the next step starts from the unlifted pose), and in
+/// after it for a swing that starts after the join (there the output is
+/// still mostly the previous step's pose, which the inertialization
+/// keeps). A swing that a join falls in does not fade in: it carries the
+/// join's height difference instead.
 pub(crate) const JOIN_FADE_S: f64 = 0.2;
 
 /// The step's clip with the action foot raised, during its swing, to the
@@ -166,8 +173,10 @@ fn raise(
 }
 
 /// The joined clip with every swinging foot kept at least as high as its
-/// own step swings it (see the module docs); `None` when nothing needs to
-/// change. Returns the largest lift (m) with it.
+/// own step swings it or, in a swing that a join falls in, as its step's
+/// height less the join's decaying difference (see the module docs);
+/// `None` when nothing needs to change. Returns the largest lift (m) with
+/// it.
 pub(crate) fn keep_swing_heights(
     stitched: &Stitched,
     segments: &[Segment],
@@ -175,25 +184,33 @@ pub(crate) fn keep_swing_heights(
 ) -> Result<Option<(Clip, f64)>, String> {
     let clip = &stitched.clip;
     let frames = clip.frame_count();
-    if stitched.starts.len() != segments.len() || stitched.planted.len() != frames {
+    if stitched.starts.len() != segments.len()
+        || stitched.decay_rates.len() != segments.len()
+        || stitched.planted.len() != frames
+    {
         return Err(format!(
-            "{} segments joined into {} starts and {} contact rows of {frames} frames",
+            "{} segments joined into {} starts, {} decay rates and {} contact rows of {frames} frames",
             segments.len(),
             stitched.starts.len(),
+            stitched.decay_rates.len(),
             stitched.planted.len()
         ));
     }
     let (legs, poses) = Legs::with_leg_poses(clip, feet).map_err(|e| e.to_string())?;
+    let dt = clip.frame_time();
     // Per output frame and foot (left, right): the height of the foot's
-    // lowest point in the step played there, before the join's offsets,
-    // and whether the foot is planted there.
+    // lowest point in the step played there, before the join's offsets.
     let mut own: Vec<[f64; 2]> = vec![[0.0; 2]; frames];
-    // Per segment and foot: the own height one frame after its first.
-    let mut own_next: Vec<[f64; 2]> = vec![[0.0; 2]; segments.len()];
+    // Per segment and foot: the rate of that height at its first frame
+    // (forward difference, as the stitching takes the step's velocity).
+    let mut own_rate: Vec<[f64; 2]> = vec![[0.0; 2]; segments.len()];
     let (joints, sites) = (legs.joints_used(), legs.sites_used());
     for (si, seg) in segments.iter().enumerate() {
-        let seg_poses = WorldPoses::compute_for(&seg.clip, &joints, &sites);
         let count = seg.clip.frame_count();
+        if count == 0 {
+            return Err(format!("segment {si} has no frames"));
+        }
+        let seg_poses = WorldPoses::compute_for(&seg.clip, &joints, &sites);
         for (o, f) in stitched.frames_of(si).zip(seg.first..) {
             if f >= count {
                 return Err(format!("segment {si} has no frame {f}"));
@@ -202,12 +219,12 @@ pub(crate) fn keep_swing_heights(
                 own[o][k] = lowest(legs.side(side), &seg_poses, f);
             }
         }
-        let next = (seg.first + 1).min(count.saturating_sub(1));
+        let (first, next) = (seg.first.min(count - 1), (seg.first + 1).min(count - 1));
         for (k, side) in [Side::Left, Side::Right].into_iter().enumerate() {
-            own_next[si][k] = lowest(legs.side(side), &seg_poses, next);
+            let leg = legs.side(side);
+            own_rate[si][k] = (lowest(leg, &seg_poses, next) - lowest(leg, &seg_poses, first)) / dt;
         }
     }
-    let dt = clip.frame_time();
     let plant_fade = (FADE_S / dt).max(1.0);
     let join_fade = (JOIN_FADE_S / dt).max(1.0);
     let mut out: Option<Clip> = None;
@@ -215,32 +232,36 @@ pub(crate) fn keep_swing_heights(
     for (k, side) in [Side::Left, Side::Right].into_iter().enumerate() {
         let leg = legs.side(side);
         let height = |f: usize| lowest(leg, &poses, f);
-        let planted: Vec<Option<()>> = stitched.planted.iter().map(|p| p[k].map(|_| ())).collect();
+        let planted: Vec<Option<usize>> = stitched.planted.iter().map(|p| p[k]).collect();
         let near = nearest_plant(&planted);
-        for (si, own_next) in own_next.iter().enumerate() {
+        for (si, own_rate) in own_rate.iter().enumerate() {
             let range = stitched.frames_of(si);
+            if range.is_empty() {
+                continue;
+            }
             let j = range.start;
-            // The join's own difference in height and its rate, which
-            // decay as the inertialization's offsets do.
-            let join = (si > 0 && j > 0).then(|| {
-                let deficit = own[j][k] - height(j);
-                let own_rate = (own_next[k] - own[j][k]) / dt;
+            // A foot in the air at the join: the join's difference between
+            // its step's height and the joined one, and between their rates
+            // (the joined clip's backward difference into the join, as the
+            // stitching takes the previous step's velocity), decay on the
+            // inertialization's spring. A plant after the join ends that
+            // swing; the next one starts from the plant.
+            let mut join = (si > 0 && j > 0 && planted[j].is_none()).then(|| {
                 let out_rate = (height(j) - height(j - 1)) / dt;
-                (deficit, own_rate - out_rate, stitched.decay_rates[si])
+                (
+                    own[j][k] - height(j),
+                    own_rate[k] - out_rate,
+                    stitched.decay_rates[si],
+                )
             });
             let next_join = (si + 1 < segments.len()).then_some(range.end);
-            // Only the swing the join falls in carries its difference: a
-            // plant after the join starts the next swing from the plant.
-            let mut join = join.filter(|_| stitched.planted[j][k].is_none());
             for f in range {
-                if stitched.planted[f][k].is_some() {
+                if planted[f].is_some() {
                     join = None;
                     continue;
                 }
-                let carried = join.map_or(0.0, |(x0, v0, y)| {
-                    crate::compose::stitch::decay(x0, v0, y, (f - j) as f64 * dt)
-                });
-                let from_plant = near[f].map_or(f64::INFINITY, |(d, ())| d as f64);
+                let carried = join.map_or(0.0, |(x0, v0, y)| decay(x0, v0, y, (f - j) as f64 * dt));
+                let from_plant = near[f].map_or(f64::INFINITY, |(d, _)| d as f64);
                 let to_join = next_join.map_or(f64::INFINITY, |n| (n - f) as f64);
                 // A swing that starts after the join fades in from it.
                 let since_join = if join.is_some() || si == 0 {
@@ -291,8 +312,15 @@ mod tests {
     }
 
     /// A still body, the right hip and knee bent by `hip`, `knee` degrees
-    /// (the right foot off the ground when bent).
-    fn segment(frames: usize, emit: usize, hip: f64, knee: f64, right_planted: bool) -> Segment {
+    /// at frame 0 and turning by `.1` degrees a frame (the right foot off
+    /// the ground when bent).
+    fn segment(
+        frames: usize,
+        emit: usize,
+        hip: (f64, f64),
+        knee: (f64, f64),
+        right_planted: bool,
+    ) -> Segment {
         let skeleton = legs_skeleton();
         let n = skeleton.joint_count();
         let index = |name: &str| {
@@ -305,7 +333,8 @@ mod tests {
         let (rh, rk) = (index("RightUpLeg"), index("RightLeg"));
         let mut t = Vec::with_capacity(frames * n);
         let mut r = Vec::with_capacity(frames * n);
-        for _ in 0..frames {
+        for f in 0..frames {
+            let at = |(a, rate): (f64, f64)| (a + rate * f as f64).to_radians();
             for (j, joint) in skeleton.joints().iter().enumerate() {
                 t.push(if j == 0 {
                     DVec3::new(0.0, 0.95, 0.0)
@@ -313,9 +342,9 @@ mod tests {
                     joint.offset
                 });
                 r.push(if j == rh {
-                    DQuat::from_rotation_x(-hip.to_radians())
+                    DQuat::from_rotation_x(-at(hip))
                 } else if j == rk {
-                    DQuat::from_rotation_x(knee.to_radians())
+                    DQuat::from_rotation_x(at(knee))
                 } else {
                     DQuat::IDENTITY
                 });
@@ -343,58 +372,59 @@ mod tests {
 
     #[test]
     fn a_join_does_not_lower_a_swinging_foot_below_its_own_step() {
-        // Standing on both feet, then a step whose right leg swings bent:
-        // the join's rotation offsets straighten that leg for a while,
-        // which lowers the foot below where its step carries it.
-        let a = segment(10, 9, 0.0, 0.0, true);
-        let b = segment(30, 30, 40.0, 80.0, false);
-        let segments = [a, b.clone()];
-        let stitched = stitch(&segments).unwrap();
-        let feet = FootJoints::detect(stitched.clip.skeleton()).unwrap();
-        let (lifted, most) = keep_swing_heights(&stitched, &segments, &feet)
-            .unwrap()
-            .expect("a lift");
-        assert!(most > 0.01, "largest lift {most} m");
-        let own = right_sole(&b.clip, 0);
-        let join = stitched.starts[1];
-        // The join's height difference decays at the segment's half-life
-        // (0.1 s): five half-lives later it is 0.1 % of what it was.
-        let decayed = join + (0.5 / DT).ceil() as usize;
-        let (mut lowered, mut dipped) = (0, false);
-        for f in 0..lifted.frame_count() {
-            let (before, after) = (right_sole(&stitched.clip, f), right_sole(&lifted, f));
-            assert!(after >= before - 1e-9, "frame {f} lowered");
-            if f <= join {
-                // The standing frames and the join's own pose are kept.
-                assert!((after - before).abs() < 1e-12, "frame {f} moved");
-            } else if f < decayed {
-                // The foot rises from the join to its step's height
-                // without first dipping, as the joined clip does.
+        // Standing on both feet, then a step whose right leg swings bent,
+        // held still or still bending: the join's rotation offsets
+        // straighten that leg for a while, which lowers the foot below
+        // where its step carries it.
+        for (hip, knee) in [((40.0, 0.0), (80.0, 0.0)), ((30.0, 1.0), (60.0, 1.5))] {
+            let a = segment(10, 9, (0.0, 0.0), (0.0, 0.0), true);
+            let b = segment(30, 30, hip, knee, false);
+            let segments = [a, b.clone()];
+            let stitched = stitch(&segments).unwrap();
+            let feet = FootJoints::detect(stitched.clip.skeleton()).unwrap();
+            let (lifted, most) = keep_swing_heights(&stitched, &segments, &feet)
+                .unwrap()
+                .expect("a lift");
+            assert!(most > 0.01, "largest lift {most} m");
+            let join = stitched.starts[1];
+            let joined = |f: usize| right_sole(&stitched.clip, f);
+            let own = |f: usize| right_sole(&b.clip, f - join);
+            // The join's differences in the foot's height and its rate
+            // (the step's forward, the joined clip's backward difference),
+            // decaying on the stitching's spring (half-life 0.1 s).
+            let (x0, v0) = (
+                own(join) - joined(join),
+                (own(join + 1) - own(join) - (joined(join) - joined(join - 1))) / DT,
+            );
+            let y = 2.0 * std::f64::consts::LN_2 / 0.1;
+            let (mut lowered, mut dipped) = (0, false);
+            for f in 0..lifted.frame_count() {
+                let (before, after) = (joined(f), right_sole(&lifted, f));
+                if f <= join {
+                    // The standing frames and the join's own pose are kept.
+                    assert!((after - before).abs() < 1e-12, "frame {f} moved");
+                    continue;
+                }
+                // Raised to its step's height less the decaying
+                // difference, wherever the joined foot is lower than that.
+                let t = (f - join) as f64 * DT;
+                let wanted = own(f) - (x0 + (v0 + y * x0) * t) * (-y * t).exp();
+                assert!(
+                    (after - before.max(wanted)).abs() < 1e-4,
+                    "frame {f}: sole {after} m, joined {before} m, wanted {wanted} m"
+                );
+                // So it rises from the join without first dipping, where
+                // the joined clip dips.
                 let prev = right_sole(&lifted, f - 1);
                 assert!(after >= prev - 1e-9, "frame {f}: {after} m after {prev} m");
-                // At least as high as its step's height less the join's
-                // difference decaying like the offsets (both clips are
-                // still: no velocity to carry).
-                let (x0, y, t) = (
-                    own - right_sole(&stitched.clip, join),
-                    2.0 * std::f64::consts::LN_2 / 0.1,
-                    (f - join) as f64 * DT,
-                );
-                let wanted = own - (-y * t).exp() * x0 * (1.0 + y * t);
-                assert!(
-                    after >= wanted - 1e-4,
-                    "frame {f}: sole {after} m, wanted {wanted} m"
-                );
-                dipped |= before < right_sole(&stitched.clip, join) - 1e-3;
-            } else if f >= decayed {
-                lowered += usize::from(before < own - 1e-3);
-                assert!(
-                    after >= own - 1e-3,
-                    "frame {f}: sole {after} m, its step's {own} m"
-                );
+                dipped |= before < joined(join) - 1e-3;
+                lowered += usize::from(before < own(f) - 1e-3);
             }
+            assert!(lowered > 0, "the join never lowered the swinging foot");
+            assert!(
+                dipped || hip.1 != 0.0,
+                "the joined clip never dipped after the join"
+            );
         }
-        assert!(lowered > 0, "the join never lowered the swinging foot");
-        assert!(dipped, "the joined clip never dipped after the join");
     }
 }
