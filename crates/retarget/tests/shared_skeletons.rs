@@ -269,16 +269,15 @@ fn the_chest_turns_with_the_source_where_the_neck_has_no_length() {
                 retarget::Point::Joint(j) => p.joint(f, j),
                 retarget::Point::EndSite(e) => p.end_site(f, e),
             };
-            let d = at(mocap_io::Side::Left) - at(mocap_io::Side::Right);
-            d.z.atan2(d.x).to_degrees()
+            mocap_io::geometry::yaw_deg(at(mocap_io::Side::Left) - at(mocap_io::Side::Right))
         };
+        use mocap_io::geometry::wrap_deg;
         let (mut worst, mut turn) = (0.0f64, 0.0f64);
         let first = line(&ps, &sr, 0);
         for f in 0..source.frame_count() {
             let s = line(&ps, &sr, f);
-            let d = (line(&pt, &tr, f) - s + 540.0).rem_euclid(360.0) - 180.0;
-            worst = worst.max(d.abs());
-            turn = turn.max(((s - first + 540.0).rem_euclid(360.0) - 180.0).abs());
+            worst = worst.max(wrap_deg(line(&pt, &tr, f) - s).abs());
+            turn = turn.max(wrap_deg(s - first).abs());
         }
         eprintln!(
             "{from} onto 01_01: shoulder line within {worst:.2}° of the source's (the source turns up to {turn:.1}°)"
